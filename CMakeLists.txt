@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.22)
+project(cascade VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(CASCADE_WERROR "Treat compiler warnings as errors" ON)
+option(CASCADE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CASCADE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+add_library(cascade_warnings INTERFACE)
+target_compile_options(cascade_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+# GCC 12 reports false -Wrestrict positives inside libstdc++ string code at -O3 (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(cascade_warnings INTERFACE -Wno-restrict)
+endif()
+if(CASCADE_WERROR)
+  target_compile_options(cascade_warnings INTERFACE -Werror)
+endif()
+
+# Debian's mujoco config names qhull's include dir; libqhull-dev must be installed.
+find_package(mujoco REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(glfw3 REQUIRED)
+find_package(OpenGL REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the robot models live; the CLI also looks next to the binary and in $CASCADE_MODELS.
+set(CASCADE_SOURCE_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
+
+add_subdirectory(src/cascade)
+add_subdirectory(apps/cascade)
+
+if(CASCADE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(CASCADE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

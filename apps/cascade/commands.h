@@ -1,0 +1,19 @@
+// The CLI's subcommands. Each Register* adds one subcommand to the app; its callback
+// returns the process exit code through `exit_code`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace cascade::app {
+
+/// Exit codes shared by all subcommands.
+enum ExitCode { kOk = 0, kError = 1, kFailedCheck = 3 };
+
+void RegisterInfo(CLI::App& app, int* exit_code);
+void RegisterStand(CLI::App& app, int* exit_code);
+void RegisterPool(CLI::App& app, int* exit_code);
+
+/// Prints "cascade: error: <message>" to stderr.
+void PrintError(const std::string& message);
+
+}  // namespace cascade::app

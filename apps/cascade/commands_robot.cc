@@ -1,0 +1,327 @@
+// Subcommands about a robot on its own: info, stand, pool.
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "cascade/control/balance.h"
+#include "cascade/control/pool.h"
+#include "cascade/render/display.h"
+#include "cascade/render/video_recorder.h"
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/simulation.h"
+#include "commands.h"
+
+namespace cascade::app {
+
+void PrintError(const std::string& message) { fmt::print(stderr, "cascade: error: {}\n", message); }
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string RoleList(const robot::SideJoints& s) {
+  std::string out;
+  auto add = [&](const char* role, const std::string& name) {
+    if (!name.empty()) out += fmt::format("{}{}={}", out.empty() ? "" : ", ", role, name);
+  };
+  add("hip_roll", s.hip_roll);
+  add("hip_yaw", s.hip_yaw);
+  add("hip_pitch", s.hip_pitch);
+  add("knee", s.knee);
+  add("toe_pitch", s.toe_pitch);
+  add("toe_roll", s.toe_roll);
+  add("shoulder_roll", s.shoulder_roll);
+  add("shoulder_pitch", s.shoulder_pitch);
+  add("shoulder_yaw", s.shoulder_yaw);
+  add("elbow", s.elbow);
+  return out;
+}
+
+struct StandArgs {
+  std::string robot;
+  double seconds = 10;
+  double slope = 0;
+  double slope_heading = 0;
+  std::string terrain;
+  long long randomize = -1;
+  std::string pool;
+  int state = -1;
+  std::string video;
+  int delay = 0;
+  double tolerance = 0.03;
+};
+
+// Stands from one start state; returns the largest height deviation from nominal, or a
+// negative number when the robot fell.
+struct StandResult {
+  bool fell = false;
+  double max_height_error = 0;
+  double min_height = INFINITY, max_height = -INFINITY;
+  double max_tilt = 0;
+  double drift = 0;
+  double seconds = 0;
+};
+
+StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seconds,
+                      render::VideoRecorder* video, double time_offset) {
+  if (start) {
+    sim.Reset(*start);
+  } else {
+    sim.ResetToStand();
+  }
+  control::StandingController controller(sim);
+  std::vector<double> torques(sim.model()->nu);
+  StandResult r;
+  const double nominal = sim.description().nominal_height;
+  const double dt = sim.model()->opt.timestep;
+  const long steps = std::lround(seconds / dt);
+  const sim::Vec3 start_pos = sim.Measure().base_position;
+  for (long i = 0; i < steps; ++i) {
+    const sim::Measurements& m = sim.Measure();
+    const double mid_x = 0.5 * (m.foot[0].position[0] + m.foot[1].position[0]);
+    const double mid_y = 0.5 * (m.foot[0].position[1] + m.foot[1].position[1]);
+    const double height = m.base_position[2] - sim.world().height()(mid_x, mid_y);
+    r.min_height = std::min(r.min_height, height);
+    r.max_height = std::max(r.max_height, height);
+    r.max_height_error = std::max(r.max_height_error, std::abs(height - nominal));
+    r.max_tilt = std::max({r.max_tilt, std::abs(m.rpy[0]), std::abs(m.rpy[1])});
+    if (sim.Unstable() || std::abs(height - nominal) > 0.3 || std::abs(m.rpy[0]) > 1 || std::abs(m.rpy[1]) > 1) {
+      r.fell = true;
+      break;
+    }
+    controller.Compute(sim.model(), sim.data(), m, torques.data());
+    sim.SetTorques(torques.data());
+    sim.Step();
+    r.seconds = sim.time() - (start ? start->time : 0);
+    if (video && video->FrameDue(time_offset + r.seconds)) {
+      video->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s", sim.description().name, r.seconds),
+                                   fmt::format("pelvis height {:.3f} m (nominal {:.3f})", height, nominal)});
+    }
+  }
+  const sim::Vec3 end_pos = sim.Measure().base_position;
+  r.drift = std::hypot(end_pos[0] - start_pos[0], end_pos[1] - start_pos[1]);
+  return r;
+}
+
+bool MakeWorld(const std::string& robot_name, const StandArgs& a, robot::RobotAsset* asset,
+               std::unique_ptr<sim::World>* world, std::string* error) {
+  if (!robot::LoadRobot(robot_name, asset, error)) return false;
+  sim::TerrainSpec terrain;
+  if (!a.terrain.empty()) {
+    if (!sim::ParseTerrain(a.terrain, &terrain, error)) return false;
+  } else if (a.slope != 0) {
+    terrain.kind = sim::TerrainSpec::Kind::kSlope;
+    terrain.slope_deg = a.slope;
+    terrain.slope_heading = a.slope_heading;
+  }
+  *world = sim::World::Create(*asset, terrain, error);
+  return *world != nullptr;
+}
+
+}  // namespace
+
+void RegisterInfo(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("info", "Show a robot's model: sizes, DoF, actuators, joint roles, mass");
+  auto robot_name = std::make_shared<std::string>();
+  cmd->add_option("--robot", *robot_name, "Robot name (rabbit, cassie, digit) or folder with robot.toml")->required();
+  cmd->callback([robot_name, exit_code] {
+    robot::RobotAsset asset;
+    std::string error;
+    std::unique_ptr<sim::World> world;
+    StandArgs none;
+    if (!MakeWorld(*robot_name, none, &asset, &world, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    const mjModel* m = world->model();
+    const robot::RobotDescription& d = asset.description;
+    fmt::print("robot        {} ({})\n", d.name, asset.description_path);
+    fmt::print("model        {}\n", asset.model_path);
+    fmt::print("MuJoCo       {}: nq {}  nv {}  nu {}  equality constraints {}  bodies {}\n", mj_versionString(),
+               m->nq, m->nv, m->nu, m->neq, m->nbody);
+    fmt::print("DoF          {} independent (nv {} minus {} loop-closing dofs){}\n",
+               robot::IndependentDofs(d, m), m->nv, m->nv - robot::IndependentDofs(d, m), d.planar ? ", planar" : "");
+    fmt::print("total mass   {:.3f} kg\n", mj_getTotalmass(m));
+    fmt::print("T_step       {} s   nominal height {} m   timestep {} s\n", d.step_duration, d.nominal_height,
+               m->opt.timestep);
+    fmt::print("actuators    {}\n", m->nu);
+    for (const robot::ActuatorIndex& a : world->index().actuators) {
+      fmt::print("  {:<22} joint {:<22} gear {:>5g}  limit {:>7.2f} N m  kp {:>6g}  kd {:>5g}\n", a.name,
+                 mj_id2name(m, mjOBJ_JOINT, a.joint), a.gear, a.torque_limit, a.kp, a.kd);
+    }
+    fmt::print("roles left   {}\n", RoleList(d.left));
+    fmt::print("roles right  {}\n", RoleList(d.right));
+    if (!d.locked_joints.empty()) {
+      std::string locked;
+      for (const auto& [name, angle] : d.locked_joints) locked += fmt::format("{}{}={:.3f}", locked.empty() ? "" : ", ", name, angle);
+      fmt::print("locked       {}\n", locked);
+    }
+    std::string mirror;
+    for (const robot::MirrorPair& p : d.symmetry) {
+      mirror += fmt::format("{}{}<->{}({:+g})", mirror.empty() ? "" : ", ", p.left, p.right, p.sign);
+    }
+    fmt::print("symmetry     {}\n", mirror);
+  });
+}
+
+void RegisterStand(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("stand", "Balance a robot standing still with the model-based balance controller");
+  auto a = std::make_shared<StandArgs>();
+  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml")->required();
+  cmd->add_option("--seconds", a->seconds, "How long to stand (s)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--slope", a->slope, "Ground slope (degrees; positive rises ahead)")->capture_default_str();
+  cmd->add_option("--slope-heading", a->slope_heading, "Direction of the slope's ascent (rad from +x)");
+  cmd->add_option("--terrain", a->terrain, "Terrain: flat | slope:DEG[:HEADING] | rough:AMPLITUDE:WAVELENGTH[:SEED]");
+  cmd->add_option("--randomize", a->randomize, "Randomize link masses and COMs (Table 5) with this seed");
+  cmd->add_option("--pool", a->pool, "Stand from every state of this pool file (see 'cascade pool')");
+  cmd->add_option("--state", a->state, "With --pool: only this state index");
+  cmd->add_option("--delay", a->delay, "Actuator torque delay (simulation steps)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--tolerance", a->tolerance, "Allowed pelvis height deviation from nominal (m)")->capture_default_str();
+  cmd->add_option("--video", a->video, "Record an MP4 (rendered offscreen; no display needed)");
+  cmd->callback([a, exit_code] {
+    std::string error;
+    if (!a->video.empty() && !render::EnsureDisplay(0, nullptr)) {
+      *exit_code = kError;
+      return;
+    }
+    robot::RobotAsset asset;
+    std::unique_ptr<sim::World> world;
+    if (!MakeWorld(a->robot, *a, &asset, &world, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    sim::SimOptions options = a->randomize >= 0 ? sim::SimOptions::Table5() : sim::SimOptions{};
+    options.torque_delay_steps = a->delay;
+    sim::Simulation sim(*world, options);
+    if (a->randomize >= 0) sim.Randomize(static_cast<uint64_t>(a->randomize));
+
+    std::vector<sim::State> starts;
+    if (!a->pool.empty()) {
+      control::StatePool pool;
+      if (!control::LoadPool(a->pool, &pool, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+      if (pool.robot != asset.description.name || pool.nq != sim.model()->nq) {
+        PrintError(fmt::format("{}: pool is for robot '{}' (nq {}), not '{}' (nq {})", a->pool, pool.robot, pool.nq,
+                               asset.description.name, sim.model()->nq));
+        *exit_code = kError;
+        return;
+      }
+      if (a->state >= static_cast<int>(pool.states.size())) {
+        PrintError(fmt::format("--state {}: the pool holds {} states", a->state, pool.states.size()));
+        *exit_code = kError;
+        return;
+      }
+      for (size_t i = 0; i < pool.states.size(); ++i) {
+        if (a->state < 0 || static_cast<int>(i) == a->state) starts.push_back(pool.states[i]);
+      }
+      if (world->terrain().kind != sim::TerrainSpec::Kind::kFlat) {
+        PrintError("--pool states are balanced on flat ground; use them without --slope/--terrain");
+        *exit_code = kError;
+        return;
+      }
+    }
+    std::unique_ptr<render::VideoRecorder> video;
+    if (!a->video.empty()) {
+      render::VideoOptions vo;
+      vo.path = a->video;
+      vo.track_body = asset.description.base_body;
+      video = render::VideoRecorder::Open(sim.model(), vo, &error);
+      if (!video) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+    }
+    const size_t runs = starts.empty() ? 1 : starts.size();
+    fmt::print("standing {} for {} s on {}{}, {} start state{}\n", asset.description.name, a->seconds,
+               sim::DescribeTerrain(world->terrain()),
+               a->randomize >= 0 ? fmt::format(", randomized (seed {})", a->randomize) : "", runs,
+               runs == 1 ? "" : "s");
+    bool all_ok = true;
+    double worst = 0;
+    const auto wall_start = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < runs; ++i) {
+      const StandResult r = StandOnce(sim, starts.empty() ? nullptr : &starts[i], a->seconds, video.get(),
+                                      static_cast<double>(i) * a->seconds);
+      const bool ok = !r.fell && r.max_height_error <= a->tolerance;
+      all_ok = all_ok && ok;
+      worst = std::max(worst, r.max_height_error);
+      fmt::print("  {} {:>3}: {} after {:.1f} s, pelvis height {:.4f}..{:.4f} m (max |error| {:.4f} m), "
+                 "max tilt {:.4f} rad, drift {:.4f} m\n",
+                 starts.empty() ? "keyframe" : "state", i, r.fell ? "FELL" : (ok ? "stood" : "OUT OF TOLERANCE"),
+                 r.seconds, r.min_height, r.max_height, r.max_height_error, r.max_tilt, r.drift);
+      std::fflush(stdout);
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    fmt::print("{}: worst pelvis height error {:.4f} m (tolerance {} m); {:.1f} s wall\n",
+               all_ok ? "OK" : "FAILED", worst, a->tolerance, wall);
+    if (video) {
+      if (!video->Finish(&error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+      fmt::print("video: {} ({} frames)\n", a->video, video->frame_count());
+    }
+    *exit_code = all_ok ? kOk : kFailedCheck;
+  });
+}
+
+void RegisterPool(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("pool", "Build the pool of balanced initial states for training");
+  auto robot_name = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto options = std::make_shared<control::PoolOptions>();
+  cmd->add_option("--robot", *robot_name, "Robot name or folder with robot.toml")->required();
+  cmd->add_option("--out", *out, "Pool file to write (JSON)")->required();
+  cmd->add_option("--count", options->count, "Number of states")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", options->seed, "Seed for the varied targets")->capture_default_str();
+  cmd->add_option("--settle", options->settle_seconds, "Balance time per state (s)")->capture_default_str();
+  cmd->callback([robot_name, out, options, exit_code] {
+    std::string error;
+    robot::RobotAsset asset;
+    std::unique_ptr<sim::World> world;
+    StandArgs none;
+    if (!MakeWorld(*robot_name, none, &asset, &world, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    control::StatePool pool;
+    const bool tty = ::isatty(STDOUT_FILENO);
+    static bool s_tty;
+    s_tty = tty;
+    auto progress = [](int done, int total) {
+      if (s_tty) {
+        fmt::print("\r  balanced {}/{}", done, total);
+      } else {
+        fmt::print("  balanced {}/{}\n", done, total);
+      }
+      std::fflush(stdout);
+    };
+    if (!control::BuildPool(*world, *options, &pool, &error, progress)) {
+      if (tty) fmt::print("\n");
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    if (tty) fmt::print("\n");
+    if (!control::SavePool(pool, *out, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    fmt::print("wrote {} balanced states of {} to {}\n", pool.states.size(), pool.robot, *out);
+  });
+}
+
+}  // namespace cascade::app

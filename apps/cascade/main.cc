@@ -1,0 +1,45 @@
+// cascade: learn, run and evaluate cascade walking controllers for bipeds in MuJoCo.
+#include <mujoco/mujoco.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "commands.h"
+
+namespace {
+
+// MuJoCo's default error handler waits for a key press; a CLI must fail fast instead.
+void MujocoError(const char* message) {
+  std::fprintf(stderr, "cascade: error: MuJoCo: %s\n", message);
+  std::exit(cascade::app::kError);
+}
+
+// Instabilities are detected through mjData warnings and reported by the caller.
+void MujocoWarning(const char*) {}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mju_user_error = MujocoError;
+  mju_user_warning = MujocoWarning;
+  CLI::App app{"cascade: learn robust velocity-commanded walking controllers for bipeds (MuJoCo)"};
+  app.set_version_flag("--version", std::string("cascade ") + CASCADE_VERSION + " (MuJoCo " + mj_versionString() + ")");
+  app.require_subcommand(1);
+  int exit_code = cascade::app::kOk;
+  cascade::app::RegisterInfo(app, &exit_code);
+  cascade::app::RegisterStand(app, &exit_code);
+  cascade::app::RegisterPool(app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "cascade: error: %s (see 'cascade --help')\n", e.what());
+    return cascade::app::kError;
+  }
+  return exit_code;
+}

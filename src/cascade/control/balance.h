@@ -1,0 +1,48 @@
+// A model-based standing balance controller for double support: joint PD holds the
+// posture while a desired wrench on the robot (COM position and base height by PD, plus
+// gravity; base orientation by PD) is shared between the two feet by weighted least
+// squares and mapped to joint torques through the feet's Jacobians (tau = -J^T F).
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <vector>
+
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/simulation.h"
+
+namespace cascade::control {
+
+/// What to hold. Offsets are in the heading frame relative to the feet midpoint.
+struct StandTarget {
+  double height_offset = 0;  ///< Base height above its nominal stance height (m).
+  double com_forward = 0; ///< COM offset ahead of the feet midpoint (m).
+  double com_left = 0;    ///< COM offset to the left (m).
+  double roll = 0;        ///< Base roll and pitch targets (rad).
+  double pitch = 0;
+  double yaw = 0;         ///< Heading to hold (rad).
+};
+
+class StandingController {
+ public:
+  /// Takes gains, posture (the stand keyframe) and indices from `sim`'s robot.
+  explicit StandingController(const sim::Simulation& sim);
+
+  void SetTarget(const StandTarget& target) { target_ = target; }
+  const StandTarget& target() const { return target_; }
+
+  /// Computes joint-side torques (one per actuator, MuJoCo order). Allocation-free.
+  void Compute(const mjModel* m, const mjData* d, const sim::Measurements& meas, double* torques);
+
+ private:
+  const robot::RobotIndex& index_;
+  const robot::RobotDescription& desc_;
+  StandTarget target_;
+  std::vector<double> posture_;  // Target joint angle per actuator.
+  std::vector<double> jacp_, jacr_;
+  bool point_feet_ = false;
+  bool planar_ = false;
+  double ground_offset_ = 0;  // Base height minus feet height at the keyframe.
+};
+
+}  // namespace cascade::control

@@ -1,0 +1,77 @@
+#include "cascade/mj/handles.h"
+
+#include <array>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace cascade::mj {
+namespace {
+
+// mjVFS is ~2 MB (fixed arrays), so it lives on the heap.
+struct VfsDeleter {
+  void operator()(mjVFS* vfs) const {
+    mj_deleteVFS(vfs);
+    delete vfs;
+  }
+};
+
+std::string FirstLine(const char* text) {
+  std::string s(text);
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  for (char& c : s) {
+    if (c == '\n') c = ' ';
+  }
+  return s;
+}
+
+}  // namespace
+
+LoadResult LoadXmlString(const std::string& xml, const std::string& name) {
+  std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
+  mj_defaultVFS(vfs.get());
+  const char* kVirtualName = "cascade_scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), kVirtualName, static_cast<int>(xml.size())) != 0) {
+    return {nullptr, name + ": cannot allocate the virtual file for MuJoCo"};
+  }
+  const int index = mj_findFileVFS(vfs.get(), kVirtualName);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  std::array<char, 1024> error{};
+  ModelPtr model(mj_loadXML(kVirtualName, vfs.get(), error.data(), static_cast<int>(error.size())));
+  if (!model) return {nullptr, name + ": " + FirstLine(error.data())};
+  if (error[0] != '\0') return {nullptr, name + ": MuJoCo warning: " + FirstLine(error.data())};
+  return {std::move(model), ""};
+}
+
+LoadResult LoadXmlFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {nullptr, path + ": cannot open model file"};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return LoadXmlString(text.str(), path);
+}
+
+DataPtr MakeData(const mjModel* model) { return DataPtr(mj_makeData(model)); }
+
+int Id(const mjModel* model, mjtObj type, const std::string& name) {
+  return mj_name2id(model, type, name.c_str());
+}
+
+void CopyState(const mjModel* model, const mjData* src, mjData* dst) {
+  dst->time = src->time;
+  std::memcpy(dst->qpos, src->qpos, sizeof(mjtNum) * model->nq);
+  std::memcpy(dst->qvel, src->qvel, sizeof(mjtNum) * model->nv);
+  if (model->na > 0) std::memcpy(dst->act, src->act, sizeof(mjtNum) * model->na);
+  if (model->nu > 0) std::memcpy(dst->ctrl, src->ctrl, sizeof(mjtNum) * model->nu);
+  std::memcpy(dst->qacc_warmstart, src->qacc_warmstart, sizeof(mjtNum) * model->nv);
+  std::memcpy(dst->qfrc_applied, src->qfrc_applied, sizeof(mjtNum) * model->nv);
+  std::memcpy(dst->xfrc_applied, src->xfrc_applied, sizeof(mjtNum) * 6 * model->nbody);
+}
+
+int WarningCount(const mjData* data) {
+  int total = 0;
+  for (int i = 0; i < mjNWARNING; ++i) total += data->warning[i].number;
+  return total;
+}
+
+}  // namespace cascade::mj

@@ -1,0 +1,11 @@
+# Offscreen video recording (hidden GLFW window + MuJoCo offscreen buffer +
+# ffmpeg) and the xvfb-run re-exec helper. Needs ffmpeg and, on headless
+# hosts, xvfb-run at run time; neither is needed to build.
+add_library(cascade_render video_recorder.cc display.cc)
+target_include_directories(cascade_render PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_compile_features(cascade_render PUBLIC cxx_std_20)
+# mujoco is PUBLIC because video_recorder.h exposes mjModel/mjData; GLFW and
+# GL stay private (the header only forward-declares GLFWwindow).
+target_link_libraries(cascade_render
+  PUBLIC mujoco::mujoco
+  PRIVATE glfw OpenGL::GL cascade_warnings)

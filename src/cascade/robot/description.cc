@@ -1,0 +1,346 @@
+#include "cascade/robot/description.h"
+
+#include <toml++/toml.h>
+
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+namespace cascade::robot {
+namespace {
+
+// Calls `visitor(key, field)` for every field of a description, in file order. Nested
+// collections go through visitor.Map / visitor.Array with a per-element callback.
+template <class V>
+void VisitSide(V& v, const std::string& p, SideJoints& s) {
+  v(p + "hip_roll", s.hip_roll);
+  v(p + "hip_yaw", s.hip_yaw);
+  v(p + "hip_pitch", s.hip_pitch);
+  v(p + "knee", s.knee);
+  v(p + "toe_pitch", s.toe_pitch);
+  v(p + "toe_roll", s.toe_roll);
+  v(p + "shoulder_roll", s.shoulder_roll);
+  v(p + "shoulder_pitch", s.shoulder_pitch);
+  v(p + "shoulder_yaw", s.shoulder_yaw);
+  v(p + "elbow", s.elbow);
+  v(p + "foot_body", s.foot_body);
+  v(p + "foot_site", s.foot_site);
+  v(p + "foot_geoms", s.foot_geoms);
+}
+
+template <class V>
+void VisitDescription(V& v, RobotDescription& d) {
+  v("robot.name", d.name);
+  v("robot.model", d.model_file);
+  v("robot.planar", d.planar);
+  v("robot.base_body", d.base_body);
+  v("robot.stand_keyframe", d.stand_keyframe);
+  v("robot.nominal_height", d.nominal_height);
+  v("robot.step_duration", d.step_duration);
+  v("robot.imu_site", d.imu_site);
+  v("robot.loop_joints", d.loop_joints);
+  VisitSide(v, "joints.left.", d.left);
+  VisitSide(v, "joints.right.", d.right);
+  v.Map("locked_joints", d.locked_joints);
+  v.Map("actuators", d.actuators, [](auto& e, const std::string& p, ActuatorSpec& a) {
+    e(p + "torque_limit", a.torque_limit);
+    e(p + "kp", a.kp);
+    e(p + "kd", a.kd);
+  });
+  v.Array("symmetry", d.symmetry, [](auto& e, const std::string& p, MirrorPair& m) {
+    e(p + "left", m.left);
+    e(p + "right", m.right);
+    e(p + "sign", m.sign);
+  });
+  v.Array("coupling", d.couplings, [](auto& e, const std::string& p, Coupling& c) {
+    e(p + "joint", c.joint);
+    e(p + "driver", c.driver);
+    e(p + "ratio", c.ratio);
+  });
+  RewardSpec& r = d.reward;
+  v("reward.rho_v", r.rho_v);
+  v("reward.epsilon", r.epsilon);
+  v("reward.e_vx", r.e_vx);
+  v("reward.e_vy", r.e_vy);
+  v("reward.height", r.height);
+  v("reward.e_qz", r.e_qz);
+  v("reward.rho_d", r.rho_d);
+  v("reward.com_radius", r.com_radius);
+  v("reward.feet_min", r.feet_min);
+  v("reward.feet_max", r.feet_max);
+  v("reward.weights", r.weights);
+  RegulatorSpec& g = d.regulator;
+  v("regulator.kp_hip_roll_swing", g.kp_hip_roll_swing);
+  v("regulator.kd_hip_roll_swing", g.kd_hip_roll_swing);
+  v("regulator.kp_hip_pitch_swing", g.kp_hip_pitch_swing);
+  v("regulator.kd_hip_pitch_swing", g.kd_hip_pitch_swing);
+  v("regulator.kp_toe_pitch_stance", g.kp_toe_pitch_stance);
+  v("regulator.kp_toe_roll_stance", g.kp_toe_roll_stance);
+  v("regulator.kp_torso_roll", g.kp_torso_roll);
+  v("regulator.kd_torso_roll", g.kd_torso_roll);
+  v("regulator.kp_torso_pitch", g.kp_torso_pitch);
+  v("regulator.kd_torso_pitch", g.kd_torso_pitch);
+  v("regulator.lambda_roll", g.lambda_roll);
+  v("regulator.lambda_pitch", g.lambda_pitch);
+  TerminationSpec& t = d.termination;
+  v("termination.max_roll", t.max_roll);
+  v("termination.max_pitch", t.max_pitch);
+  v("termination.max_yaw", t.max_yaw);
+  v("termination.max_roll_rate", t.max_roll_rate);
+  v("termination.max_pitch_rate", t.max_pitch_rate);
+  v("termination.max_yaw_rate", t.max_yaw_rate);
+  v("termination.min_height", t.min_height);
+  v("termination.max_height", t.max_height);
+  v("termination.feet_min", t.feet_min);
+  v("termination.feet_max", t.feet_max);
+  StandSpec& s = d.stand;
+  v("stand.kp_com", s.kp_com);
+  v("stand.kd_com", s.kd_com);
+  v("stand.kp_torso", s.kp_torso);
+  v("stand.kd_torso", s.kd_torso);
+  v("stand.kp_height", s.kp_height);
+  v("stand.kd_height", s.kd_height);
+  v("stand.foot_moment_weight", s.foot_moment_weight);
+}
+
+// Reads fields from a parsed table; remembers which keys it consumed so that every other
+// key in the file can be reported as unknown.
+class Reader {
+ public:
+  Reader(const toml::table& root, std::string file) : root_(root), file_(std::move(file)) {}
+
+  void operator()(const std::string& key, std::string& out) {
+    Read(key, [&](const toml::node& n) {
+      if (auto s = n.value_exact<std::string>()) {
+        out = *s;
+        return true;
+      }
+      return false;
+    }, "a string");
+  }
+  void operator()(const std::string& key, double& out) {
+    Read(key, [&](const toml::node& n) {
+      if (!n.is_number()) return false;
+      out = *n.value<double>();
+      return true;
+    }, "a number");
+  }
+  void operator()(const std::string& key, bool& out) {
+    Read(key, [&](const toml::node& n) {
+      if (auto b = n.value_exact<bool>()) {
+        out = *b;
+        return true;
+      }
+      return false;
+    }, "true or false");
+  }
+  void operator()(const std::string& key, std::vector<std::string>& out) {
+    Read(key, [&](const toml::node& n) {
+      const toml::array* a = n.as_array();
+      if (!a) return false;
+      std::vector<std::string> values;
+      for (const toml::node& e : *a) {
+        auto s = e.value_exact<std::string>();
+        if (!s) return false;
+        values.push_back(*s);
+      }
+      out = std::move(values);
+      return true;
+    }, "an array of strings");
+  }
+  template <size_t N>
+  void operator()(const std::string& key, std::array<double, N>& out) {
+    Read(key, [&](const toml::node& n) {
+      const toml::array* a = n.as_array();
+      if (!a || a->size() != N) return false;
+      for (size_t i = 0; i < N; ++i) {
+        if (!(*a)[i].is_number()) return false;
+        out[i] = *(*a)[i].value<double>();
+      }
+      return true;
+    }, "an array of " + std::to_string(N) + " numbers");
+  }
+  void Map(const std::string& key, std::map<std::string, double>& out) {
+    const toml::table* t = Table(key);
+    if (!t) return;
+    out.clear();
+    for (const auto& [name, node] : *t) {
+      std::string full = key + "." + std::string(name.str());
+      (*this)(full, out[std::string(name.str())]);
+    }
+  }
+  template <class T, class F>
+  void Map(const std::string& key, std::map<std::string, T>& out, F visit) {
+    const toml::table* t = Table(key);
+    if (!t) return;
+    out.clear();
+    for (const auto& [name, node] : *t) {
+      std::string full = key + "." + std::string(name.str());
+      if (!node.is_table()) {
+        Fail(full, "expected a table");
+        continue;
+      }
+      visit(*this, full + ".", out[std::string(name.str())]);
+    }
+  }
+  template <class T, class F>
+  void Array(const std::string& key, std::vector<T>& out, F visit) {
+    toml::node_view<const toml::node> n = root_.at_path(key);
+    if (!n) return;
+    const toml::array* a = n.as_array();
+    if (!a || !a->is_array_of_tables()) {
+      Fail(key, "expected an array of tables ([[" + key + "]])");
+      return;
+    }
+    out.assign(a->size(), T{});
+    for (size_t i = 0; i < a->size(); ++i) {
+      visit(*this, key + "[" + std::to_string(i) + "].", out[i]);
+    }
+  }
+
+  /// Reports the first key in the file that no field consumed.
+  void CheckUnknown() { Walk(root_, ""); }
+
+  const std::string& error() const { return error_; }
+
+ private:
+  template <class F>
+  void Read(const std::string& key, F parse, const std::string& expected) {
+    toml::node_view<const toml::node> n = root_.at_path(key);
+    if (!n) return;  // Absent: keep the default.
+    used_.insert(key);
+    if (!parse(*n.node())) Fail(key, "expected " + expected);
+  }
+  const toml::table* Table(const std::string& key) {
+    toml::node_view<const toml::node> n = root_.at_path(key);
+    if (!n) return nullptr;
+    if (!n.is_table()) {
+      Fail(key, "expected a table");
+      return nullptr;
+    }
+    return n.as_table();
+  }
+  void Walk(const toml::table& t, const std::string& prefix) {
+    for (const auto& [name, node] : t) {
+      std::string key = prefix + std::string(name.str());
+      if (used_.count(key)) continue;
+      if (const toml::table* sub = node.as_table()) {
+        Walk(*sub, key + ".");
+      } else if (const toml::array* a = node.as_array(); a && a->is_array_of_tables()) {
+        for (size_t i = 0; i < a->size(); ++i) {
+          Walk(*(*a)[i].as_table(), key + "[" + std::to_string(i) + "].");
+        }
+      } else {
+        Fail(key, "unknown key");
+      }
+    }
+  }
+  void Fail(const std::string& key, const std::string& problem) {
+    if (error_.empty()) error_ = file_ + ": " + key + ": " + problem;
+  }
+
+  const toml::table& root_;
+  std::string file_;
+  std::set<std::string> used_;
+  std::string error_;
+};
+
+// Builds a TOML table from the fields, creating sub-tables along dotted keys.
+class Writer {
+ public:
+  void operator()(const std::string& key, const std::string& v) { Put(key, v); }
+  void operator()(const std::string& key, double v) { Put(key, v); }
+  void operator()(const std::string& key, bool v) { Put(key, v); }
+  void operator()(const std::string& key, const std::vector<std::string>& v) {
+    toml::array a;
+    for (const auto& s : v) a.push_back(s);
+    Put(key, std::move(a));
+  }
+  template <size_t N>
+  void operator()(const std::string& key, const std::array<double, N>& v) {
+    toml::array a;
+    for (double x : v) a.push_back(x);
+    Put(key, std::move(a));
+  }
+  void Map(const std::string& key, std::map<std::string, double>& m) {
+    for (auto& [name, value] : m) Put(key + "." + name, value);
+  }
+  template <class T, class F>
+  void Map(const std::string& key, std::map<std::string, T>& m, F visit) {
+    for (auto& [name, value] : m) visit(*this, key + "." + name + ".", value);
+  }
+  template <class T, class F>
+  void Array(const std::string& key, std::vector<T>& items, F visit) {
+    toml::array a;
+    for (T& item : items) {
+      Writer element;
+      visit(element, "", item);
+      a.push_back(std::move(element.root_));
+    }
+    if (!a.empty()) Put(key, std::move(a));
+  }
+  const toml::table& root() const { return root_; }
+
+ private:
+  template <class T>
+  void Put(const std::string& key, T&& value) {
+    toml::table* t = &root_;
+    size_t start = 0;
+    for (size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
+      std::string part = key.substr(start, dot - start);
+      auto [it, inserted] = t->insert(part, toml::table{});
+      t = it->second.as_table();
+    }
+    t->insert_or_assign(key.substr(start), std::forward<T>(value));
+  }
+  toml::table root_;
+};
+
+}  // namespace
+
+bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out,
+                      std::string* error) {
+  toml::table parsed;
+  try {
+    parsed = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    *error = name + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
+    return false;
+  }
+  RobotDescription d;
+  Reader reader(parsed, name);
+  VisitDescription(reader, d);
+  if (reader.error().empty()) reader.CheckUnknown();
+  if (!reader.error().empty()) {
+    *error = reader.error();
+    return false;
+  }
+  *out = std::move(d);
+  return true;
+}
+
+bool ReadDescription(const std::string& path, RobotDescription* out, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = path + ": cannot open robot description";
+    return false;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!ParseDescription(text.str(), path, out, error)) return false;
+  const size_t slash = path.find_last_of('/');
+  out->folder = slash == std::string::npos ? "." : path.substr(0, slash);
+  return true;
+}
+
+std::string WriteDescription(const RobotDescription& description) {
+  RobotDescription copy = description;
+  Writer writer;
+  VisitDescription(writer, copy);
+  std::ostringstream out;
+  out << writer.root() << "\n";
+  return out.str();
+}
+
+}  // namespace cascade::robot

@@ -1,0 +1,147 @@
+// A robot description: everything the controller, trainer and evaluator need to know about
+// a biped beyond its MJCF, read from `robot.toml` beside the model. Plain structs with
+// defaults; one visitor (VisitDescription) both reads and writes them, so the file format
+// and the structs cannot drift apart.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace cascade::robot {
+
+/// Joint roles on one side of the robot. An empty name means the robot lacks that joint.
+struct SideJoints {
+  std::string hip_roll;
+  std::string hip_yaw;
+  std::string hip_pitch;
+  std::string knee;
+  std::string toe_pitch;  ///< Ankle/toe pitch (Cassie's toe motor; Digit's foot pitch).
+  std::string toe_roll;   ///< Ankle roll (Digit).
+  std::string shoulder_roll;
+  std::string shoulder_pitch;
+  std::string shoulder_yaw;
+  std::string elbow;
+  std::string foot_body;  ///< Body whose frame is the foot's orientation.
+  std::string foot_site;  ///< Site whose position is "the foot position" (sole centre).
+  std::vector<std::string> foot_geoms;  ///< Collision geoms that make up the sole.
+};
+
+/// Limits and PD gains of one actuator, joint side (N m, N m/rad, N m s/rad).
+struct ActuatorSpec {
+  double torque_limit = 0;
+  double kp = 0;
+  double kd = 0;
+};
+
+/// One mirrored joint pair: q_right ~ sign * q_left in the mirrored gait.
+struct MirrorPair {
+  std::string left;
+  std::string right;
+  double sign = 1;
+};
+
+/// A passive joint that, with its loop taken as rigid, moves as ratio x its driver
+/// (Cassie's and Digit's tarsus follows the knee through the achilles rod: ratio -1).
+struct Coupling {
+  std::string joint;
+  std::string driver;
+  double ratio = -1;
+};
+
+/// Weights and coefficients of the reward (13), Table 4. weights order:
+/// [r_vx, r_vy, r_h, r_u, r_CoM, r_ang, r_angvel, r_fd, r_stf].
+struct RewardSpec {
+  double rho_v = 1e-3;
+  double epsilon = 1e-5;
+  double e_vx = 0.1;
+  double e_vy = 0.2;
+  double height = 0.91;  ///< q_z^d, desired pelvis height (m).
+  double e_qz = 0.05;
+  double rho_d = 0.01;
+  double com_radius = 0.1;  ///< Radius of P about the feet midpoint (m).
+  double feet_min = 0.2;    ///< Delta_f min (m).
+  double feet_max = 0.4;    ///< Delta_f max (m).
+  std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
+};
+
+/// Feedback regulator gains, Table 7 (and the IK offsets lambda_r, lambda_p).
+struct RegulatorSpec {
+  double kp_hip_roll_swing = 1;
+  double kd_hip_roll_swing = 0.05;
+  double kp_hip_pitch_swing = 0.6;
+  double kd_hip_pitch_swing = 0.01;
+  double kp_toe_pitch_stance = 0;
+  double kp_toe_roll_stance = 0;
+  double kp_torso_roll = 100;
+  double kd_torso_roll = 20;
+  double kp_torso_pitch = 100;
+  double kd_torso_pitch = 20;
+  double lambda_roll = 0;
+  double lambda_pitch = 0;
+};
+
+/// Early termination bounds (27). Angles in rad, rates in rad/s, heights in m.
+struct TerminationSpec {
+  double max_roll = 0.5;
+  double max_pitch = 0.5;
+  double max_yaw = 0.5;
+  double max_roll_rate = 2;
+  double max_pitch_rate = 2;
+  double max_yaw_rate = 2;
+  double min_height = 0.8;
+  double max_height = 1.2;
+  double feet_min = 0.2;
+  double feet_max = 0.4;
+};
+
+/// Gains of the model-based standing balance controller (see control/balance.h).
+struct StandSpec {
+  double kp_com = 60;       ///< COM-over-feet feedback (1/s^2), through the ankles or hips.
+  double kd_com = 12;
+  double kp_torso = 200;    ///< Torso orientation PD on the hips (N m/rad).
+  double kd_torso = 20;
+  double kp_height = 40;    ///< Base height feedback (1/s^2).
+  double kd_height = 10;
+  double foot_moment_weight = 10;  ///< Cost of ankle moments against forces when sharing load.
+};
+
+/// The whole description of one robot.
+struct RobotDescription {
+  std::string name;
+  std::string model_file = "robot.xml";  ///< Relative to the description's folder.
+  bool planar = false;                   ///< Sagittal-plane robot (Rabbit): x components only.
+  std::string base_body;                 ///< The floating base (pelvis/torso).
+  std::string stand_keyframe = "stand";
+  double nominal_height = 1.0;  ///< Base height when standing on flat ground (m).
+  double step_duration = 0.4;   ///< T_step (s).
+  std::string imu_site;
+  SideJoints left;
+  SideJoints right;
+  std::vector<std::string> loop_joints;    ///< Loop-closing joints: not independent DoF.
+  std::map<std::string, double> locked_joints;  ///< Joints held at fixed angles (rad).
+  std::map<std::string, ActuatorSpec> actuators;  ///< Keyed by MJCF actuator name.
+  std::vector<MirrorPair> symmetry;
+  std::vector<Coupling> couplings;
+  RewardSpec reward;
+  RegulatorSpec regulator;
+  TerminationSpec termination;
+  StandSpec stand;
+
+  /// Folder the description was read from (not stored in the file).
+  std::string folder;
+};
+
+/// Reads `path` (a robot.toml). On failure returns false and sets `error` to one line:
+/// "<file>: <key>: <problem>". Unknown keys are errors, so typos do not pass silently.
+bool ReadDescription(const std::string& path, RobotDescription* out, std::string* error);
+
+/// Parses description text; `name` is used in messages.
+bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out,
+                      std::string* error);
+
+/// Writes a description as TOML text (the same keys ReadDescription accepts).
+std::string WriteDescription(const RobotDescription& description);
+
+}  // namespace cascade::robot

@@ -1,0 +1,341 @@
+#include "cascade/robot/robot_model.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "cascade/mj/handles.h"
+
+#ifndef CASCADE_SOURCE_MODELS_DIR
+#define CASCADE_SOURCE_MODELS_DIR ""
+#endif
+
+namespace cascade::robot {
+namespace fs = std::filesystem;
+namespace {
+
+// Collects the first validation failure as "<file>: <key>: <problem>".
+class Checker {
+ public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+  bool Fail(const std::string& key, const std::string& problem) {
+    if (error_.empty()) error_ = file_ + ": " + key + ": " + problem;
+    return false;
+  }
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+ private:
+  std::string file_;
+  std::string error_;
+};
+
+std::string Num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+bool ResolveJoint(const mjModel* m, const std::string& key, const std::string& name,
+                  JointIndex* out, Checker* check) {
+  if (name.empty()) return true;
+  const int id = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+  if (id < 0) return check->Fail(key, "no joint named '" + name + "' in the model");
+  if (m->jnt_type[id] != mjJNT_HINGE && m->jnt_type[id] != mjJNT_SLIDE) {
+    return check->Fail(key, "joint '" + name + "' must be a hinge or slide joint");
+  }
+  out->joint = id;
+  out->qpos = m->jnt_qposadr[id];
+  out->dof = m->jnt_dofadr[id];
+  for (int a = 0; a < m->nu; ++a) {
+    if (m->actuator_trntype[a] == mjTRN_JOINT && m->actuator_trnid[2 * a] == id) out->actuator = a;
+  }
+  return true;
+}
+
+bool ResolveSide(const mjModel* m, const std::string& p, const SideJoints& s, int base_body,
+                 SideIndex* out, Checker* check) {
+  ResolveJoint(m, p + "hip_roll", s.hip_roll, &out->hip_roll, check);
+  ResolveJoint(m, p + "hip_yaw", s.hip_yaw, &out->hip_yaw, check);
+  ResolveJoint(m, p + "hip_pitch", s.hip_pitch, &out->hip_pitch, check);
+  ResolveJoint(m, p + "knee", s.knee, &out->knee, check);
+  ResolveJoint(m, p + "toe_pitch", s.toe_pitch, &out->toe_pitch, check);
+  ResolveJoint(m, p + "toe_roll", s.toe_roll, &out->toe_roll, check);
+  ResolveJoint(m, p + "shoulder_roll", s.shoulder_roll, &out->shoulder_roll, check);
+  ResolveJoint(m, p + "shoulder_pitch", s.shoulder_pitch, &out->shoulder_pitch, check);
+  ResolveJoint(m, p + "shoulder_yaw", s.shoulder_yaw, &out->shoulder_yaw, check);
+  ResolveJoint(m, p + "elbow", s.elbow, &out->elbow, check);
+  if (!check->ok()) return false;
+  if (!out->hip_pitch.present()) return check->Fail(p + "hip_pitch", "required");
+  if (!out->knee.present()) return check->Fail(p + "knee", "required");
+
+  out->foot_body = mj_name2id(m, mjOBJ_BODY, s.foot_body.c_str());
+  if (s.foot_body.empty()) return check->Fail(p + "foot_body", "required");
+  if (out->foot_body < 0) return check->Fail(p + "foot_body", "no body named '" + s.foot_body + "'");
+  out->foot_site = mj_name2id(m, mjOBJ_SITE, s.foot_site.c_str());
+  if (s.foot_site.empty()) return check->Fail(p + "foot_site", "required");
+  if (out->foot_site < 0) return check->Fail(p + "foot_site", "no site named '" + s.foot_site + "'");
+  if (s.foot_geoms.empty()) return check->Fail(p + "foot_geoms", "at least one geom is required");
+  for (const std::string& g : s.foot_geoms) {
+    const int id = mj_name2id(m, mjOBJ_GEOM, g.c_str());
+    if (id < 0) return check->Fail(p + "foot_geoms", "no geom named '" + g + "'");
+    if (m->geom_conaffinity[id] == 0 && m->geom_contype[id] == 0) {
+      return check->Fail(p + "foot_geoms", "geom '" + g + "' has contype = conaffinity = 0: it never touches the ground");
+    }
+    out->foot_geoms.push_back(id);
+  }
+  // The leg's dofs: every dof on the path from the foot body up to (not including) the base.
+  for (int b = out->foot_body; b != base_body; b = m->body_parentid[b]) {
+    if (b == 0) return check->Fail(p + "foot_body", "'" + s.foot_body + "' is not below the base body");
+    for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+      for (int k = 0; k < (m->jnt_type[j] == mjJNT_BALL ? 3 : 1); ++k) {
+        out->leg_dofs.push_back(m->jnt_dofadr[j] + k);
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string& file,
+                  RobotIndex* out, std::string* error) {
+  Checker check(file);
+  RobotIndex index;
+  if (d.name.empty()) check.Fail("robot.name", "required");
+  index.base_body = mj_name2id(m, mjOBJ_BODY, d.base_body.c_str());
+  if (check.ok() && index.base_body <= 0) {
+    check.Fail("robot.base_body", "no body named '" + d.base_body + "' in the model");
+  }
+  if (check.ok() && m->body_parentid[index.base_body] != 0) {
+    check.Fail("robot.base_body", "'" + d.base_body + "' must be a child of the world body");
+  }
+  if (check.ok() && !d.imu_site.empty()) {
+    index.imu_site = mj_name2id(m, mjOBJ_SITE, d.imu_site.c_str());
+    if (index.imu_site < 0) check.Fail("robot.imu_site", "no site named '" + d.imu_site + "'");
+  }
+  if (check.ok()) {
+    index.stand_key = mj_name2id(m, mjOBJ_KEY, d.stand_keyframe.c_str());
+    if (index.stand_key < 0) {
+      check.Fail("robot.stand_keyframe", "no keyframe named '" + d.stand_keyframe + "'");
+    }
+  }
+  if (check.ok() && !(d.nominal_height > 0 && d.nominal_height < 5)) {
+    check.Fail("robot.nominal_height", "must be in (0, 5) m, got " + Num(d.nominal_height));
+  }
+  if (check.ok() && !(d.step_duration >= 0.1 && d.step_duration <= 2)) {
+    check.Fail("robot.step_duration", "must be in [0.1, 2] s, got " + Num(d.step_duration));
+  }
+  if (check.ok()) ResolveSide(m, "joints.left.", d.left, index.base_body, &index.side[kLeft], &check);
+  if (check.ok()) ResolveSide(m, "joints.right.", d.right, index.base_body, &index.side[kRight], &check);
+  for (const std::string& j : d.loop_joints) {
+    if (check.ok() && mj_name2id(m, mjOBJ_JOINT, j.c_str()) < 0) {
+      check.Fail("robot.loop_joints", "no joint named '" + j + "'");
+    }
+  }
+
+  // Actuators: the description lists every model actuator, each driving one joint.
+  if (check.ok() && d.actuators.size() != static_cast<size_t>(m->nu)) {
+    check.Fail("actuators", "the model has " + std::to_string(m->nu) + " actuators, the description lists " +
+                                std::to_string(d.actuators.size()));
+  }
+  for (const auto& [name, spec] : d.actuators) {
+    if (!check.ok()) break;
+    const std::string key = "actuators." + name;
+    const int a = mj_name2id(m, mjOBJ_ACTUATOR, name.c_str());
+    if (a < 0) {
+      check.Fail(key, "no actuator named '" + name + "' in the model");
+      break;
+    }
+    if (m->actuator_trntype[a] != mjTRN_JOINT) {
+      check.Fail(key, "must drive a joint directly");
+      break;
+    }
+    const double gear = m->actuator_gear[6 * a];
+    const double model_limit = m->actuator_ctrllimited[a]
+                                   ? gear * std::max(std::abs(m->actuator_ctrlrange[2 * a]),
+                                                     std::abs(m->actuator_ctrlrange[2 * a + 1]))
+                                   : INFINITY;
+    if (!(spec.torque_limit > 0)) {
+      check.Fail(key + ".torque_limit", "must be positive, got " + Num(spec.torque_limit));
+    } else if (spec.torque_limit > model_limit * (1 + 1e-6)) {
+      check.Fail(key + ".torque_limit", Num(spec.torque_limit) + " N m exceeds the model's gear x ctrlrange = " +
+                                            Num(model_limit) + " N m");
+    } else if (!(spec.kp >= 0) || !(spec.kd >= 0)) {
+      check.Fail(key, "kp and kd must be >= 0");
+    }
+  }
+  if (check.ok()) {
+    index.actuators.resize(m->nu);
+    for (int a = 0; a < m->nu; ++a) {
+      ActuatorIndex& ai = index.actuators[a];
+      ai.name = mj_id2name(m, mjOBJ_ACTUATOR, a);
+      ai.joint = m->actuator_trnid[2 * a];
+      ai.qpos = m->jnt_qposadr[ai.joint];
+      ai.dof = m->jnt_dofadr[ai.joint];
+      ai.gear = m->actuator_gear[6 * a];
+      const ActuatorSpec& spec = d.actuators.at(ai.name);
+      ai.torque_limit = spec.torque_limit;
+      ai.kp = spec.kp;
+      ai.kd = spec.kd;
+    }
+  }
+  for (const auto& [name, angle] : d.locked_joints) {
+    if (!check.ok()) break;
+    JointIndex j;
+    ResolveJoint(m, "locked_joints." + name, name, &j, &check);
+    if (check.ok() && j.actuator < 0) check.Fail("locked_joints." + name, "joint has no actuator to hold it");
+    if (check.ok()) {
+      index.locked_actuators.push_back(j.actuator);
+      index.locked_angles.push_back(angle);
+    }
+  }
+
+  for (size_t i = 0; i < d.couplings.size() && check.ok(); ++i) {
+    const Coupling& c = d.couplings[i];
+    const std::string key = "coupling[" + std::to_string(i) + "]";
+    JointIndex passive, driver;
+    ResolveJoint(m, key + ".joint", c.joint, &passive, &check);
+    ResolveJoint(m, key + ".driver", c.driver, &driver, &check);
+    if (check.ok() && (!passive.present() || !driver.present())) check.Fail(key, "joint and driver are required");
+    if (check.ok() && driver.actuator < 0) check.Fail(key + ".driver", "'" + c.driver + "' has no actuator");
+    if (check.ok() && !(std::abs(c.ratio) > 0 && std::abs(c.ratio) < 10)) {
+      check.Fail(key + ".ratio", "must be non-zero with |ratio| < 10, got " + Num(c.ratio));
+    }
+    if (check.ok()) index.couplings.push_back({passive.dof, driver.dof, c.ratio});
+  }
+
+  // Symmetry: each pair names two joints; each joint at most once; sign is +1 or -1.
+  std::set<std::string> seen;
+  for (size_t i = 0; i < d.symmetry.size() && check.ok(); ++i) {
+    const MirrorPair& p = d.symmetry[i];
+    const std::string key = "symmetry[" + std::to_string(i) + "]";
+    for (const std::string& j : {p.left, p.right}) {
+      if (mj_name2id(m, mjOBJ_JOINT, j.c_str()) < 0) {
+        check.Fail(key, "no joint named '" + j + "'");
+        break;
+      }
+      if (!seen.insert(j).second) {
+        check.Fail(key, "joint '" + j + "' appears in more than one pair");
+        break;
+      }
+    }
+    if (check.ok() && p.sign != 1 && p.sign != -1) {
+      check.Fail(key + ".sign", "must be 1 or -1, got " + Num(p.sign));
+    }
+  }
+
+  const RewardSpec& r = d.reward;
+  if (check.ok() && !(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");
+  if (check.ok() && !(r.height > 0)) check.Fail("reward.height", "must be positive");
+  if (check.ok() && !(r.e_vx > 0 && r.e_vy > 0 && r.e_qz > 0)) check.Fail("reward", "e_vx, e_vy and e_qz must be positive");
+  for (size_t i = 0; i < r.weights.size() && check.ok(); ++i) {
+    if (!std::isfinite(r.weights[i])) check.Fail("reward.weights", "entry " + std::to_string(i) + " is not finite");
+  }
+  const TerminationSpec& t = d.termination;
+  if (check.ok() && !(t.min_height < t.max_height)) {
+    check.Fail("termination.min_height", Num(t.min_height) + " must be below termination.max_height " + Num(t.max_height));
+  }
+  if (check.ok() && !(t.min_height < d.nominal_height && d.nominal_height < t.max_height)) {
+    check.Fail("robot.nominal_height", Num(d.nominal_height) + " lies outside the termination height bounds");
+  }
+  if (check.ok() && !(t.feet_min < t.feet_max)) check.Fail("termination.feet_min", "must be below termination.feet_max");
+  if (check.ok() && !(t.max_roll > 0 && t.max_pitch > 0 && t.max_yaw > 0 && t.max_roll_rate > 0 &&
+                      t.max_pitch_rate > 0 && t.max_yaw_rate > 0)) {
+    check.Fail("termination", "angle and rate bounds must be positive");
+  }
+  if (!check.ok()) {
+    *error = check.error();
+    return false;
+  }
+  index.total_mass = mj_getTotalmass(m);
+  *out = std::move(index);
+  return true;
+}
+
+int IndependentDofs(const RobotDescription& d, const mjModel* m) {
+  int dofs = m->nv;
+  for (const std::string& name : d.loop_joints) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+    if (j < 0) continue;
+    dofs -= m->jnt_type[j] == mjJNT_BALL ? 3 : (m->jnt_type[j] == mjJNT_FREE ? 6 : 1);
+  }
+  return dofs;
+}
+
+std::vector<std::string> ModelSearchPath() {
+  std::vector<std::string> path;
+  if (const char* env = std::getenv("CASCADE_MODELS"); env && *env) path.emplace_back(env);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    path.push_back((exe.parent_path() / "../share/cascade/models").lexically_normal().string());
+    path.push_back((exe.parent_path() / "models").string());
+  }
+  if (*CASCADE_SOURCE_MODELS_DIR) path.emplace_back(CASCADE_SOURCE_MODELS_DIR);
+  return path;
+}
+
+bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* error) {
+  fs::path toml_path;
+  std::error_code ec;
+  if (fs::is_directory(name_or_path, ec)) {
+    toml_path = fs::path(name_or_path) / "robot.toml";
+  } else if (fs::is_regular_file(name_or_path, ec)) {
+    toml_path = name_or_path;
+  } else if (name_or_path.find('/') == std::string::npos) {
+    std::vector<std::string> available;
+    for (const std::string& dir : ModelSearchPath()) {
+      if (fs::is_regular_file(fs::path(dir) / name_or_path / "robot.toml", ec)) {
+        toml_path = fs::path(dir) / name_or_path / "robot.toml";
+        break;
+      }
+      for (const auto& entry : fs::directory_iterator(dir, ec)) {
+        if (fs::is_regular_file(entry.path() / "robot.toml", ec)) {
+          available.push_back(entry.path().filename().string());
+        }
+      }
+    }
+    if (toml_path.empty()) {
+      std::string list;
+      std::set<std::string> unique(available.begin(), available.end());
+      for (const std::string& a : unique) list += (list.empty() ? "" : ", ") + a;
+      *error = "unknown robot '" + name_or_path + "' (available: " + (list.empty() ? "none found" : list) +
+               "; or give a folder holding robot.toml)";
+      return false;
+    }
+  } else {
+    *error = name_or_path + ": no such robot folder or robot.toml";
+    return false;
+  }
+
+  RobotAsset asset;
+  asset.description_path = toml_path.string();
+  if (!ReadDescription(asset.description_path, &asset.description, error)) return false;
+  asset.model_path = (toml_path.parent_path() / asset.description.model_file).string();
+  std::ifstream in(asset.model_path, std::ios::binary);
+  if (!in) {
+    *error = asset.description_path + ": robot.model: cannot open '" + asset.model_path + "'";
+    return false;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  asset.model_xml = text.str();
+
+  mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
+  if (!loaded.model) {
+    *error = loaded.error;
+    return false;
+  }
+  RobotIndex index;
+  if (!ResolveIndex(asset.description, loaded.model.get(), asset.description_path, &index, error)) {
+    return false;
+  }
+  *out = std::move(asset);
+  return true;
+}
+
+}  // namespace cascade::robot

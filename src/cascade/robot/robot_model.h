@@ -1,0 +1,94 @@
+// A robot ready to simulate: its description, its MJCF text, and the description's names
+// resolved to MuJoCo indices (and checked) for one compiled model.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cascade/robot/description.h"
+
+namespace cascade::robot {
+
+enum Side { kLeft = 0, kRight = 1 };
+
+/// Where one joint lives in a compiled model; -1 where absent.
+struct JointIndex {
+  int joint = -1;
+  int qpos = -1;
+  int dof = -1;
+  int actuator = -1;  ///< Actuator that drives this joint, if any.
+  bool present() const { return joint >= 0; }
+};
+
+/// Resolved joint roles and foot objects of one side.
+struct SideIndex {
+  JointIndex hip_roll, hip_yaw, hip_pitch, knee, toe_pitch, toe_roll;
+  JointIndex shoulder_roll, shoulder_pitch, shoulder_yaw, elbow;
+  int foot_body = -1;
+  int foot_site = -1;
+  std::vector<int> foot_geoms;
+  std::vector<int> leg_dofs;  ///< Every dof between the base and the foot body.
+};
+
+/// Per actuator: the joint it drives, its gear and the description's limits and gains.
+struct ActuatorIndex {
+  std::string name;
+  int joint = -1;
+  int qpos = -1;
+  int dof = -1;
+  double gear = 1;
+  double torque_limit = 0;  ///< Joint side.
+  double kp = 0;
+  double kd = 0;
+};
+
+/// A passive dof that moves as ratio x the driver dof (rigid-loop approximation).
+struct CouplingIndex {
+  int dof = -1;
+  int driver_dof = -1;
+  double ratio = 0;
+};
+
+/// All indices the controller and simulation use, for one compiled model.
+struct RobotIndex {
+  int base_body = -1;
+  int imu_site = -1;
+  int stand_key = -1;
+  std::array<SideIndex, 2> side;
+  std::vector<ActuatorIndex> actuators;  ///< In MuJoCo actuator order.
+  std::vector<int> locked_actuators;     ///< Actuators of locked joints.
+  std::vector<double> locked_angles;
+  std::vector<CouplingIndex> couplings;
+  double total_mass = 0;
+};
+
+/// Resolves and validates `d` against `m`. `file` names the description in messages.
+bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string& file,
+                  RobotIndex* out, std::string* error);
+
+/// A robot loaded from its folder: description plus MJCF (not yet compiled with terrain).
+struct RobotAsset {
+  RobotDescription description;
+  std::string description_path;
+  std::string model_path;
+  std::string model_xml;
+};
+
+/// Finds a robot by name (a folder under the model search path) or by path (a folder
+/// holding robot.toml, or the .toml itself), reads the description and the MJCF, compiles
+/// it once on flat ground and validates every name and number. One-line error on failure.
+bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* error);
+
+/// The folders searched for robots by name: $CASCADE_MODELS, then the installed and the
+/// source `models/` folders.
+std::vector<std::string> ModelSearchPath();
+
+/// Number of independent degrees of freedom as the paper counts them: nv minus the dofs
+/// of loop-closing joints.
+int IndependentDofs(const RobotDescription& d, const mjModel* m);
+
+}  // namespace cascade::robot

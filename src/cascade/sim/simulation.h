@@ -1,0 +1,161 @@
+// The simulation core: a World (robot + terrain compiled once, const, shared by threads)
+// and a Simulation (one per thread: its own mjData and, for dynamics randomization, its
+// own copy of the model). Measurements are what a controller may read.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cascade/mj/handles.h"
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/terrain.h"
+
+namespace cascade::sim {
+
+using Vec3 = std::array<double, 3>;
+
+/// A robot on a terrain, compiled. Immutable after Create.
+class World {
+ public:
+  /// Compiles `robot` with `terrain`; one-line error on failure.
+  static std::unique_ptr<World> Create(const robot::RobotAsset& robot, const TerrainSpec& terrain,
+                                       std::string* error);
+
+  const mjModel* model() const { return model_.get(); }
+  const robot::RobotDescription& description() const { return description_; }
+  const robot::RobotIndex& index() const { return index_; }
+  const TerrainSpec& terrain() const { return terrain_; }
+  const TerrainHeight& height() const { return height_; }
+
+ private:
+  World(const TerrainSpec& terrain) : terrain_(terrain), height_(terrain) {}
+  mj::ModelPtr model_;
+  robot::RobotDescription description_;
+  robot::RobotIndex index_;
+  TerrainSpec terrain_;
+  TerrainHeight height_;
+};
+
+/// Table 5 dynamics randomization and the sim-to-real options.
+struct SimOptions {
+  double mass_scale_min = 1, mass_scale_max = 1;  ///< Link mass factor range.
+  double com_scale_min = 1, com_scale_max = 1;    ///< Link COM offset factor range.
+  int torque_delay_steps = 0;   ///< Commanded torques reach the joints this many steps late.
+  double noise_joint_pos = 0;   ///< Std-dev of joint position noise (rad).
+  double noise_joint_vel = 0;   ///< Std-dev of joint velocity noise (rad/s).
+  double noise_orientation = 0; ///< Std-dev of roll/pitch/yaw noise (rad).
+  double noise_gyro = 0;        ///< Std-dev of angular rate noise (rad/s).
+  double noise_velocity = 0;    ///< Std-dev of base linear velocity noise (m/s).
+  uint64_t noise_seed = 0;
+
+  /// Table 5 ranges: mass x[0.85, 1.15], COM x[0.95, 1.05].
+  static SimOptions Table5() {
+    SimOptions o;
+    o.mass_scale_min = 0.85;
+    o.mass_scale_max = 1.15;
+    o.com_scale_min = 0.95;
+    o.com_scale_max = 1.05;
+    return o;
+  }
+};
+
+/// One foot as seen by the controller.
+struct FootState {
+  Vec3 position{};              ///< Sole centre (the description's foot site), world.
+  std::array<double, 9> rotation{};  ///< Foot frame, row-major world-from-foot.
+  Vec3 linear_velocity{};       ///< World.
+  Vec3 angular_velocity{};      ///< World.
+  Vec3 grf{};                   ///< Estimated ground reaction force on the foot, world (N).
+  bool contact = false;
+};
+
+/// What the controller reads each tick. Layout of `rpy`: roll, pitch, yaw (ZYX Euler).
+struct Measurements {
+  double time = 0;
+  Vec3 base_position{};
+  Vec3 base_velocity_world{};
+  Vec3 base_velocity_heading{};  ///< World velocity rotated into the yaw (heading) frame.
+  Vec3 rpy{};
+  Vec3 angular_velocity_heading{};  ///< Base angular velocity in the heading frame.
+  std::array<double, 9> base_rotation{};  ///< Row-major world-from-base.
+  std::array<FootState, 2> foot{};  ///< Indexed by robot::Side.
+  Vec3 com{};
+  Vec3 com_velocity{};
+  std::vector<double> qpos;  ///< Generalized positions, with joint noise (nq).
+  std::vector<double> qvel;  ///< Generalized velocities, with joint noise (nv).
+};
+
+/// A saved physical state (enough to restart bit-identically).
+struct State {
+  double time = 0;
+  std::vector<double> qpos;
+  std::vector<double> qvel;
+};
+
+/// Per-thread simulation of one World.
+class Simulation {
+ public:
+  Simulation(const World& world, const SimOptions& options = {});
+
+  /// Resets to the robot's standing keyframe, placed on the terrain at (x, y) with heading.
+  void ResetToStand(double x = 0, double y = 0, double yaw = 0);
+  /// Resets to a saved state.
+  void Reset(const State& state);
+  /// Saves the current state.
+  State Save() const;
+
+  /// Draws new link masses and COMs from the option ranges (Table 5), from `seed`.
+  void Randomize(uint64_t seed);
+  /// Returns to the nominal model.
+  void RestoreNominal();
+
+  /// Sets joint-side torques, one per actuator in MuJoCo order; clipped to the limits and
+  /// delayed by `torque_delay_steps`. Allocation-free.
+  void SetTorques(const double* torques);
+
+  /// Pushes the base body with a world-frame force (N) at its COM for `duration` s.
+  void Push(const Vec3& force, double duration, const Vec3& torque = {0, 0, 0});
+
+  /// Advances one time step.
+  void Step();
+
+  /// Refreshes and returns the measurements of the current state. Allocation-free.
+  const Measurements& Measure();
+
+  /// True when the state holds NaN/Inf or MuJoCo counted an instability.
+  bool Unstable() const;
+
+  const mjModel* model() const { return model_; }
+  mjData* data() { return data_.get(); }
+  const mjData* data() const { return data_.get(); }
+  const World& world() const { return world_; }
+  const robot::RobotIndex& index() const { return world_.index(); }
+  const robot::RobotDescription& description() const { return world_.description(); }
+  double time() const { return data_->time; }
+
+ private:
+  const World& world_;
+  SimOptions options_;
+  mj::ModelPtr own_model_;  // Private copy when randomization is on.
+  mjModel* model_;
+  mj::DataPtr data_;
+  std::vector<double> nominal_mass_, nominal_inertia_, nominal_ipos_;
+  std::vector<double> delay_line_;  // (torque_delay_steps + 1) x nu ring buffer.
+  int delay_head_ = 0;
+  Vec3 push_force_{}, push_torque_{};
+  double push_until_ = -1;
+  Measurements meas_;
+  std::mt19937_64 noise_rng_;
+  std::normal_distribution<double> normal_{0, 1};
+};
+
+/// ZYX roll, pitch, yaw of a row-major rotation matrix.
+Vec3 RollPitchYaw(const double* rotation);
+
+}  // namespace cascade::sim
