@@ -51,6 +51,7 @@ struct StandArgs {
   std::string pool;
   int state = -1;
   std::string video;
+  std::string csv;
   int delay = 0;
   double tolerance = 0.03;
 };
@@ -67,7 +68,7 @@ struct StandResult {
 };
 
 StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seconds,
-                      render::VideoRecorder* video, double time_offset) {
+                      render::VideoRecorder* video, double time_offset, std::FILE* csv) {
   if (start) {
     sim.Reset(*start);
   } else {
@@ -94,6 +95,12 @@ StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seco
       break;
     }
     controller.Compute(sim.model(), sim.data(), m, torques.data());
+    if (csv && i % 20 == 0) {
+      fmt::print(csv, "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.2f},{:.2f}\n",
+                 time_offset + m.time, m.base_position[0], m.base_position[1], height, m.rpy[0], m.rpy[1], m.rpy[2],
+                 m.com[0], m.com[1], m.foot[0].position[0], m.foot[0].position[1], m.foot[1].position[0],
+                 m.foot[1].position[1], m.com_velocity[0], m.com_velocity[1], m.foot[0].grf[2], m.foot[1].grf[2]);
+    }
     sim.SetTorques(torques.data());
     sim.Step();
     r.seconds = sim.time() - (start ? start->time : 0);
@@ -183,6 +190,7 @@ void RegisterStand(CLI::App& app, int* exit_code) {
   cmd->add_option("--delay", a->delay, "Actuator torque delay (simulation steps)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--tolerance", a->tolerance, "Allowed pelvis height deviation from nominal (m)")->capture_default_str();
   cmd->add_option("--video", a->video, "Record an MP4 (rendered offscreen; no display needed)");
+  cmd->add_option("--csv", a->csv, "Write a time series (every 10 ms) to this CSV file");
   cmd->callback([a, exit_code] {
     std::string error;
     if (!a->video.empty() && !render::EnsureDisplay(0, nullptr)) {
@@ -246,12 +254,23 @@ void RegisterStand(CLI::App& app, int* exit_code) {
                sim::DescribeTerrain(world->terrain()),
                a->randomize >= 0 ? fmt::format(", randomized (seed {})", a->randomize) : "", runs,
                runs == 1 ? "" : "s");
+    std::FILE* csv = nullptr;
+    if (!a->csv.empty()) {
+      csv = std::fopen(a->csv.c_str(), "w");
+      if (!csv) {
+        PrintError(a->csv + ": cannot write");
+        *exit_code = kError;
+        return;
+      }
+      fmt::print(csv, "t,base_x,base_y,height,roll,pitch,yaw,com_x,com_y,left_x,left_y,right_x,right_y,com_vx,com_vy,"
+                      "grf_left_z,grf_right_z\n");
+    }
     bool all_ok = true;
     double worst = 0;
     const auto wall_start = std::chrono::steady_clock::now();
     for (size_t i = 0; i < runs; ++i) {
       const StandResult r = StandOnce(sim, starts.empty() ? nullptr : &starts[i], a->seconds, video.get(),
-                                      static_cast<double>(i) * a->seconds);
+                                      static_cast<double>(i) * a->seconds, csv);
       const bool ok = !r.fell && r.max_height_error <= a->tolerance;
       all_ok = all_ok && ok;
       worst = std::max(worst, r.max_height_error);
@@ -261,6 +280,7 @@ void RegisterStand(CLI::App& app, int* exit_code) {
                  r.seconds, r.min_height, r.max_height, r.max_height_error, r.max_tilt, r.drift);
       std::fflush(stdout);
     }
+    if (csv) std::fclose(csv);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     fmt::print("{}: worst pelvis height error {:.4f} m (tolerance {} m); {:.1f} s wall\n",
                all_ok ? "OK" : "FAILED", worst, a->tolerance, wall);

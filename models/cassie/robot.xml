@@ -15,7 +15,8 @@
 -->
 <mujoco model="cassie">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="0.0005" iterations="50" solver="Newton"/>
+  <!-- Elliptic friction cones with impratio 10: stiff friction, so standing feet do not creep. -->
+  <option timestep="0.0005" iterations="50" solver="Newton" cone="elliptic" impratio="10"/>
 
   <visual>
     <headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6" specular="0.1 0.1 0.1"/>

@@ -23,7 +23,8 @@
 -->
 <mujoco model="digit">
   <compiler angle="degree" eulerseq="xyz" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="0.0005" iterations="50" solver="Newton"/>
+  <!-- Elliptic friction cones with impratio 10: stiff friction, so standing feet do not creep. -->
+  <option timestep="0.0005" iterations="50" solver="Newton" cone="elliptic" impratio="10"/>
   <size njmax="1000" nconmax="200"/>
 
   <visual>

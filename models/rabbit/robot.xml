@@ -10,7 +10,8 @@
      as the boom does on the real robot. -->
 <mujoco model="rabbit">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.0005" iterations="50" solver="Newton"/>
+  <!-- Elliptic friction cones with impratio 10: stiff friction, so standing feet do not creep. -->
+  <option timestep="0.0005" iterations="50" solver="Newton" cone="elliptic" impratio="10"/>
   <size nuser_geom="0"/>
   <visual>
     <global offwidth="1280" offheight="720"/>

@@ -85,18 +85,28 @@ void StandingController::Compute(const mjModel* m, const mjData* d, const sim::M
   }
 
   // 3. Share it between the feet: x = [f_l, m_l, f_r, m_r], G x = wrench, min x' D x.
+  // A foot can only take moments its sole supports: none for a point foot, none about
+  // the long axis of a line (capsule) foot, any for a flat foot.
   Eigen::Matrix<double, 6, 12> G = Eigen::Matrix<double, 6, 12>::Zero();
-  Eigen::Matrix<double, 12, 1> inv_cost;
-  const double moment_cost = point_feet_ ? 1e8 : g.foot_moment_weight;
+  Eigen::Matrix<double, 12, 12> inv_cost = Eigen::Matrix<double, 12, 12>::Zero();
+  constexpr double kUnsupported = 1e-8;
   for (int side = 0; side < 2; ++side) {
     const Eigen::Vector3d r = (side == 0 ? foot_l : foot_r) - com;
     G.block<3, 3>(0, 6 * side).setIdentity();
     Skew(r, G.block<3, 3>(3, 6 * side));
     G.block<3, 3>(3, 6 * side + 3).setIdentity();
-    inv_cost.segment<3>(6 * side).setConstant(1.0);
-    inv_cost.segment<3>(6 * side + 3).setConstant(1.0 / moment_cost);
+    inv_cost.block<3, 3>(6 * side, 6 * side).setIdentity();
+    Eigen::Matrix3d moment = Eigen::Matrix3d::Identity() / g.foot_moment_weight;
+    const int geom = index_.side[side].foot_geoms.front();
+    if (point_feet_) {
+      moment = Eigen::Matrix3d::Identity() * kUnsupported;
+    } else if (m->geom_type[geom] == mjGEOM_CAPSULE) {
+      const Eigen::Vector3d axis(d->geom_xmat[9 * geom + 2], d->geom_xmat[9 * geom + 5], d->geom_xmat[9 * geom + 8]);
+      moment -= (1 / g.foot_moment_weight - kUnsupported) * axis * axis.transpose();
+    }
+    inv_cost.block<3, 3>(6 * side + 3, 6 * side + 3) = moment;
   }
-  const Eigen::Matrix<double, 12, 6> DinvGt = inv_cost.asDiagonal() * G.transpose();
+  const Eigen::Matrix<double, 12, 6> DinvGt = inv_cost * G.transpose();
   Eigen::Matrix<double, 6, 6> A = G * DinvGt;
   A.diagonal().array() += 1e-9 * A.diagonal().maxCoeff();
   const Eigen::Matrix<double, 12, 1> x = DinvGt * A.ldlt().solve(wrench);
