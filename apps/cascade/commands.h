@@ -12,6 +12,12 @@ enum ExitCode { kOk = 0, kError = 1, kFailedCheck = 3 };
 void RegisterInfo(CLI::App& app, int* exit_code);
 void RegisterStand(CLI::App& app, int* exit_code);
 void RegisterPool(CLI::App& app, int* exit_code);
+void RegisterBench(CLI::App& app, int* exit_code);
+
+/// The process's own command line, kept so a subcommand can re-run itself under xvfb-run.
+void SetCommandLine(int argc, char** argv);
+/// Ensures a display for offscreen rendering (re-executes under xvfb-run when there is none).
+bool EnsureDisplayForVideo();
 
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);

@@ -20,6 +20,18 @@ namespace cascade::app {
 void PrintError(const std::string& message) { fmt::print(stderr, "cascade: error: {}\n", message); }
 
 namespace {
+int g_argc = 0;
+char** g_argv = nullptr;
+}  // namespace
+
+void SetCommandLine(int argc, char** argv) {
+  g_argc = argc;
+  g_argv = argv;
+}
+
+bool EnsureDisplayForVideo() { return render::EnsureDisplay(g_argc, g_argv); }
+
+namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -193,7 +205,7 @@ void RegisterStand(CLI::App& app, int* exit_code) {
   cmd->add_option("--csv", a->csv, "Write a time series (every 10 ms) to this CSV file");
   cmd->callback([a, exit_code] {
     std::string error;
-    if (!a->video.empty() && !render::EnsureDisplay(0, nullptr)) {
+    if (!a->video.empty() && !EnsureDisplayForVideo()) {
       *exit_code = kError;
       return;
     }
@@ -341,6 +353,69 @@ void RegisterPool(CLI::App& app, int* exit_code) {
       return;
     }
     fmt::print("wrote {} balanced states of {} to {}\n", pool.states.size(), pool.robot, *out);
+  });
+}
+
+void RegisterBench(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("bench", "Measure simulation speed on one core: raw mj_step and a full standing tick");
+  auto robot_name = std::make_shared<std::string>();
+  auto seconds = std::make_shared<double>(2.0);
+  auto repetitions = std::make_shared<int>(5);
+  cmd->add_option("--robot", *robot_name, "Robot name or folder with robot.toml")->required();
+  cmd->add_option("--seconds", *seconds, "Simulated seconds per repetition")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--repetitions", *repetitions, "Repetitions (the median is reported)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->callback([robot_name, seconds, repetitions, exit_code] {
+    std::string error;
+    robot::RobotAsset asset;
+    std::unique_ptr<sim::World> world;
+    StandArgs none;
+    if (!MakeWorld(*robot_name, none, &asset, &world, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    sim::Simulation sim(*world);
+    control::StandingController controller(sim);
+    const mjModel* m = sim.model();
+    const long steps = std::lround(*seconds / m->opt.timestep);
+    std::vector<double> torques(m->nu), ctrl(static_cast<size_t>(steps) * m->nu);
+    // Record the standing controller's ctrl, then replay it with only mj_step timed.
+    sim.ResetToStand();
+    for (long i = 0; i < steps; ++i) {
+      controller.Compute(m, sim.data(), sim.Measure(), torques.data());
+      sim.SetTorques(torques.data());
+      std::copy(sim.data()->ctrl, sim.data()->ctrl + m->nu, ctrl.begin() + i * m->nu);
+      sim.Step();
+    }
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    std::vector<double> raw, tick;
+    for (int r = 0; r < *repetitions; ++r) {
+      sim.ResetToStand();
+      auto t0 = std::chrono::steady_clock::now();
+      for (long i = 0; i < steps; ++i) {
+        std::copy(ctrl.begin() + i * m->nu, ctrl.begin() + (i + 1) * m->nu, sim.data()->ctrl);
+        mj_step(m, sim.data());
+      }
+      raw.push_back(static_cast<double>(steps) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      sim.ResetToStand();
+      t0 = std::chrono::steady_clock::now();
+      for (long i = 0; i < steps; ++i) {
+        controller.Compute(m, sim.data(), sim.Measure(), torques.data());
+        sim.SetTorques(torques.data());
+        sim.Step();
+      }
+      tick.push_back(static_cast<double>(steps) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    const double raw_median = median(raw), tick_median = median(tick);
+    fmt::print("{}: {} steps of {} ms, {} repetitions, one core\n", asset.description.name, steps, m->opt.timestep * 1e3,
+               *repetitions);
+    fmt::print("  mj_step, standing robot       {:>9.0f} steps/s  ({:.1f} us/step, {:.1f}x real time)\n", raw_median,
+               1e6 / raw_median, raw_median * m->opt.timestep);
+    fmt::print("  full tick (measure+balance+step) {:>6.0f} steps/s  ({:.1f} us/step)\n", tick_median,
+               1e6 / tick_median);
   });
 }
 

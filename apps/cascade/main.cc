@@ -25,10 +25,12 @@ int main(int argc, char** argv) {
   CLI::App app{"cascade: learn robust velocity-commanded walking controllers for bipeds (MuJoCo)"};
   app.set_version_flag("--version", std::string("cascade ") + CASCADE_VERSION + " (MuJoCo " + mj_versionString() + ")");
   app.require_subcommand(1);
+  cascade::app::SetCommandLine(argc, argv);
   int exit_code = cascade::app::kOk;
   cascade::app::RegisterInfo(app, &exit_code);
   cascade::app::RegisterStand(app, &exit_code);
   cascade::app::RegisterPool(app, &exit_code);
+  cascade::app::RegisterBench(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -24,7 +24,7 @@
   </asset>
   <default>
     <joint damping="0.5" armature="0.83" limited="true" solreflimit="0.005 1"/>
-    <geom contype="0" conaffinity="1" condim="3" group="3" friction="1 0.005 0.0001"/>
+    <geom contype="0" conaffinity="1" condim="3" group="0" friction="1 0.005 0.0001"/>
     <motor ctrlrange="-100 100"/>
     <default class="visual">
       <geom contype="0" conaffinity="0" group="1" mass="0"/>

@@ -26,7 +26,7 @@ struct PoolOptions {
   int count = 16;
   uint64_t seed = 1;
   double settle_seconds = 2.0;   ///< Balance time before a state is taken.
-  double height_range = 0.03;    ///< Target base height varies by +-this (m).
+  double height_range = 0.02;    ///< Target base height varies by +-this (m).
   double com_range = 0.02;       ///< Target COM offset varies by +-this (m), each axis.
   double tilt_range = 0.04;      ///< Target roll/pitch varies by +-this (rad).
   double yaw_range = 0.3;        ///< Heading varies by +-this (rad).

@@ -7,8 +7,10 @@
 namespace cascade::sim {
 namespace {
 
-// Lowest world z of a geom (sphere, capsule, box, ellipsoid, cylinder), for placing feet.
-double LowestPoint(const mjModel* m, const mjData* d, int g, double* x, double* y) {
+// Smallest height above the terrain of a geom's candidate lowest points (sphere centre,
+// capsule ends, box corners; minus the radius), for placing feet. Measured against the
+// terrain under each point, so that on a slope the uphill end counts too.
+double GapToTerrain(const mjModel* m, const mjData* d, int g, const TerrainHeight& terrain) {
   const double* p = d->geom_xpos + 3 * g;
   const double* R = d->geom_xmat + 9 * g;
   const double* s = m->geom_size + 3 * g;
@@ -17,11 +19,7 @@ double LowestPoint(const mjModel* m, const mjData* d, int g, double* x, double* 
     const double wx = p[0] + R[0] * lx + R[1] * ly + R[2] * lz;
     const double wy = p[1] + R[3] * lx + R[4] * ly + R[5] * lz;
     const double wz = p[2] + R[6] * lx + R[7] * ly + R[8] * lz - radius;
-    if (wz < best) {
-      best = wz;
-      *x = wx;
-      *y = wy;
-    }
+    best = std::min(best, wz - terrain(wx, wy));
   };
   switch (m->geom_type[g]) {
     case mjGEOM_SPHERE: consider(0, 0, 0, s[0]); break;
@@ -109,9 +107,7 @@ void Simulation::ResetToStand(double x, double y, double yaw) {
   double gap = INFINITY;
   for (const robot::SideIndex& s : index().side) {
     for (int g : s.foot_geoms) {
-      double px = 0, py = 0;
-      const double z = LowestPoint(m, d, g, &px, &py);
-      gap = std::min(gap, z - world_.height()(px, py));
+      gap = std::min(gap, GapToTerrain(m, d, g, world_.height()));
     }
   }
   const double keyframe_gap = 0;  // Touch exactly; contact softness gives a little sink.

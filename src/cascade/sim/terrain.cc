@@ -95,6 +95,8 @@ bool AddTerrainToXml(const std::string& robot_xml, const TerrainSpec& t, std::st
   std::ostringstream assets;
   assets.precision(12);
   assets << "<asset>\n"
+         << "  <texture name=\"cascade_sky\" type=\"skybox\" builtin=\"gradient\" rgb1=\".55 .7 .85\" "
+            "rgb2=\".12 .15 .2\" width=\"64\" height=\"512\"/>\n"
          << "  <texture name=\"cascade_grid\" type=\"2d\" builtin=\"checker\" rgb1=\".32 .36 .42\" "
             "rgb2=\".42 .46 .52\" width=\"512\" height=\"512\" mark=\"edge\" markrgb=\".7 .7 .7\"/>\n"
          << "  <material name=\"cascade_ground\" texture=\"cascade_grid\" texrepeat=\"1 1\" "

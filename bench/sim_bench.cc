@@ -1,0 +1,108 @@
+// Raw simulation speed of each robot, and the cost of the standing controller on top.
+// Each benchmark starts from the standing keyframe and restores it every 1000 steps, so
+// every iteration simulates a robot in ground contact (not a falling or lying one).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "cascade/control/balance.h"
+#include "cascade/sim/simulation.h"
+
+namespace {
+
+constexpr int kStepsBetweenResets = 1000;
+
+struct Fixture {
+  cascade::robot::RobotAsset asset;
+  std::unique_ptr<cascade::sim::World> world;
+  std::unique_ptr<cascade::sim::Simulation> sim;
+  cascade::sim::State stand;
+
+  explicit Fixture(const std::string& robot) {
+    std::string error;
+    if (!cascade::robot::LoadRobot(std::string(CASCADE_BENCH_MODELS_DIR) + "/" + robot, &asset, &error) ||
+        !(world = cascade::sim::World::Create(asset, {}, &error))) {
+      throw std::runtime_error(error);
+    }
+    sim = std::make_unique<cascade::sim::Simulation>(*world);
+    sim->ResetToStand();
+    stand = sim->Save();
+  }
+};
+
+// mj_step alone on a standing robot: the standing controller's torques for 1000 ticks
+// are recorded first, then replayed (a copy into ctrl) while only mj_step is timed.
+void BM_MjStep(benchmark::State& state, const std::string& robot) {
+  Fixture f(robot);
+  cascade::control::StandingController controller(*f.sim);
+  const mjModel* m = f.sim->model();
+  mjData* d = f.sim->data();
+  std::vector<double> ctrl(static_cast<size_t>(kStepsBetweenResets) * m->nu);
+  std::vector<double> torques(m->nu);
+  for (int i = 0; i < kStepsBetweenResets; ++i) {
+    controller.Compute(m, d, f.sim->Measure(), torques.data());
+    f.sim->SetTorques(torques.data());
+    std::copy(d->ctrl, d->ctrl + m->nu, ctrl.begin() + static_cast<long>(i) * m->nu);
+    f.sim->Step();
+  }
+  f.sim->Reset(f.stand);
+  int n = 0;
+  for (auto _ : state) {
+    std::copy(ctrl.begin() + static_cast<long>(n) * m->nu, ctrl.begin() + static_cast<long>(n + 1) * m->nu, d->ctrl);
+    mj_step(m, d);
+    if (++n == kStepsBetweenResets) {
+      state.PauseTiming();
+      f.sim->Reset(f.stand);
+      n = 0;
+      state.ResumeTiming();
+    }
+  }
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+// One full standing tick: measure, balance controller, torques, step.
+void BM_StandingTick(benchmark::State& state, const std::string& robot) {
+  Fixture f(robot);
+  cascade::control::StandingController controller(*f.sim);
+  std::vector<double> torques(f.sim->model()->nu);
+  int n = 0;
+  for (auto _ : state) {
+    controller.Compute(f.sim->model(), f.sim->data(), f.sim->Measure(), torques.data());
+    f.sim->SetTorques(torques.data());
+    f.sim->Step();
+    if (++n == kStepsBetweenResets) {
+      state.PauseTiming();
+      f.sim->Reset(f.stand);
+      n = 0;
+      state.ResumeTiming();
+    }
+  }
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+// The controller alone (measurements + balance), without stepping.
+void BM_StandingControllerOnly(benchmark::State& state, const std::string& robot) {
+  Fixture f(robot);
+  cascade::control::StandingController controller(*f.sim);
+  std::vector<double> torques(f.sim->model()->nu);
+  for (auto _ : state) {
+    controller.Compute(f.sim->model(), f.sim->data(), f.sim->Measure(), torques.data());
+    benchmark::DoNotOptimize(torques.data());
+  }
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_MjStep, rabbit, std::string("rabbit"));
+BENCHMARK_CAPTURE(BM_MjStep, cassie, std::string("cassie"));
+BENCHMARK_CAPTURE(BM_MjStep, digit, std::string("digit"));
+BENCHMARK_CAPTURE(BM_StandingTick, rabbit, std::string("rabbit"));
+BENCHMARK_CAPTURE(BM_StandingTick, cassie, std::string("cassie"));
+BENCHMARK_CAPTURE(BM_StandingTick, digit, std::string("digit"));
+BENCHMARK_CAPTURE(BM_StandingControllerOnly, cassie, std::string("cassie"));
+BENCHMARK_CAPTURE(BM_StandingControllerOnly, digit, std::string("digit"));
+
+BENCHMARK_MAIN();
