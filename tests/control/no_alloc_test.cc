@@ -1,0 +1,102 @@
+// The control loop allocates nothing: StandingController::Compute and Simulation's
+// Measure, SetTorques and Step make no heap allocation once warmed up. This program
+// replaces the global operator new/delete with counting versions (hence its own
+// executable) and also counts MuJoCo's own allocations through mju_user_malloc.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "cascade/control/balance.h"
+#include "support/robots.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<long> g_mujoco_allocations{0};
+
+void* CountedAlloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+
+// MuJoCo lays out its model and data buffers assuming 64-byte aligned blocks.
+void* MujocoMalloc(std::size_t size) {
+  g_mujoco_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::aligned_alloc(64, (size + 63) / 64 * 64);
+}
+void MujocoFree(void* p) { std::free(p); }
+}  // namespace
+
+void* operator new(std::size_t size) { return CountedAlloc(size); }
+void* operator new[](std::size_t size) { return CountedAlloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(size == 0 ? 1 : size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(size == 0 ? 1 : size);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace cascade::control {
+namespace {
+
+TEST(CountingAllocatorTest, CountsAllocations) {
+  const long before = g_allocations.load();
+  auto* v = new std::vector<int>(1000);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+class NoAllocTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
+  // MuJoCo's allocator hooks must be set before any MuJoCo object exists.
+  mju_user_malloc = MujocoMalloc;
+  mju_user_free = MujocoFree;
+  {
+    std::unique_ptr<sim::World> world = test::MakeWorld(test::LoadAsset(GetParam()), "flat");
+    ASSERT_NE(world, nullptr);
+    sim::SimOptions options = sim::SimOptions::Table5();
+    options.torque_delay_steps = 2;
+    options.noise_joint_pos = 0.001;
+    options.noise_gyro = 0.01;
+    sim::Simulation sim(*world, options);
+    sim.Randomize(3);
+    StandingController controller(sim);
+    std::vector<double> torques(sim.model()->nu);
+    auto tick = [&] {
+      const sim::Measurements& m = sim.Measure();
+      controller.Compute(sim.model(), sim.data(), m, torques.data());
+      sim.SetTorques(torques.data());
+      sim.Step();
+    };
+    for (int i = 0; i < 50; ++i) tick();  // Warm-up.
+    ASSERT_GT(g_mujoco_allocations.load(), 0) << "the MuJoCo allocation hook is not in use";
+    const long before = g_allocations.load();
+    const long mujoco_before = g_mujoco_allocations.load();
+    for (int i = 0; i < 100; ++i) tick();
+    const long allocated = g_allocations.load() - before;
+    const long mujoco_allocated = g_mujoco_allocations.load() - mujoco_before;
+    EXPECT_EQ(allocated, 0) << "operator new calls in 100 control ticks";
+    EXPECT_EQ(mujoco_allocated, 0) << "mju_malloc calls in 100 control ticks";
+    EXPECT_FALSE(sim.Unstable());
+  }
+  mju_user_malloc = nullptr;
+  mju_user_free = nullptr;
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, NoAllocTest, ::testing::Values("rabbit", "cassie", "digit"),
+                         test::StringParamName());
+
+}  // namespace
+}  // namespace cascade::control

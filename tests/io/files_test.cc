@@ -1,0 +1,83 @@
+// Tests for cascade::io: atomic writes and whole-file reads with one-line errors.
+#include "cascade/io/files.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "support/test_support.h"
+
+namespace cascade::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> Listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  return names;
+}
+
+TEST(WriteFileAtomicallyTest, WritesContentAndLeavesNoTempFile) {
+  test::TempDir dir;
+  const std::string path = dir / "out.json";
+  const std::string content = std::string("line one\nline two\n") + std::string(100000, 'x') + '\0' + "tail";
+  std::string error;
+  ASSERT_TRUE(WriteFileAtomically(path, content, &error)) << error;
+  EXPECT_EQ(test::ReadText(path), content);
+  EXPECT_EQ(Listing(dir.path()), std::vector<std::string>{"out.json"});
+}
+
+TEST(WriteFileAtomicallyTest, ReplacesExistingFile) {
+  test::TempDir dir;
+  const std::string path = dir / "out.txt";
+  std::string error;
+  ASSERT_TRUE(WriteFileAtomically(path, "a much longer first version\n", &error)) << error;
+  ASSERT_TRUE(WriteFileAtomically(path, "short\n", &error)) << error;
+  EXPECT_EQ(test::ReadText(path), "short\n");
+  EXPECT_EQ(Listing(dir.path()), std::vector<std::string>{"out.txt"});
+}
+
+TEST(WriteFileAtomicallyTest, WritesEmptyFile) {
+  test::TempDir dir;
+  const std::string path = dir / "empty";
+  std::string error;
+  ASSERT_TRUE(WriteFileAtomically(path, "", &error)) << error;
+  EXPECT_TRUE(fs::is_regular_file(path));
+  EXPECT_EQ(fs::file_size(path), 0u);
+}
+
+TEST(WriteFileAtomicallyTest, MissingDirectoryFailsNamingThePath) {
+  test::TempDir dir;
+  const std::string path = dir / "no_such_dir/out.txt";
+  std::string error;
+  EXPECT_FALSE(WriteFileAtomically(path, "content", &error));
+  EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(dir / "no_such_dir"));
+  EXPECT_TRUE(Listing(dir.path()).empty());
+}
+
+TEST(ReadFileTest, ReadsWholeFile) {
+  test::TempDir dir;
+  const std::string path = dir / "in.bin";
+  const std::string content = std::string("abc\0def\n", 8) + std::string(70000, 'y');
+  test::WriteText(path, content);
+  std::string read, error;
+  ASSERT_TRUE(ReadFile(path, &read, &error)) << error;
+  EXPECT_EQ(read, content);
+}
+
+TEST(ReadFileTest, MissingFileFailsNamingIt) {
+  test::TempDir dir;
+  const std::string path = dir / "missing.txt";
+  std::string read = "unchanged", error;
+  EXPECT_FALSE(ReadFile(path, &read, &error));
+  EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << error;
+  EXPECT_EQ(read, "unchanged");
+}
+
+}  // namespace
+}  // namespace cascade::io

@@ -1,0 +1,124 @@
+// Tests for cascade::mj: loading that turns every MuJoCo problem (error or warning) into a
+// one-line message naming the file, and the small state helpers.
+#include "cascade/mj/handles.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "support/test_support.h"
+
+namespace cascade::mj {
+namespace {
+
+constexpr const char* kBall =
+    "<mujoco><worldbody><geom name='floor' type='plane' size='1 1 1'/>"
+    "<body name='ball' pos='0 0 0.5'><freejoint name='root'/><geom name='ball' size='0.1'/></body>"
+    "</worldbody><actuator><motor name='push' joint='root' gear='1 0 0 0 0 0'/></actuator></mujoco>";
+
+TEST(LoadXmlStringTest, CompilesValidModel) {
+  LoadResult r = LoadXmlString(kBall, "ball.xml");
+  ASSERT_NE(r.model, nullptr) << r.error;
+  EXPECT_EQ(r.error, "");
+  EXPECT_EQ(r.model->nbody, 2);
+  EXPECT_EQ(r.model->nq, 7);
+  EXPECT_EQ(r.model->nu, 1);
+}
+
+TEST(LoadXmlStringTest, MalformedXmlFailsNamingTheFile) {
+  LoadResult r = LoadXmlString("<mujoco><worldbody><body><geom size='0.1'/></worldbody></mujoco>",
+                               "/some/dir/broken.xml");
+  EXPECT_EQ(r.model, nullptr);
+  EXPECT_EQ(r.error.rfind("/some/dir/broken.xml: ", 0), 0u) << r.error;
+  EXPECT_NE(r.error.find("XML"), std::string::npos) << r.error;
+  EXPECT_EQ(r.error.find('\n'), std::string::npos) << "not one line: " << r.error;
+}
+
+TEST(LoadXmlStringTest, CompilerErrorFailsNamingTheFile) {
+  // A joint on a massless body does not compile.
+  LoadResult r = LoadXmlString(
+      "<mujoco><compiler inertiafromgeom='false'/><worldbody><body><joint type='hinge'/>"
+      "<geom size='0.1'/></body></worldbody></mujoco>",
+      "massless.xml");
+  EXPECT_EQ(r.model, nullptr);
+  EXPECT_EQ(r.error.rfind("massless.xml: ", 0), 0u) << r.error;
+  EXPECT_NE(r.error.find("mass"), std::string::npos) << r.error;
+}
+
+TEST(LoadXmlStringTest, MuJoCoWarningIsAnError) {
+  // Compiles, but MuJoCo's test step warns that the contact buffer is full.
+  LoadResult r = LoadXmlString(
+      "<mujoco><size nconmax='1'/><worldbody><geom type='plane' size='1 1 1'/>"
+      "<body pos='0 0 0.05'><freejoint/><geom type='box' size='0.1 0.1 0.1'/></body>"
+      "</worldbody></mujoco>",
+      "warns.xml");
+  EXPECT_EQ(r.model, nullptr);
+  EXPECT_EQ(r.error.rfind("warns.xml: MuJoCo warning: ", 0), 0u) << r.error;
+  EXPECT_NE(r.error.find("nconmax"), std::string::npos) << r.error;
+}
+
+TEST(LoadXmlStringTest, HugeQposWarningIsAnError) {
+  LoadResult r = LoadXmlString(
+      "<mujoco><worldbody><body pos='1e11 0 0'><freejoint/><geom size='0.1'/></body></worldbody></mujoco>",
+      "far.xml");
+  EXPECT_EQ(r.model, nullptr);
+  EXPECT_NE(r.error.find("far.xml: MuJoCo warning"), std::string::npos) << r.error;
+}
+
+TEST(LoadXmlFileTest, LoadsShippedModel) {
+  const std::string path = test::RobotDir("rabbit") + "/robot.xml";
+  LoadResult r = LoadXmlFile(path);
+  ASSERT_NE(r.model, nullptr) << r.error;
+  EXPECT_EQ(r.model->nu, 4);
+}
+
+TEST(LoadXmlFileTest, MissingFileFailsNamingIt) {
+  LoadResult r = LoadXmlFile("/nonexistent/dir/model.xml");
+  EXPECT_EQ(r.model, nullptr);
+  EXPECT_NE(r.error.find("/nonexistent/dir/model.xml"), std::string::npos) << r.error;
+}
+
+TEST(HandlesTest, IdFindsNamedObjects) {
+  LoadResult r = LoadXmlString(kBall, "ball.xml");
+  ASSERT_NE(r.model, nullptr) << r.error;
+  EXPECT_EQ(Id(r.model.get(), mjOBJ_BODY, "ball"), 1);
+  EXPECT_EQ(Id(r.model.get(), mjOBJ_GEOM, "floor"), 0);
+  EXPECT_EQ(Id(r.model.get(), mjOBJ_ACTUATOR, "push"), 0);
+  EXPECT_EQ(Id(r.model.get(), mjOBJ_BODY, "nope"), -1);
+}
+
+TEST(HandlesTest, CopyStateMakesIdenticalContinuation) {
+  LoadResult r = LoadXmlString(kBall, "ball.xml");
+  ASSERT_NE(r.model, nullptr) << r.error;
+  const mjModel* m = r.model.get();
+  DataPtr a = MakeData(m);
+  DataPtr b = MakeData(m);
+  ASSERT_NE(a, nullptr);
+  a->qvel[0] = 0.3;
+  a->qvel[4] = 1.5;
+  a->ctrl[0] = 2.0;
+  for (int i = 0; i < 700; ++i) mj_step(m, a.get());  // Lands, rolls.
+  CopyState(m, a.get(), b.get());
+  EXPECT_EQ(b->time, a->time);
+  for (int i = 0; i < 200; ++i) {
+    mj_step(m, a.get());
+    mj_step(m, b.get());
+  }
+  for (int i = 0; i < m->nq; ++i) EXPECT_EQ(a->qpos[i], b->qpos[i]) << i;
+  for (int i = 0; i < m->nv; ++i) EXPECT_EQ(a->qvel[i], b->qvel[i]) << i;
+}
+
+TEST(HandlesTest, WarningCountSumsMuJoCoWarnings) {
+  LoadResult r = LoadXmlString(kBall, "ball.xml");
+  ASSERT_NE(r.model, nullptr) << r.error;
+  DataPtr d = MakeData(r.model.get());
+  mj_step(r.model.get(), d.get());
+  EXPECT_EQ(WarningCount(d.get()), 0);
+  d->qpos[0] = 1e12;  // Huge: MuJoCo flags BADQPOS and resets.
+  mj_step(r.model.get(), d.get());
+  EXPECT_EQ(WarningCount(d.get()), 1);
+  EXPECT_EQ(d->warning[mjWARN_BADQPOS].number, 1);
+}
+
+}  // namespace
+}  // namespace cascade::mj

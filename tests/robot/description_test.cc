@@ -1,0 +1,348 @@
+// Tests for robot descriptions: parsing, validation against the model (each bad file gets
+// a one-line "<file>: <key>: <problem>" message) and the write/parse round trip.
+#include "cascade/robot/description.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cascade/robot/robot_model.h"
+#include "support/test_support.h"
+
+namespace cascade::robot {
+namespace {
+
+using Edits = std::vector<std::pair<std::string, std::string>>;
+
+// Replaces `from` (which must occur exactly once) by `to`.
+void ReplaceOnce(std::string* text, const std::string& from, const std::string& to) {
+  const size_t at = text->find(from);
+  ASSERT_NE(at, std::string::npos) << "not in robot.toml: " << from;
+  ASSERT_EQ(text->find(from, at + 1), std::string::npos) << "ambiguous edit: " << from;
+  text->replace(at, from.size(), to);
+}
+
+// A copy of the real Cassie (robot.toml edited, robot.xml as shipped) in a temp folder.
+class BadCassieTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    toml_ = test::ReadText(test::RobotDir("cassie") + "/robot.toml");
+    std::filesystem::copy_file(test::RobotDir("cassie") + "/robot.xml", dir_ / "robot.xml");
+  }
+
+  // Applies the edits, writes robot.toml and loads the folder; returns LoadRobot's error.
+  std::string Load(const Edits& edits) {
+    std::string text = toml_;
+    for (const auto& [from, to] : edits) ReplaceOnce(&text, from, to);
+    test::WriteText(path(), text);
+    RobotAsset asset;
+    std::string error;
+    const bool ok = LoadRobot(dir_.path().string(), &asset, &error);
+    EXPECT_FALSE(ok) << "the edited description loaded";
+    EXPECT_FALSE(error.empty());
+    EXPECT_EQ(error.find('\n'), std::string::npos) << "not one line: " << error;
+    return error;
+  }
+
+  std::string path() const { return dir_ / "robot.toml"; }
+
+  // Asserts the message is "<file>: <key>: <problem...>".
+  void ExpectMessage(const std::string& error, const std::string& key, const std::string& problem) {
+    EXPECT_EQ(error.rfind(path() + ": " + key + ": ", 0), 0u) << error;
+    EXPECT_NE(error.find(problem), std::string::npos) << error;
+  }
+
+  std::string toml_;
+  test::TempDir dir_;
+};
+
+TEST_F(BadCassieTest, UneditedCopyLoads) {
+  test::WriteText(path(), toml_);
+  RobotAsset asset;
+  std::string error;
+  ASSERT_TRUE(LoadRobot(dir_.path().string(), &asset, &error)) << error;
+  EXPECT_EQ(asset.description.name, "cassie");
+  EXPECT_EQ(asset.description_path, path());
+}
+
+TEST_F(BadCassieTest, MalformedTomlGivesLineNumber) {
+  const std::string error = Load({{"name = \"cassie\"", "name = \"cassie"}});
+  // The name line is line 5 of the shipped file.
+  EXPECT_EQ(error.rfind(path() + ":5: ", 0), 0u) << error;
+}
+
+TEST_F(BadCassieTest, UnknownKeyIsRejected) {
+  const std::string error = Load({{"rho_v = 1e-3", "rho_vv = 1"}});
+  ExpectMessage(error, "reward.rho_vv", "unknown key");
+}
+
+TEST_F(BadCassieTest, UnknownTableIsRejected) {
+  const std::string error = Load({{"foot_moment_weight = 10", "foot_moment_weight = 10\n[standing]\nkp = 1"}});
+  ExpectMessage(error, "standing.kp", "unknown key");
+}
+
+TEST_F(BadCassieTest, WrongTypeIsRejected) {
+  const std::string error = Load({{"nominal_height = 1.006", "nominal_height = \"tall\""}});
+  ExpectMessage(error, "robot.nominal_height", "expected a number");
+  const std::string error2 = Load({{"planar = false", "planar = 0"}});
+  ExpectMessage(error2, "robot.planar", "expected true or false");
+  const std::string error3 = Load({{"weights = [0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0]", "weights = [0.8, 0.2]"}});
+  ExpectMessage(error3, "reward.weights", "expected an array of 9 numbers");
+}
+
+TEST_F(BadCassieTest, JointNotInModelIsRejected) {
+  const std::string error = Load({{"knee = \"left_knee\"", "knee = \"nope\""}});
+  ExpectMessage(error, "joints.left.knee", "no joint named 'nope'");
+}
+
+TEST_F(BadCassieTest, MissingRequiredRoleIsRejected) {
+  const std::string error = Load({{"hip_pitch = \"left_hip_pitch\"\n", ""}});
+  ExpectMessage(error, "joints.left.hip_pitch", "required");
+}
+
+TEST_F(BadCassieTest, MissingFootSiteIsRejected) {
+  const std::string error = Load({{"foot_site = \"right_foot_mid\"\n", ""}});
+  ExpectMessage(error, "joints.right.foot_site", "required");
+  const std::string error2 = Load({{"foot_site = \"left_foot_mid\"", "foot_site = \"left_sole\""}});
+  ExpectMessage(error2, "joints.left.foot_site", "no site named 'left_sole'");
+}
+
+TEST_F(BadCassieTest, MissingFootGeomIsRejected) {
+  const std::string error = Load({{"foot_geoms = [\"left_foot\"]", "foot_geoms = [\"left_sole\"]"}});
+  ExpectMessage(error, "joints.left.foot_geoms", "no geom named 'left_sole'");
+  const std::string error2 = Load({{"foot_geoms = [\"right_foot\"]", "foot_geoms = []"}});
+  ExpectMessage(error2, "joints.right.foot_geoms", "at least one geom");
+}
+
+TEST_F(BadCassieTest, ActuatorMissingFromDescriptionIsRejected) {
+  const std::string error = Load({{"left_toe = { torque_limit = 45.0, kp = 50, kd = 5 }\n", ""}});
+  ExpectMessage(error, "actuators", "the model has 10 actuators, the description lists 9");
+}
+
+TEST_F(BadCassieTest, ActuatorExtraToDescriptionIsRejected) {
+  const std::string error = Load({{"right_toe = { torque_limit = 45.0, kp = 50, kd = 5 }",
+                                   "right_toe = { torque_limit = 45.0, kp = 50, kd = 5 }\n"
+                                   "right_ankle = { torque_limit = 45.0, kp = 50, kd = 5 }"}});
+  ExpectMessage(error, "actuators", "the model has 10 actuators, the description lists 11");
+  // Same count, but one name the model does not have.
+  const std::string error2 =
+      Load({{"right_toe = { torque_limit", "right_ankle = { torque_limit"}});
+  ExpectMessage(error2, "actuators.right_ankle", "no actuator named 'right_ankle'");
+}
+
+TEST_F(BadCassieTest, TorqueLimitAboveGearTimesCtrlrangeIsRejected) {
+  // left_toe: gear 50 x ctrlrange 0.9 = 45 N m.
+  const std::string error = Load({{"left_toe = { torque_limit = 45.0,", "left_toe = { torque_limit = 46.0,"}});
+  ExpectMessage(error, "actuators.left_toe.torque_limit", "46 N m exceeds the model's gear x ctrlrange = 45 N m");
+  const std::string error2 = Load({{"left_toe = { torque_limit = 45.0,", "left_toe = { torque_limit = 0,"}});
+  ExpectMessage(error2, "actuators.left_toe.torque_limit", "must be positive");
+}
+
+TEST_F(BadCassieTest, NegativeGainIsRejected) {
+  const std::string error = Load({{"left_knee = { torque_limit = 195.2, kp = 110, kd = 10 }",
+                                   "left_knee = { torque_limit = 195.2, kp = -110, kd = 10 }"}});
+  ExpectMessage(error, "actuators.left_knee", "kp and kd must be >= 0");
+  const std::string error2 = Load({{"right_knee = { torque_limit = 195.2, kp = 110, kd = 10 }",
+                                    "right_knee = { torque_limit = 195.2, kp = 110, kd = -1 }"}});
+  ExpectMessage(error2, "actuators.right_knee", "kp and kd must be >= 0");
+}
+
+TEST_F(BadCassieTest, SymmetrySignNotPlusMinusOneIsRejected) {
+  const std::string error = Load({{"right = \"right_hip_yaw\"\nsign = -1", "right = \"right_hip_yaw\"\nsign = 0.5"}});
+  ExpectMessage(error, "symmetry[1].sign", "must be 1 or -1, got 0.5");
+}
+
+TEST_F(BadCassieTest, JointInTwoSymmetryPairsIsRejected) {
+  const std::string error = Load({{"right = \"right_hip_yaw\"", "right = \"right_hip_roll\""}});
+  ExpectMessage(error, "symmetry[1]", "joint 'right_hip_roll' appears in more than one pair");
+}
+
+TEST_F(BadCassieTest, SymmetryJointNotInModelIsRejected) {
+  const std::string error = Load({{"left = \"left_toe\"", "left = \"left_ankle\""}});
+  ExpectMessage(error, "symmetry[4]", "no joint named 'left_ankle'");
+}
+
+TEST_F(BadCassieTest, TerminationMinHeightNotBelowMaxIsRejected) {
+  const std::string error = Load({{"min_height = 0.8", "min_height = 1.2"}});
+  ExpectMessage(error, "termination.min_height", "1.2 must be below termination.max_height 1.2");
+}
+
+TEST_F(BadCassieTest, NominalHeightOutsideTerminationBoundsIsRejected) {
+  const std::string error = Load({{"nominal_height = 1.006", "nominal_height = 1.25"}});
+  ExpectMessage(error, "robot.nominal_height", "1.25 lies outside the termination height bounds");
+  const std::string error2 = Load({{"nominal_height = 1.006", "nominal_height = 0.7"}});
+  ExpectMessage(error2, "robot.nominal_height", "0.7 lies outside the termination height bounds");
+}
+
+TEST_F(BadCassieTest, BadCouplingRatioIsRejected) {
+  const std::string error = Load({{"driver = \"right_knee\"\nratio = -1", "driver = \"right_knee\"\nratio = 0"}});
+  ExpectMessage(error, "coupling[1].ratio", "must be non-zero with |ratio| < 10, got 0");
+  const std::string error2 = Load({{"driver = \"left_knee\"\nratio = -1", "driver = \"left_knee\"\nratio = 12"}});
+  ExpectMessage(error2, "coupling[0].ratio", "got 12");
+}
+
+TEST_F(BadCassieTest, CouplingDriverWithoutActuatorIsRejected) {
+  const std::string error = Load({{"driver = \"left_knee\"", "driver = \"left_shin\""}});
+  ExpectMessage(error, "coupling[0].driver", "'left_shin' has no actuator");
+}
+
+TEST_F(BadCassieTest, MissingModelFileIsRejected) {
+  const std::string error = Load({{"model = \"robot.xml\"", "model = \"other.xml\""}});
+  ExpectMessage(error, "robot.model", "other.xml");
+}
+
+TEST(LoadRobotTest, UnknownRobotListsTheAvailableOnes) {
+  RobotAsset asset;
+  std::string error;
+  ASSERT_FALSE(LoadRobot("nope", &asset, &error));
+  EXPECT_EQ(error.rfind("unknown robot 'nope'", 0), 0u) << error;
+  for (const char* robot : {"cassie", "digit", "rabbit"}) {
+    EXPECT_NE(error.find(robot), std::string::npos) << error;
+  }
+}
+
+TEST(LoadRobotTest, MissingFolderIsRejected) {
+  RobotAsset asset;
+  std::string error;
+  ASSERT_FALSE(LoadRobot("/nonexistent/robots/cassie", &asset, &error));
+  EXPECT_EQ(error.rfind("/nonexistent/robots/cassie: ", 0), 0u) << error;
+}
+
+TEST(ParseDescriptionTest, DefaultsApplyToAbsentKeys) {
+  RobotDescription d;
+  std::string error;
+  ASSERT_TRUE(ParseDescription("[robot]\nname = \"x\"\n", "x.toml", &d, &error)) << error;
+  EXPECT_EQ(d.name, "x");
+  EXPECT_EQ(d.model_file, "robot.xml");
+  EXPECT_EQ(d.stand_keyframe, "stand");
+  EXPECT_EQ(d.reward.weights[7], 5);
+  EXPECT_EQ(d.termination.min_height, 0.8);
+}
+
+TEST(ParseDescriptionTest, ActuatorMustBeATable) {
+  RobotDescription d;
+  std::string error;
+  EXPECT_FALSE(ParseDescription("[actuators]\nleft = 3\n", "a.toml", &d, &error));
+  EXPECT_EQ(error, "a.toml: actuators.left: expected a table");
+}
+
+TEST(ReadDescriptionTest, SetsFolderAndFailsOnMissingFile) {
+  RobotDescription d;
+  std::string error;
+  const std::string path = test::RobotDir("rabbit") + "/robot.toml";
+  ASSERT_TRUE(ReadDescription(path, &d, &error)) << error;
+  EXPECT_EQ(d.folder, test::RobotDir("rabbit"));
+  EXPECT_TRUE(d.planar);
+  EXPECT_FALSE(ReadDescription("/nonexistent/robot.toml", &d, &error));
+  EXPECT_EQ(error.rfind("/nonexistent/robot.toml: ", 0), 0u) << error;
+}
+
+void ExpectSameSide(const SideJoints& a, const SideJoints& b) {
+  EXPECT_EQ(a.hip_roll, b.hip_roll);
+  EXPECT_EQ(a.hip_yaw, b.hip_yaw);
+  EXPECT_EQ(a.hip_pitch, b.hip_pitch);
+  EXPECT_EQ(a.knee, b.knee);
+  EXPECT_EQ(a.toe_pitch, b.toe_pitch);
+  EXPECT_EQ(a.toe_roll, b.toe_roll);
+  EXPECT_EQ(a.shoulder_roll, b.shoulder_roll);
+  EXPECT_EQ(a.shoulder_pitch, b.shoulder_pitch);
+  EXPECT_EQ(a.shoulder_yaw, b.shoulder_yaw);
+  EXPECT_EQ(a.elbow, b.elbow);
+  EXPECT_EQ(a.foot_body, b.foot_body);
+  EXPECT_EQ(a.foot_site, b.foot_site);
+  EXPECT_EQ(a.foot_geoms, b.foot_geoms);
+}
+
+void ExpectSameDescription(const RobotDescription& a, const RobotDescription& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.model_file, b.model_file);
+  EXPECT_EQ(a.planar, b.planar);
+  EXPECT_EQ(a.base_body, b.base_body);
+  EXPECT_EQ(a.stand_keyframe, b.stand_keyframe);
+  EXPECT_EQ(a.nominal_height, b.nominal_height);
+  EXPECT_EQ(a.step_duration, b.step_duration);
+  EXPECT_EQ(a.imu_site, b.imu_site);
+  ExpectSameSide(a.left, b.left);
+  ExpectSameSide(a.right, b.right);
+  EXPECT_EQ(a.loop_joints, b.loop_joints);
+  EXPECT_EQ(a.locked_joints, b.locked_joints);
+  ASSERT_EQ(a.actuators.size(), b.actuators.size());
+  for (const auto& [name, spec] : a.actuators) {
+    ASSERT_EQ(b.actuators.count(name), 1u) << name;
+    EXPECT_EQ(spec.torque_limit, b.actuators.at(name).torque_limit) << name;
+    EXPECT_EQ(spec.kp, b.actuators.at(name).kp) << name;
+    EXPECT_EQ(spec.kd, b.actuators.at(name).kd) << name;
+  }
+  ASSERT_EQ(a.symmetry.size(), b.symmetry.size());
+  for (size_t i = 0; i < a.symmetry.size(); ++i) {
+    EXPECT_EQ(a.symmetry[i].left, b.symmetry[i].left);
+    EXPECT_EQ(a.symmetry[i].right, b.symmetry[i].right);
+    EXPECT_EQ(a.symmetry[i].sign, b.symmetry[i].sign);
+  }
+  ASSERT_EQ(a.couplings.size(), b.couplings.size());
+  for (size_t i = 0; i < a.couplings.size(); ++i) {
+    EXPECT_EQ(a.couplings[i].joint, b.couplings[i].joint);
+    EXPECT_EQ(a.couplings[i].driver, b.couplings[i].driver);
+    EXPECT_EQ(a.couplings[i].ratio, b.couplings[i].ratio);
+  }
+  EXPECT_EQ(a.reward.weights, b.reward.weights);
+  EXPECT_EQ(a.reward.rho_v, b.reward.rho_v);
+  EXPECT_EQ(a.reward.epsilon, b.reward.epsilon);
+  EXPECT_EQ(a.reward.height, b.reward.height);
+  EXPECT_EQ(a.reward.feet_min, b.reward.feet_min);
+  EXPECT_EQ(a.regulator.kp_torso_roll, b.regulator.kp_torso_roll);
+  EXPECT_EQ(a.regulator.kd_hip_roll_swing, b.regulator.kd_hip_roll_swing);
+  EXPECT_EQ(a.regulator.lambda_pitch, b.regulator.lambda_pitch);
+  EXPECT_EQ(a.termination.min_height, b.termination.min_height);
+  EXPECT_EQ(a.termination.max_height, b.termination.max_height);
+  EXPECT_EQ(a.termination.max_pitch_rate, b.termination.max_pitch_rate);
+  EXPECT_EQ(a.termination.feet_min, b.termination.feet_min);
+  EXPECT_EQ(a.stand.kp_com, b.stand.kp_com);
+  EXPECT_EQ(a.stand.kd_torso, b.stand.kd_torso);
+  EXPECT_EQ(a.stand.foot_moment_weight, b.stand.foot_moment_weight);
+}
+
+class RoundTripTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RoundTripTest, WriteThenParseGivesEqualDescription) {
+  RobotDescription original;
+  std::string error;
+  ASSERT_TRUE(ReadDescription(test::RobotDir(GetParam()) + "/robot.toml", &original, &error)) << error;
+  const std::string text = WriteDescription(original);
+  RobotDescription parsed;
+  ASSERT_TRUE(ParseDescription(text, "written.toml", &parsed, &error)) << error << "\n" << text;
+  ExpectSameDescription(original, parsed);
+  // And the written text is stable.
+  EXPECT_EQ(WriteDescription(parsed), text);
+}
+
+TEST(RoundTripTest, NonDefaultValuesSurvive) {
+  RobotDescription d;
+  d.name = "synthetic";
+  d.planar = true;
+  d.nominal_height = 0.123456789012345;
+  d.step_duration = 1.0 / 3.0;
+  d.left.foot_geoms = {"a", "b"};
+  d.loop_joints = {"x", "y", "z"};
+  d.locked_joints = {{"elbow", -0.1}, {"wrist", 2.5e-7}};
+  d.actuators["m1"] = {12.5, 0.1, 1e-3};
+  d.actuators["m2"] = {3, 0, 7};
+  d.symmetry = {{"l1", "r1", -1}, {"l2", "r2", 1}};
+  d.couplings = {{"j", "k", -0.75}};
+  d.reward.weights = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+  d.termination.min_height = 0.01;
+  d.stand.kp_com = 1e6;
+  std::string error;
+  RobotDescription parsed;
+  ASSERT_TRUE(ParseDescription(WriteDescription(d), "written.toml", &parsed, &error)) << error;
+  ExpectSameDescription(d, parsed);
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, RoundTripTest, ::testing::Values("rabbit", "cassie", "digit"),
+                         test::StringParamName());
+
+}  // namespace
+}  // namespace cascade::robot

@@ -1,0 +1,168 @@
+// Tests for the robot models as shipped: each loads warning-free on every terrain, matches
+// the paper's counts and masses, resolves its roles, and stands a second with no MuJoCo
+// warnings.
+#include "cascade/robot/robot_model.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "cascade/mj/handles.h"
+#include "cascade/sim/simulation.h"
+#include "support/robots.h"
+#include "support/stand.h"
+
+namespace cascade::robot {
+namespace {
+
+struct Expected {
+  const char* robot;
+  int actuators;
+  int independent_dofs;
+  double total_mass;  // kg, from the paper.
+};
+
+class ModelTest : public ::testing::TestWithParam<Expected> {};
+
+TEST_P(ModelTest, LoadsWithThePapersCounts) {
+  const Expected& e = GetParam();
+  RobotAsset asset;
+  std::string error;
+  ASSERT_TRUE(LoadRobot(test::RobotDir(e.robot), &asset, &error)) << error;
+  EXPECT_EQ(asset.description.name, e.robot);
+  mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
+  ASSERT_NE(loaded.model, nullptr) << loaded.error;
+  const mjModel* m = loaded.model.get();
+  EXPECT_EQ(m->nu, e.actuators);
+  EXPECT_EQ(IndependentDofs(asset.description, m), e.independent_dofs);
+  EXPECT_NEAR(mj_getTotalmass(m), e.total_mass, 0.02 * e.total_mass);
+  EXPECT_EQ(m->opt.timestep, 0.0005);
+}
+
+TEST_P(ModelTest, CompilesOnEveryTerrain) {
+  const Expected& e = GetParam();
+  const RobotAsset asset = test::LoadAsset(e.robot);
+  for (const char* terrain : {"flat", "slope:5", "slope:-8:1.0", "rough:0.05:0.8:3"}) {
+    SCOPED_TRACE(terrain);
+    std::unique_ptr<sim::World> world = test::MakeWorld(asset, terrain);
+    ASSERT_NE(world, nullptr);
+    const mjModel* m = world->model();
+    const int terrain_geom = mj_name2id(m, mjOBJ_GEOM, "terrain");
+    ASSERT_GE(terrain_geom, 0);
+    EXPECT_EQ(m->geom_bodyid[terrain_geom], 0);
+    EXPECT_EQ(m->nu, e.actuators);
+    EXPECT_EQ(IndependentDofs(world->description(), m), e.independent_dofs);
+    EXPECT_NEAR(world->index().total_mass, e.total_mass, 0.02 * e.total_mass);
+  }
+}
+
+TEST_P(ModelTest, StandsOneSecondWithoutMuJoCoWarnings) {
+  const Expected& e = GetParam();
+  const RobotAsset asset = test::LoadAsset(e.robot);
+  std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
+  ASSERT_NE(world, nullptr);
+  sim::Simulation sim(*world);
+  const test::StandStats stats = test::RunStanding(sim, 1.0);
+  EXPECT_FALSE(stats.unstable);
+  EXPECT_NEAR(sim.time(), 1.0, 1e-9);
+  EXPECT_EQ(mj::WarningCount(sim.data()), 0);
+  EXPECT_LT(stats.max_height_error, 0.03);
+}
+
+TEST_P(ModelTest, ResolvesRolesAndActuators) {
+  const Expected& e = GetParam();
+  const RobotAsset asset = test::LoadAsset(e.robot);
+  mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
+  ASSERT_NE(loaded.model, nullptr) << loaded.error;
+  const mjModel* m = loaded.model.get();
+  RobotIndex index;
+  std::string error;
+  ASSERT_TRUE(ResolveIndex(asset.description, m, asset.description_path, &index, &error)) << error;
+  EXPECT_EQ(index.base_body, mj_name2id(m, mjOBJ_BODY, asset.description.base_body.c_str()));
+  EXPECT_GE(index.imu_site, 0);
+  EXPECT_GE(index.stand_key, 0);
+  ASSERT_EQ(index.actuators.size(), static_cast<size_t>(e.actuators));
+  for (int a = 0; a < m->nu; ++a) {
+    const ActuatorIndex& ai = index.actuators[a];
+    EXPECT_EQ(ai.name, mj_id2name(m, mjOBJ_ACTUATOR, a));
+    EXPECT_EQ(ai.joint, m->actuator_trnid[2 * a]);
+    EXPECT_EQ(ai.gear, m->actuator_gear[6 * a]);
+    EXPECT_EQ(ai.torque_limit, asset.description.actuators.at(ai.name).torque_limit);
+    EXPECT_GT(ai.torque_limit, 0);
+  }
+  for (int side = 0; side < 2; ++side) {
+    const SideIndex& s = index.side[side];
+    EXPECT_TRUE(s.hip_pitch.present());
+    EXPECT_TRUE(s.knee.present());
+    EXPECT_GE(s.knee.actuator, 0);
+    EXPECT_GE(s.foot_body, 0);
+    EXPECT_GE(s.foot_site, 0);
+    EXPECT_FALSE(s.foot_geoms.empty());
+    // The knee's dof lies on the leg between the base and the foot.
+    EXPECT_NE(std::find(s.leg_dofs.begin(), s.leg_dofs.end(), s.knee.dof), s.leg_dofs.end());
+  }
+  EXPECT_EQ(index.couplings.size(), asset.description.couplings.size());
+  EXPECT_EQ(index.locked_actuators.size(), asset.description.locked_joints.size());
+  EXPECT_DOUBLE_EQ(index.total_mass, mj_getTotalmass(m));
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, ModelTest,
+                         ::testing::Values(Expected{"rabbit", 4, 7, 32.0}, Expected{"cassie", 10, 20, 33.312},
+                                           Expected{"digit", 20, 30, 47.925}),
+                         [](const ::testing::TestParamInfo<Expected>& p) { return std::string(p.param.robot); });
+
+TEST(LoadRobotTest, FindsRobotsByNameFolderOrToml) {
+  RobotAsset by_folder, by_toml, by_name;
+  std::string error;
+  ASSERT_TRUE(LoadRobot(test::RobotDir("digit"), &by_folder, &error)) << error;
+  ASSERT_TRUE(LoadRobot(test::RobotDir("digit") + "/robot.toml", &by_toml, &error)) << error;
+  // By name, through $CASCADE_MODELS (the first folder searched).
+  const char* saved = std::getenv("CASCADE_MODELS");
+  const std::string saved_value = saved ? saved : "";
+  setenv("CASCADE_MODELS", test::ModelsDir().c_str(), 1);
+  EXPECT_EQ(ModelSearchPath().front(), test::ModelsDir());
+  ASSERT_TRUE(LoadRobot("digit", &by_name, &error)) << error;
+  if (saved) {
+    setenv("CASCADE_MODELS", saved_value.c_str(), 1);
+  } else {
+    unsetenv("CASCADE_MODELS");
+  }
+  for (const RobotAsset* a : {&by_folder, &by_toml, &by_name}) {
+    EXPECT_EQ(a->description.name, "digit");
+    EXPECT_EQ(a->model_xml, by_folder.model_xml);
+    EXPECT_NE(a->model_path.find("robot.xml"), std::string::npos);
+  }
+}
+
+TEST(RobotIndexTest, DigitLocksItsArmJoints) {
+  const RobotAsset asset = test::LoadAsset("digit");
+  std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
+  ASSERT_NE(world, nullptr);
+  const RobotIndex& index = world->index();
+  ASSERT_EQ(index.locked_actuators.size(), 6u);
+  const mjModel* m = world->model();
+  for (size_t i = 0; i < index.locked_actuators.size(); ++i) {
+    const std::string joint = mj_id2name(m, mjOBJ_JOINT, index.actuators[index.locked_actuators[i]].joint);
+    EXPECT_EQ(asset.description.locked_joints.at(joint), index.locked_angles[i]) << joint;
+  }
+  ASSERT_EQ(index.couplings.size(), 2u);
+  EXPECT_EQ(index.couplings[0].ratio, -1);
+}
+
+TEST(IndependentDofsTest, SubtractsOnlyLoopJointsPresentInTheModel) {
+  const RobotAsset asset = test::LoadAsset("cassie");
+  mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
+  ASSERT_NE(loaded.model, nullptr) << loaded.error;
+  RobotDescription d = asset.description;
+  EXPECT_EQ(IndependentDofs(d, loaded.model.get()), 20);
+  d.loop_joints.push_back("not_a_joint");
+  EXPECT_EQ(IndependentDofs(d, loaded.model.get()), 20);
+  d.loop_joints.clear();
+  EXPECT_EQ(IndependentDofs(d, loaded.model.get()), loaded.model->nv);
+}
+
+}  // namespace
+}  // namespace cascade::robot
