@@ -13,6 +13,8 @@ void RegisterInfo(CLI::App& app, int* exit_code);
 void RegisterStand(CLI::App& app, int* exit_code);
 void RegisterPool(CLI::App& app, int* exit_code);
 void RegisterBench(CLI::App& app, int* exit_code);
+void RegisterRun(CLI::App& app, int* exit_code);
+void RegisterPolicy(CLI::App& app, int* exit_code);
 
 /// The process's own command line, kept so a subcommand can re-run itself under xvfb-run.
 void SetCommandLine(int argc, char** argv);

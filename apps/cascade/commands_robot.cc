@@ -9,6 +9,8 @@
 
 #include "cascade/control/balance.h"
 #include "cascade/control/pool.h"
+#include "cascade/control/regulator.h"
+#include "cascade/io/files.h"
 #include "cascade/render/display.h"
 #include "cascade/render/video_recorder.h"
 #include "cascade/robot/robot_model.h"
@@ -146,16 +148,30 @@ bool MakeWorld(const std::string& robot_name, const StandArgs& a, robot::RobotAs
 void RegisterInfo(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("info", "Show a robot's model: sizes, DoF, actuators, joint roles, mass");
   auto robot_name = std::make_shared<std::string>();
+  auto scene = std::make_shared<std::string>();
+  auto terrain = std::make_shared<std::string>();
   cmd->add_option("--robot", *robot_name, "Robot name (rabbit, cassie, digit) or folder with robot.toml")->required();
-  cmd->callback([robot_name, exit_code] {
+  cmd->add_option("--scene", *scene, "Also write the compiled scene (robot + terrain) as MJCF, e.g. for mujoco-testspeed");
+  cmd->add_option("--terrain", *terrain, "Terrain of the scene: flat | slope:DEG[:HEADING] | rough:AMP:WAVELENGTH[:SEED]");
+  cmd->callback([robot_name, scene, terrain, exit_code] {
     robot::RobotAsset asset;
     std::string error;
     std::unique_ptr<sim::World> world;
     StandArgs none;
+    none.terrain = *terrain;
     if (!MakeWorld(*robot_name, none, &asset, &world, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;
+    }
+    if (!scene->empty()) {
+      std::string xml;
+      if (!sim::AddTerrainToXml(asset.model_xml, world->terrain(), &xml, &error) ||
+          !io::WriteFileAtomically(*scene, xml, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
     }
     const mjModel* m = world->model();
     const robot::RobotDescription& d = asset.description;
@@ -185,6 +201,18 @@ void RegisterInfo(CLI::App& app, int* exit_code) {
       mirror += fmt::format("{}{}<->{}({:+g})", mirror.empty() ? "" : ", ", p.left, p.right, p.sign);
     }
     fmt::print("symmetry     {}\n", mirror);
+    // What the feedback regulator read off the model: check these when bringing a robot.
+    control::FeedbackRegulator regulator(m, world->index(), d);
+    for (int side = 0; side < 2; ++side) {
+      const auto& dir = regulator.directions(static_cast<robot::Side>(side));
+      fmt::print("regulator {:<5} +hip_pitch moves the foot {}, +hip_roll {}, +hip_yaw {}; d(foot pitch)/d(toe pitch) {:+.2f}, "
+                 "d(foot roll)/d(toe roll) {:+.2f}; torso tilt per hip roll {:+.2f}, per hip pitch {:+.2f}\n",
+                 side == 0 ? "left" : "right",
+                 dir.hip_pitch_forward > 0 ? "forward" : (dir.hip_pitch_forward < 0 ? "back" : "-"),
+                 dir.hip_roll_left > 0 ? "left" : (dir.hip_roll_left < 0 ? "right" : "-"),
+                 dir.hip_yaw_left > 0 ? "turns it left" : (dir.hip_yaw_left < 0 ? "turns it right" : "-"), dir.toe_pitch,
+                 dir.toe_roll, dir.hip_roll_tilt, dir.hip_pitch_tilt);
+    }
   });
 }
 

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   cascade::app::RegisterStand(app, &exit_code);
   cascade::app::RegisterPool(app, &exit_code);
   cascade::app::RegisterBench(app, &exit_code);
+  cascade::app::RegisterRun(app, &exit_code);
+  cascade::app::RegisterPolicy(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -15,8 +15,10 @@ target_compile_definitions(cascade_robot PRIVATE CASCADE_SOURCE_MODELS_DIR="${CA
 add_library(cascade_sim sim/terrain.cc sim/simulation.cc)
 target_link_libraries(cascade_sim PUBLIC cascade_robot PRIVATE cascade_warnings)
 
-add_library(cascade_control control/balance.cc control/pool.cc)
-target_link_libraries(cascade_control PUBLIC cascade_sim cascade_io Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json cascade_warnings)
+add_library(cascade_control control/balance.cc control/pool.cc control/features.cc control/motion_policy.cc
+  control/step_plan.cc control/regulator.cc control/cascade_controller.cc)
+target_include_directories(cascade_control PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(cascade_control PUBLIC cascade_sim cascade_io Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE cascade_warnings)
 
 add_subdirectory(render)

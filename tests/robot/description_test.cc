@@ -142,11 +142,11 @@ TEST_F(BadCassieTest, TorqueLimitAboveGearTimesCtrlrangeIsRejected) {
 }
 
 TEST_F(BadCassieTest, NegativeGainIsRejected) {
-  const std::string error = Load({{"left_knee = { torque_limit = 195.2, kp = 110, kd = 10 }",
-                                   "left_knee = { torque_limit = 195.2, kp = -110, kd = 10 }"}});
+  const std::string error = Load({{"left_knee = { torque_limit = 195.2, kp = 400, kd = 15 }",
+                                   "left_knee = { torque_limit = 195.2, kp = -400, kd = 15 }"}});
   ExpectMessage(error, "actuators.left_knee", "kp and kd must be >= 0");
-  const std::string error2 = Load({{"right_knee = { torque_limit = 195.2, kp = 110, kd = 10 }",
-                                    "right_knee = { torque_limit = 195.2, kp = 110, kd = -1 }"}});
+  const std::string error2 = Load({{"right_knee = { torque_limit = 195.2, kp = 400, kd = 15 }",
+                                    "right_knee = { torque_limit = 195.2, kp = 400, kd = -1 }"}});
   ExpectMessage(error2, "actuators.right_knee", "kp and kd must be >= 0");
 }
 

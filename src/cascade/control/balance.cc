@@ -50,7 +50,7 @@ void StandingController::Compute(const mjModel* m, const mjData* d, const sim::M
   // 1. Posture: joint PD toward the stand keyframe.
   for (int a = 0; a < m->nu; ++a) {
     const robot::ActuatorIndex& ai = index_.actuators[a];
-    torques[a] = ai.kp * (posture_[a] - s.qpos[ai.qpos]) - ai.kd * s.qvel[ai.dof];
+    torques[a] = g.posture_scale * (ai.kp * (posture_[a] - s.qpos[ai.qpos]) - ai.kd * s.qvel[ai.dof]);
   }
 
   // 2. Desired wrench on the robot about its COM, in the world frame.

@@ -58,6 +58,16 @@ void VisitDescription(V& v, RobotDescription& d) {
     e(p + "driver", c.driver);
     e(p + "ratio", c.ratio);
   });
+  v.Array("policy.joints", d.policy.joints, [](auto& e, const std::string& p, PolicyJointSpec& j) {
+    e(p + "role", j.role);
+    e(p + "lo", j.lo);
+    e(p + "hi", j.hi);
+  });
+  v("policy.hidden", d.policy.hidden);
+  v("gait.grf_threshold", d.gait.grf_threshold);
+  v("gait.min_phase", d.gait.min_phase);
+  v("gait.max_phase", d.gait.max_phase);
+  v("gait.smoothing_phase", d.gait.smoothing_phase);
   RewardSpec& r = d.reward;
   v("reward.rho_v", r.rho_v);
   v("reward.epsilon", r.epsilon);
@@ -83,6 +93,18 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("regulator.kd_torso_pitch", g.kd_torso_pitch);
   v("regulator.lambda_roll", g.lambda_roll);
   v("regulator.lambda_pitch", g.lambda_pitch);
+  v("regulator.ki_hip_pitch_swing", g.ki_hip_pitch_swing);
+  v("regulator.ki_hip_roll_swing", g.ki_hip_roll_swing);
+  v("regulator.beta_limit", g.beta_limit);
+  v("regulator.torso_pitch", g.torso_pitch);
+  v("regulator.velocity_window", g.velocity_window);
+  v("regulator.foot_placement", g.foot_placement);
+  v("regulator.integral", g.integral);
+  v("regulator.heading", g.heading);
+  v("regulator.swing_foot", g.swing_foot);
+  v("regulator.stance_foot", g.stance_foot);
+  v("regulator.torso", g.torso);
+  v("regulator.slope_estimate", g.slope_estimate);
   TerminationSpec& t = d.termination;
   v("termination.max_roll", t.max_roll);
   v("termination.max_pitch", t.max_pitch);
@@ -102,6 +124,7 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("stand.kp_height", s.kp_height);
   v("stand.kd_height", s.kd_height);
   v("stand.foot_moment_weight", s.foot_moment_weight);
+  v("stand.posture_scale", s.posture_scale);
 }
 
 // Reads fields from a parsed table; remembers which keys it consumed so that every other
@@ -148,6 +171,19 @@ class Reader {
       out = std::move(values);
       return true;
     }, "an array of strings");
+  }
+  void operator()(const std::string& key, std::vector<double>& out) {
+    Read(key, [&](const toml::node& n) {
+      const toml::array* a = n.as_array();
+      if (!a) return false;
+      std::vector<double> values;
+      for (const toml::node& e : *a) {
+        if (!e.is_number()) return false;
+        values.push_back(*e.value<double>());
+      }
+      out = std::move(values);
+      return true;
+    }, "an array of numbers");
   }
   template <size_t N>
   void operator()(const std::string& key, std::array<double, N>& out) {
@@ -255,6 +291,11 @@ class Writer {
   void operator()(const std::string& key, const std::vector<std::string>& v) {
     toml::array a;
     for (const auto& s : v) a.push_back(s);
+    Put(key, std::move(a));
+  }
+  void operator()(const std::string& key, const std::vector<double>& v) {
+    toml::array a;
+    for (double x : v) a.push_back(x);
     Put(key, std::move(a));
   }
   template <size_t N>

@@ -66,6 +66,30 @@ struct RewardSpec {
   std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
 };
 
+/// One joint planned by the motion policy: a role ("stance_knee", "swing_hip_pitch", ...)
+/// and the range (rad) that Bezier coefficients 1..M-1 may take in the right-stance gait
+/// (stance = right leg, swing = left leg).
+struct PolicyJointSpec {
+  std::string role;
+  double lo = 0;
+  double hi = 0;
+};
+
+/// The motion policy pi_y: which joints it plans, and its network's hidden layers.
+struct PolicySpec {
+  std::vector<PolicyJointSpec> joints;
+  std::vector<double> hidden{32, 32, 32, 32};  ///< Units per hidden layer.
+};
+
+/// Walking-step state machine (III-C): a step ends when the swing foot's estimated
+/// vertical ground reaction exceeds grf_threshold, once tau >= min_phase.
+struct GaitSpec {
+  double grf_threshold = 100;  ///< N.
+  double min_phase = 0.5;      ///< Minimum tau before a contact may end the step.
+  double max_phase = 1.5;      ///< A step is ended at this tau whatever the contact.
+  double smoothing_phase = 1.0;  ///< Regulations ramp in over tau in [0, smoothing_phase].
+};
+
 /// Feedback regulator gains, Table 7 (and the IK offsets lambda_r, lambda_p).
 struct RegulatorSpec {
   double kp_hip_roll_swing = 1;
@@ -80,6 +104,21 @@ struct RegulatorSpec {
   double kd_torso_pitch = 20;
   double lambda_roll = 0;
   double lambda_pitch = 0;
+  double ki_hip_pitch_swing = 0.05;  ///< PI term beta_x: gain on the summed velocity error.
+  double ki_hip_roll_swing = 0.05;   ///< PI term beta_y.
+  double beta_limit = 0.1;           ///< |beta| bound (rad), anti-windup.
+  double torso_pitch = 0;            ///< Desired torso pitch q_theta^d (rad).
+  /// Window (s) of the velocity average vbar that the regulations compare; 0 means one
+  /// T_step, the per-step average of the paper. The policy's features always use T_step.
+  double velocity_window = 0;
+  // Each regulation can be switched off.
+  bool foot_placement = true;  ///< delta_hr^sw, delta_hp^sw from the velocity errors.
+  bool integral = true;        ///< beta_x, beta_y.
+  bool heading = true;         ///< delta_hy^sw.
+  bool swing_foot = true;      ///< xi_tp, xi_tr.
+  bool stance_foot = true;     ///< delta_tp^st, delta_tr^st.
+  bool torso = true;           ///< u_hr^st, u_hp^st.
+  bool slope_estimate = true;  ///< gamma, sigma from the stance foot; flat ground assumed when off.
 };
 
 /// Early termination bounds (27). Angles in rad, rates in rad/s, heights in m.
@@ -105,6 +144,7 @@ struct StandSpec {
   double kp_height = 40;    ///< Base height feedback (1/s^2).
   double kd_height = 10;
   double foot_moment_weight = 10;  ///< Cost of ankle moments against forces when sharing load.
+  double posture_scale = 1;  ///< Scales the actuators' PD gains for the standing posture.
 };
 
 /// The whole description of one robot.
@@ -124,6 +164,8 @@ struct RobotDescription {
   std::map<std::string, ActuatorSpec> actuators;  ///< Keyed by MJCF actuator name.
   std::vector<MirrorPair> symmetry;
   std::vector<Coupling> couplings;
+  PolicySpec policy;
+  GaitSpec gait;
   RewardSpec reward;
   RegulatorSpec regulator;
   TerminationSpec termination;

@@ -99,7 +99,52 @@ bool ResolveSide(const mjModel* m, const std::string& p, const SideJoints& s, in
   return true;
 }
 
+const char* const kJointRoleNames[kJointRoleCount] = {
+    "hip_roll", "hip_yaw", "hip_pitch", "knee", "toe_pitch", "toe_roll",
+    "shoulder_roll", "shoulder_pitch", "shoulder_yaw", "elbow"};
+
 }  // namespace
+
+bool ParseGaitRole(const std::string& text, GaitRole* out) {
+  std::string rest;
+  if (text.rfind("stance_", 0) == 0) {
+    out->leg = LegRole::kStance;
+    rest = text.substr(7);
+  } else if (text.rfind("swing_", 0) == 0) {
+    out->leg = LegRole::kSwing;
+    rest = text.substr(6);
+  } else {
+    return false;
+  }
+  for (int i = 0; i < kJointRoleCount; ++i) {
+    if (rest == kJointRoleNames[i]) {
+      out->joint = static_cast<JointRole>(i);
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string GaitRoleName(const GaitRole& role) {
+  return std::string(role.leg == LegRole::kStance ? "stance_" : "swing_") +
+         kJointRoleNames[static_cast<int>(role.joint)];
+}
+
+const JointIndex& SideIndex::joint(JointRole role) const {
+  switch (role) {
+    case JointRole::kHipRoll: return hip_roll;
+    case JointRole::kHipYaw: return hip_yaw;
+    case JointRole::kHipPitch: return hip_pitch;
+    case JointRole::kKnee: return knee;
+    case JointRole::kToePitch: return toe_pitch;
+    case JointRole::kToeRoll: return toe_roll;
+    case JointRole::kShoulderRoll: return shoulder_roll;
+    case JointRole::kShoulderPitch: return shoulder_pitch;
+    case JointRole::kShoulderYaw: return shoulder_yaw;
+    case JointRole::kElbow: return elbow;
+  }
+  return hip_pitch;
+}
 
 bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string& file,
                   RobotIndex* out, std::string* error) {
@@ -227,6 +272,63 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
       check.Fail(key + ".sign", "must be 1 or -1, got " + Num(p.sign));
     }
   }
+
+  // Mirror signs per role: a role present on both sides needs a symmetry pair.
+  for (int r = 0; r < kJointRoleCount && check.ok(); ++r) {
+    const JointIndex& left = index.side[kLeft].joint(static_cast<JointRole>(r));
+    const JointIndex& right = index.side[kRight].joint(static_cast<JointRole>(r));
+    if (left.present() != right.present()) {
+      check.Fail(std::string("joints.") + (left.present() ? "right." : "left.") + kJointRoleNames[r],
+                 "the role is given on one side only");
+      break;
+    }
+    if (!left.present()) continue;
+    const std::string lname = mj_id2name(m, mjOBJ_JOINT, left.joint);
+    const std::string rname = mj_id2name(m, mjOBJ_JOINT, right.joint);
+    bool found = false;
+    for (const MirrorPair& p : d.symmetry) {
+      if (p.left == lname && p.right == rname) {
+        index.mirror_sign[r] = p.sign;
+        found = true;
+      }
+    }
+    if (!found) check.Fail("symmetry", "no pair mirrors " + lname + " and " + rname);
+  }
+
+  // Policy joints: known roles, present in the model, a non-empty range, no repeats.
+  for (size_t i = 0; i < d.policy.joints.size() && check.ok(); ++i) {
+    const PolicyJointSpec& j = d.policy.joints[i];
+    const std::string key = "policy.joints[" + std::to_string(i) + "]";
+    GaitRole role;
+    if (!ParseGaitRole(j.role, &role)) {
+      check.Fail(key + ".role", "'" + j.role + "' is not stance_<joint> or swing_<joint> (joints: hip_roll, hip_yaw, "
+                                "hip_pitch, knee, toe_pitch, toe_roll, shoulder_roll, shoulder_pitch, shoulder_yaw, elbow)");
+      break;
+    }
+    if (!index.side[kLeft].joint(role.joint).present()) {
+      check.Fail(key + ".role", "the robot has no " + std::string(kJointRoleNames[static_cast<int>(role.joint)]) + " joint");
+      break;
+    }
+    if (!(j.lo < j.hi)) {
+      check.Fail(key, "lo " + Num(j.lo) + " must be below hi " + Num(j.hi));
+      break;
+    }
+    for (const GaitRole& other : index.policy_roles) {
+      if (other.leg == role.leg && other.joint == role.joint) check.Fail(key + ".role", "'" + j.role + "' appears twice");
+    }
+    index.policy_roles.push_back(role);
+  }
+  for (double h : d.policy.hidden) {
+    if (check.ok() && !(h >= 1 && h <= 4096 && h == std::floor(h))) {
+      check.Fail("policy.hidden", "layer sizes must be whole numbers in [1, 4096], got " + Num(h));
+    }
+  }
+  const GaitSpec& gait = d.gait;
+  if (check.ok() && !(gait.grf_threshold > 0)) check.Fail("gait.grf_threshold", "must be positive");
+  if (check.ok() && !(gait.min_phase >= 0 && gait.min_phase < gait.max_phase)) {
+    check.Fail("gait.min_phase", "must be in [0, gait.max_phase)");
+  }
+  if (check.ok() && !(gait.smoothing_phase > 0)) check.Fail("gait.smoothing_phase", "must be positive");
 
   const RewardSpec& r = d.reward;
   if (check.ok() && !(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");

@@ -24,10 +24,33 @@ struct JointIndex {
   bool present() const { return joint >= 0; }
 };
 
+/// A joint's role on its side of the robot.
+enum class JointRole {
+  kHipRoll, kHipYaw, kHipPitch, kKnee, kToePitch, kToeRoll,
+  kShoulderRoll, kShoulderPitch, kShoulderYaw, kElbow,
+};
+inline constexpr int kJointRoleCount = 10;
+
+/// Whether a leg supports the robot (stance) or swings during a walking step.
+enum class LegRole { kStance, kSwing };
+
+/// A role name such as "stance_knee" or "swing_hip_pitch": leg role plus joint role.
+struct GaitRole {
+  LegRole leg = LegRole::kStance;
+  JointRole joint = JointRole::kKnee;
+};
+
+/// Parses "stance_<joint>" / "swing_<joint>"; false for anything else.
+bool ParseGaitRole(const std::string& text, GaitRole* out);
+/// The inverse of ParseGaitRole.
+std::string GaitRoleName(const GaitRole& role);
+
 /// Resolved joint roles and foot objects of one side.
 struct SideIndex {
   JointIndex hip_roll, hip_yaw, hip_pitch, knee, toe_pitch, toe_roll;
   JointIndex shoulder_roll, shoulder_pitch, shoulder_yaw, elbow;
+  /// The joint playing `role` on this side (absent when joint < 0).
+  const JointIndex& joint(JointRole role) const;
   int foot_body = -1;
   int foot_site = -1;
   std::vector<int> foot_geoms;
@@ -63,6 +86,10 @@ struct RobotIndex {
   std::vector<int> locked_actuators;     ///< Actuators of locked joints.
   std::vector<double> locked_angles;
   std::vector<CouplingIndex> couplings;
+  /// Mirror sign of each joint role (q_right ~ sign x q_left), from the symmetry pairs.
+  std::array<double, kJointRoleCount> mirror_sign{};
+  /// Policy-planned joints, in description order, with their roles.
+  std::vector<GaitRole> policy_roles;
   double total_mass = 0;
 };
 

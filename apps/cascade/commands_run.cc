@@ -1,0 +1,324 @@
+// Subcommands that drive a robot with the cascade controller: run, policy.
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "cascade/control/balance.h"
+#include "cascade/control/cascade_controller.h"
+#include "cascade/control/motion_policy.h"
+#include "cascade/io/files.h"
+#include "cascade/render/video_recorder.h"
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/simulation.h"
+#include "commands.h"
+
+namespace cascade::app {
+namespace {
+
+struct RunArgs {
+  std::string robot;
+  std::string policy;
+  double vx = 0, vy = 0, heading = 0;
+  double seconds = 10;
+  std::string terrain;
+  long long randomize = -1;
+  std::vector<std::string> disable;
+  std::string csv;
+  std::string video;
+  int delay = 0;
+};
+
+bool DisableRegulations(const std::vector<std::string>& names, robot::RegulatorSpec* g, std::string* error) {
+  for (const std::string& n : names) {
+    if (n == "all") {
+      g->foot_placement = g->integral = g->heading = g->swing_foot = g->stance_foot = g->torso = g->slope_estimate = false;
+    } else if (n == "foot_placement") {
+      g->foot_placement = false;
+    } else if (n == "integral") {
+      g->integral = false;
+    } else if (n == "heading") {
+      g->heading = false;
+    } else if (n == "swing_foot") {
+      g->swing_foot = false;
+    } else if (n == "stance_foot") {
+      g->stance_foot = false;
+    } else if (n == "torso") {
+      g->torso = false;
+    } else if (n == "slope_estimate") {
+      g->slope_estimate = false;
+    } else {
+      *error = "--disable " + n + ": unknown regulation (foot_placement, integral, heading, swing_foot, stance_foot, "
+               "torso, slope_estimate, all)";
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+void RegisterRun(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("run", "Walk a robot with the cascade controller and a policy file");
+  auto a = std::make_shared<RunArgs>();
+  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  cmd->add_option("--policy", a->policy, "Policy file (JSON)")->required();
+  cmd->add_option("--vx", a->vx, "Commanded forward velocity v_x^d (m/s)")->capture_default_str();
+  cmd->add_option("--vy", a->vy, "Commanded lateral velocity v_y^d (m/s, left positive)")->capture_default_str();
+  cmd->add_option("--heading", a->heading, "Commanded heading q_phi^d (rad)")->capture_default_str();
+  cmd->add_option("--seconds", a->seconds, "Duration (s)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--terrain", a->terrain, "flat | slope:DEG[:HEADING] | rough:AMPLITUDE:WAVELENGTH[:SEED]");
+  cmd->add_option("--randomize", a->randomize, "Randomize link masses and COMs (Table 5) with this seed");
+  cmd->add_option("--delay", a->delay, "Actuator torque delay (simulation steps)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--disable", a->disable,
+                  "Switch regulations off: foot_placement, integral, heading, swing_foot, stance_foot, torso, "
+                  "slope_estimate, all")->delimiter(',');
+  cmd->add_option("--csv", a->csv, "Write a time series (every 10 ms) to this CSV file");
+  cmd->add_option("--video", a->video, "Record an MP4 (offscreen; no display needed)");
+  cmd->callback([a, exit_code] {
+    std::string error;
+    if (!a->video.empty() && !EnsureDisplayForVideo()) {
+      *exit_code = kError;
+      return;
+    }
+    std::string robot_name = a->robot;
+    if (robot_name.empty()) {
+      policy::Policy peek;
+      if (!policy::LoadPolicyFile(a->policy, &peek, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+      robot_name = peek.robot;
+    }
+    robot::RobotAsset asset;
+    if (!robot::LoadRobot(robot_name, &asset, &error) ||
+        !DisableRegulations(a->disable, &asset.description.regulator, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    policy::Policy policy;
+    if (!control::LoadPolicyForRobot(a->policy, asset.description, &policy, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    sim::TerrainSpec terrain;
+    if (!a->terrain.empty() && !sim::ParseTerrain(a->terrain, &terrain, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    std::unique_ptr<sim::World> world = sim::World::Create(asset, terrain, &error);
+    if (!world) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    sim::SimOptions options = a->randomize >= 0 ? sim::SimOptions::Table5() : sim::SimOptions{};
+    options.torque_delay_steps = a->delay;
+    sim::Simulation sim(*world, options);
+    if (a->randomize >= 0) sim.Randomize(static_cast<uint64_t>(a->randomize));
+    sim.ResetToStand(0, 0, 0);
+
+    std::unique_ptr<render::VideoRecorder> video;
+    if (!a->video.empty()) {
+      render::VideoOptions vo;
+      vo.path = a->video;
+      vo.track_body = asset.description.base_body;
+      video = render::VideoRecorder::Open(sim.model(), vo, &error);
+      if (!video) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+    }
+    std::FILE* csv = nullptr;
+    if (!a->csv.empty()) {
+      csv = std::fopen((a->csv + ".part").c_str(), "w");
+      if (!csv) {
+        PrintError(a->csv + ": cannot write");
+        *exit_code = kError;
+        return;
+      }
+      fmt::print(csv, "t,x,y,z,roll,pitch,yaw,vx,vy,vbar_x,vbar_y,vx_cmd,vy_cmd,heading_cmd,stance,phase,steps,"
+                      "grf_left,grf_right,slope_pitch,slope_roll,foot_wz_left,foot_wz_right,foot_vx_left,foot_vx_right,com_x_rel_left,com_x_rel_right,com_y_rel_left,com_y_rel_right");
+      for (const auto& act : sim.index().actuators) fmt::print(csv, ",q_{0},qref_{0},u_{0}", act.name);
+      fmt::print(csv, "\n");
+    }
+
+    control::CascadeController controller(sim, policy);
+    controller.SetCommand({a->vx, a->vy, a->heading});
+    controller.Reset(sim.Measure());
+    std::vector<double> torques(sim.model()->nu);
+    const double dt = sim.model()->opt.timestep;
+    const long ticks = std::lround(a->seconds / dt);
+    const double min_height = asset.description.termination.min_height * 0.75;
+    bool fell = false;
+    double fell_at = 0;
+    // Speed tracking after the first 2 s: per-step averages at each switch.
+    double sum_ex2 = 0, sum_ey2 = 0;
+    long samples = 0;
+    const auto wall0 = std::chrono::steady_clock::now();
+    for (long i = 0; i < ticks; ++i) {
+      const sim::Measurements& m = sim.Measure();
+      if (sim.Unstable() || m.base_position[2] - sim.world().height()(m.base_position[0], m.base_position[1]) < min_height ||
+          std::abs(m.rpy[0]) > 1.0 || std::abs(m.rpy[1]) > 1.0) {
+        fell = true;
+        fell_at = m.time;
+        break;
+      }
+      controller.Compute(m, torques.data());
+      const control::ControllerStatus& s = controller.status();
+      if (s.switched && m.time >= 2.0) {
+        sum_ex2 += std::pow(s.velocity.last_x - a->vx, 2);
+        sum_ey2 += std::pow(s.velocity.last_y - a->vy, 2);
+        ++samples;
+      }
+      if (csv && i % 20 == 0) {
+        fmt::print(csv, "{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{:.4f},{},{:.1f},{:.1f},{:.4f},{:.4f}",
+                   m.time, m.base_position[0], m.base_position[1], m.base_position[2], m.rpy[0], m.rpy[1], m.rpy[2],
+                   m.base_velocity_heading[0], m.base_velocity_heading[1], s.velocity.vbar_x, s.velocity.vbar_y, a->vx,
+                   a->vy, a->heading, s.stance == robot::kRight ? "R" : "L", s.phase, s.steps, m.foot[0].grf[2],
+                   m.foot[1].grf[2], s.regulation.slope_pitch, s.regulation.slope_roll);
+        fmt::print(csv, ",{:.4f},{:.4f},{:.4f},{:.4f}", m.foot[0].angular_velocity[2], m.foot[1].angular_velocity[2],
+                   m.foot[0].linear_velocity[0], m.foot[1].linear_velocity[0]);
+        {
+          // COM relative to each foot, heading frame (where the foot is under the robot).
+          const double cy = std::cos(m.rpy[2]), sy = std::sin(m.rpy[2]);
+          double rel[2][2];
+          for (int f = 0; f < 2; ++f) {
+            const double dx = m.com[0] - m.foot[f].position[0], dy = m.com[1] - m.foot[f].position[1];
+            rel[f][0] = cy * dx + sy * dy;
+            rel[f][1] = -sy * dx + cy * dy;
+          }
+          fmt::print(csv, ",{:.4f},{:.4f},{:.4f},{:.4f}", rel[0][0], rel[1][0], rel[0][1], rel[1][1]);
+        }
+        for (size_t k = 0; k < torques.size(); ++k) {
+          const auto& act = sim.index().actuators[k];
+          fmt::print(csv, ",{:.4f},{:.4f},{:.2f}", m.qpos[act.qpos], controller.reference()[k], torques[k]);
+        }
+        fmt::print(csv, "\n");
+      }
+      sim.SetTorques(torques.data());
+      sim.Step();
+      if (video && video->FrameDue(sim.time())) {
+        const sim::Measurements& mm = sim.Measure();
+        video->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s  step {}  {} stance", asset.description.name, sim.time(),
+                                                 s.steps, s.stance == robot::kRight ? "right" : "left"),
+                                     fmt::format("cmd vx {:+.2f} vy {:+.2f}   measured (step avg) vx {:+.2f} vy {:+.2f}",
+                                                 a->vx, a->vy, s.velocity.vbar_x, s.velocity.vbar_y),
+                                     fmt::format("pelvis height {:.3f} m", mm.base_position[2])});
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    const control::ControllerStatus& s = controller.status();
+    if (csv) {
+      std::fclose(csv);
+      if (std::rename((a->csv + ".part").c_str(), a->csv.c_str()) != 0) PrintError(a->csv + ": cannot rename");
+    }
+    if (fell) {
+      fmt::print("FELL after {:.2f} s ({} steps)\n", fell_at, s.steps);
+    } else {
+      fmt::print("walked {:.1f} s: {} steps (mean {:.3f} s), {} policy queries\n", a->seconds, s.steps,
+                 s.steps > 1 ? a->seconds / static_cast<double>(s.steps) : 0.0, s.policy_queries);
+    }
+    if (samples > 0) {
+      fmt::print("per-step average velocity after 2 s: rmse vx {:.3f} m/s, vy {:.3f} m/s over {} steps\n",
+                 std::sqrt(sum_ex2 / static_cast<double>(samples)), std::sqrt(sum_ey2 / static_cast<double>(samples)),
+                 samples);
+    }
+    fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", sim.Measure().base_position[0],
+               sim.Measure().base_position[1], sim.Measure().rpy[2], wall);
+    if (video) {
+      if (!video->Finish(&error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+      fmt::print("video: {} ({} frames)\n", a->video, video->frame_count());
+    }
+    *exit_code = fell ? kFailedCheck : kOk;
+  });
+}
+
+void RegisterPolicy(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("policy", "Make or inspect policy files");
+  cmd->require_subcommand(1);
+  auto* fixed = cmd->add_subcommand("fixed", "Make a fixed (not learned) policy from hand-chosen Bezier coefficients");
+  auto robot_name = std::make_shared<std::string>();
+  auto coefficients = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  fixed->add_option("--robot", *robot_name, "Robot name or folder with robot.toml")->required();
+  fixed->add_option("--coefficients", *coefficients,
+                    "TOML file: [coefficients] <role> = [a1, a2, a3, a4] for every planned joint")->required();
+  fixed->add_option("--out", *out, "Policy file to write")->required();
+  fixed->callback([robot_name, coefficients, out, exit_code] {
+    std::string error;
+    robot::RobotAsset asset;
+    if (!robot::LoadRobot(*robot_name, &asset, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    toml::table t;
+    try {
+      t = toml::parse_file(*coefficients);
+    } catch (const toml::parse_error& e) {
+      PrintError(fmt::format("{}:{}: {}", *coefficients, e.source().begin.line, e.description()));
+      *exit_code = kError;
+      return;
+    }
+    std::vector<double> values;
+    for (const robot::PolicyJointSpec& j : asset.description.policy.joints) {
+      const toml::array* arr = t.at_path("coefficients." + j.role).as_array();
+      if (!arr || arr->size() != static_cast<size_t>(control::kFreeCoefficients)) {
+        PrintError(fmt::format("{}: coefficients.{}: expected an array of {} numbers", *coefficients, j.role,
+                               control::kFreeCoefficients));
+        *exit_code = kError;
+        return;
+      }
+      for (const toml::node& n : *arr) values.push_back(n.value<double>().value_or(NAN));
+    }
+    policy::Policy p;
+    if (!control::MakeFixedPolicy(asset.description, values, &p, &error)) {
+      PrintError(*coefficients + ": " + error);
+      *exit_code = kError;
+      return;
+    }
+    std::string source;
+    io::ReadFile(*coefficients, &source, &error);
+    nlohmann::json meta = {{"kind", "fixed"}, {"coefficients_file", *coefficients}, {"coefficients_text", source}};
+    if (!control::SavePolicy(p, meta, *out, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    fmt::print("wrote fixed policy for {} ({} parameters) to {}\n", p.robot, p.ParameterCount(), *out);
+  });
+  auto* show = cmd->add_subcommand("show", "Print a policy file's structure");
+  auto path = std::make_shared<std::string>();
+  show->add_option("policy", *path, "Policy file")->required();
+  show->callback([path, exit_code] {
+    std::string error;
+    policy::Policy p;
+    if (!policy::LoadPolicyFile(*path, &p, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    fmt::print("robot {}  T_step {} s  features {}  outputs {}  parameters {}\n", p.robot, p.step_duration,
+               p.input_count(), p.output_count(), p.ParameterCount());
+    std::string layers;
+    for (const policy::Layer& l : p.layers) layers += fmt::format(" {}x{}({})", l.outputs, l.inputs, l.relu ? "relu" : "sigmoid");
+    fmt::print("layers{}\n", layers);
+  });
+}
+
+}  // namespace cascade::app

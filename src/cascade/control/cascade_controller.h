@@ -1,0 +1,81 @@
+// The cascade controller pi = pi_m o pi_y o G (8): every control tick it updates the
+// per-step velocity average, switches stance when the swing foot lands, queries the motion
+// policy once per step, evaluates the Bezier references, applies the feedback regulations
+// and the torso torque regulation, and tracks the result with joint PD (21) within the
+// actuator limits (5). Allocation-free and deterministic after construction.
+#pragma once
+
+#include <cascade/policy_inference.h>
+
+#include <array>
+#include <vector>
+
+#include "cascade/control/features.h"
+#include "cascade/control/regulator.h"
+#include "cascade/control/step_plan.h"
+#include "cascade/sim/simulation.h"
+
+namespace cascade::control {
+
+/// What the controller did in its last tick (for logs, plots and tests).
+struct ControllerStatus {
+  robot::Side stance = robot::kRight;
+  double phase = 0;         ///< tau of the current step.
+  bool switched = false;    ///< A new step started this tick.
+  long steps = 0;           ///< Steps started since Reset.
+  long policy_queries = 0;  ///< Motion policy evaluations since Reset.
+  VelocityState velocity;
+  Regulation regulation;
+  double last_step_duration = 0;  ///< Duration of the step that ended last (s).
+};
+
+class CascadeController {
+ public:
+  /// Binds to `sim`'s robot. The policy must fit the robot (LoadPolicyForRobot checks it).
+  CascadeController(const sim::Simulation& sim, const policy::Policy& policy);
+
+  /// Starts walking from the current state: right stance first, a fresh step at `m.time`.
+  void Reset(const sim::Measurements& m);
+
+  void SetCommand(const VelocityCommand& command) { command_ = command; }
+  const VelocityCommand& command() const { return command_; }
+
+  /// Replaces the policy's parameters (same structure), e.g. for a new ES candidate.
+  void SetPolicyParameters(const double* params);
+  const policy::Policy& policy() const { return policy_; }
+
+  /// One control tick: joint-side torques, one per actuator (MuJoCo order).
+  void Compute(const sim::Measurements& m, double* torques);
+
+  const ControllerStatus& status() const { return status_; }
+  const StepPlan& plan() const { return plan_; }
+  /// The last feature vector given to the policy (FeatureCount entries).
+  const std::vector<double>& features() const { return features_; }
+  /// The last action (N x 4 right-stance coefficients).
+  const std::vector<double>& action() const { return action_; }
+  /// Per actuator: the regulated reference q^reg and qdot^reg of the last tick (NaN where
+  /// the joint is torque-regulated rather than tracked).
+  const std::vector<double>& reference() const { return q_ref_; }
+  const std::vector<double>& reference_velocity() const { return qd_ref_; }
+
+ private:
+  void StartStep(const sim::Measurements& m, robot::Side stance);
+
+  const robot::RobotIndex& index_;
+  const robot::RobotDescription& desc_;
+  policy::Policy policy_;
+  StepPlan plan_;
+  FeedbackRegulator regulator_;
+  WindowAverage average_;            // Over T_step: the features' vbar.
+  WindowAverage regulator_average_;  // Over regulator.velocity_window: the regulations' vbar.
+  VelocityCommand command_;
+  ControllerStatus status_;
+  double step_start_ = 0;
+  double feature_vbar_x_ = 0, feature_vbar_y_ = 0;
+  std::vector<double> features_, action_, scratch_;
+  std::vector<double> posture_;       // Keyframe (or locked) angle per actuator.
+  std::vector<double> q_ref_, qd_ref_;
+  std::vector<int> planned_of_actuator_;  // Per actuator: planned joint index this step, or -1.
+};
+
+}  // namespace cascade::control

@@ -1,0 +1,138 @@
+#include "cascade/control/motion_policy.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "cascade/control/features.h"
+#include "cascade/io/files.h"
+
+namespace cascade::control {
+
+policy::Policy MakePolicy(const robot::RobotDescription& d) {
+  policy::Policy p;
+  p.robot = d.name;
+  p.features = FeatureNames(d.planar);
+  p.step_duration = d.step_duration;
+  const int n_in = static_cast<int>(p.features.size());
+  p.input_offset.assign(n_in, 0.0);
+  p.input_scale.assign(n_in, 1.0);
+  for (const robot::PolicyJointSpec& j : d.policy.joints) {
+    for (int k = 1; k <= kFreeCoefficients; ++k) p.outputs.push_back({j.role, k, j.lo, j.hi});
+  }
+  int inputs = n_in;
+  std::vector<int> sizes;
+  for (double h : d.policy.hidden) sizes.push_back(static_cast<int>(h));
+  sizes.push_back(static_cast<int>(p.outputs.size()));
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    policy::Layer l;
+    l.inputs = inputs;
+    l.outputs = sizes[i];
+    l.relu = i + 1 < sizes.size();
+    l.weights.assign(static_cast<size_t>(l.inputs) * l.outputs, 0.0);
+    l.biases.assign(l.outputs, 0.0);
+    p.layers.push_back(std::move(l));
+    inputs = sizes[i];
+  }
+  return p;
+}
+
+void SetParameters(const double* params, policy::Policy* p) {
+  size_t k = 0;
+  for (policy::Layer& l : p->layers) {
+    for (double& w : l.weights) w = params[k++];
+    for (double& b : l.biases) b = params[k++];
+  }
+}
+
+std::vector<double> GetParameters(const policy::Policy& p) {
+  std::vector<double> out;
+  out.reserve(p.ParameterCount());
+  for (const policy::Layer& l : p.layers) {
+    out.insert(out.end(), l.weights.begin(), l.weights.end());
+    out.insert(out.end(), l.biases.begin(), l.biases.end());
+  }
+  return out;
+}
+
+bool MakeFixedPolicy(const robot::RobotDescription& d, const std::vector<double>& coefficients, policy::Policy* out,
+                     std::string* error) {
+  policy::Policy p = MakePolicy(d);
+  if (coefficients.size() != p.outputs.size()) {
+    *error = "expected " + std::to_string(p.outputs.size()) + " coefficients (" +
+             std::to_string(d.policy.joints.size()) + " joints x " + std::to_string(kFreeCoefficients) + "), got " +
+             std::to_string(coefficients.size());
+    return false;
+  }
+  policy::Layer& last = p.layers.back();
+  for (size_t o = 0; o < p.outputs.size(); ++o) {
+    const policy::OutputSpec& spec = p.outputs[o];
+    const double u = (coefficients[o] - spec.lo) / (spec.hi - spec.lo);
+    if (!(u > 0 && u < 1)) {
+      *error = spec.joint + " coefficient " + std::to_string(spec.coefficient) + " = " + std::to_string(coefficients[o]) +
+               " lies outside its range (" + std::to_string(spec.lo) + ", " + std::to_string(spec.hi) + ")";
+      return false;
+    }
+    last.biases[o] = std::log(u / (1 - u));  // sigmoid^-1
+  }
+  *out = std::move(p);
+  return true;
+}
+
+bool SavePolicy(const policy::Policy& p, const nlohmann::json& metadata, const std::string& path, std::string* error) {
+  nlohmann::json j;
+  j["format"] = "cascade-policy";
+  j["version"] = policy::kPolicyFormatVersion;
+  j["robot"] = p.robot;
+  j["step_duration"] = p.step_duration;
+  j["features"] = p.features;
+  j["input_offset"] = p.input_offset;
+  j["input_scale"] = p.input_scale;
+  j["parameters"] = p.ParameterCount();
+  j["outputs"] = nlohmann::json::array();
+  for (const policy::OutputSpec& o : p.outputs) {
+    j["outputs"].push_back({{"joint", o.joint}, {"coefficient", o.coefficient}, {"lo", o.lo}, {"hi", o.hi}});
+  }
+  j["layers"] = nlohmann::json::array();
+  for (const policy::Layer& l : p.layers) {
+    j["layers"].push_back({{"inputs", l.inputs},
+                           {"outputs", l.outputs},
+                           {"activation", l.relu ? "relu" : "sigmoid"},
+                           {"weights", l.weights},
+                           {"biases", l.biases}});
+  }
+  j["metadata"] = metadata.is_null() ? nlohmann::json::object() : metadata;
+  // nlohmann writes doubles with round-trip precision, so weights come back bit for bit.
+  return io::WriteFileAtomically(path, j.dump(1) + "\n", error);
+}
+
+bool LoadPolicyForRobot(const std::string& path, const robot::RobotDescription& d, policy::Policy* out,
+                        std::string* error) {
+  policy::Policy p;
+  if (!policy::LoadPolicyFile(path, &p, error)) return false;
+  if (p.robot != d.name) {
+    *error = path + ": policy is for robot '" + p.robot + "', not '" + d.name + "'";
+    return false;
+  }
+  if (p.features != FeatureNames(d.planar)) {
+    *error = path + ": policy features do not match robot '" + d.name + "'";
+    return false;
+  }
+  const policy::Policy expected = MakePolicy(d);
+  if (p.outputs.size() != expected.outputs.size()) {
+    *error = path + ": policy plans " + std::to_string(p.outputs.size()) + " coefficients, robot '" + d.name +
+             "' expects " + std::to_string(expected.outputs.size());
+    return false;
+  }
+  for (size_t i = 0; i < p.outputs.size(); ++i) {
+    if (p.outputs[i].joint != expected.outputs[i].joint || p.outputs[i].coefficient != expected.outputs[i].coefficient) {
+      *error = path + ": output " + std::to_string(i) + " is " + p.outputs[i].joint + "[" +
+               std::to_string(p.outputs[i].coefficient) + "], the robot expects " + expected.outputs[i].joint + "[" +
+               std::to_string(expected.outputs[i].coefficient) + "]";
+      return false;
+    }
+  }
+  *out = std::move(p);
+  return true;
+}
+
+}  // namespace cascade::control

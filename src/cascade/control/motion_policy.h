@@ -1,0 +1,50 @@
+// The motion policy pi_y (III-C, V-B) on the library side: building the network of
+// Table 1 for a robot, its flat parameter vector (what Evolution Strategies optimizes),
+// and policy files. Evaluation is the dependency-free include/cascade/policy_inference.h,
+// so the library and a real-time deployment compute the same numbers bit for bit.
+#pragma once
+
+#include <cascade/policy_inference.h>
+
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+#include <vector>
+
+#include "cascade/control/bezier.h"
+#include "cascade/robot/robot_model.h"
+
+namespace cascade::control {
+
+/// Free Bezier coefficients per planned joint: 1..M-1 (0 and M are fixed by impact
+/// invariance and continuity).
+inline constexpr int kFreeCoefficients = kBezierOrder - 1;
+
+/// Action layout (dimension N x 4), joint-major in the description's policy joint order:
+///   [joint 0: alpha[1..4], joint 1: alpha[1..4], ...]
+/// The network: features -> hidden ReLU layers -> N x 4 sigmoid outputs, each mapped into
+/// its joint's range. All weights and biases zero (the default) gives mid-range outputs.
+policy::Policy MakePolicy(const robot::RobotDescription& description);
+
+/// Copies a flat parameter vector into the network: layer by layer, weights (row-major,
+/// outputs x inputs) then biases. `params` holds ParameterCount() values.
+void SetParameters(const double* params, policy::Policy* policy);
+/// The inverse of SetParameters.
+std::vector<double> GetParameters(const policy::Policy& policy);
+
+/// A fixed (not learned) policy: zero weights, biases chosen so the outputs equal
+/// `coefficients` (N x 4, action layout) whatever the features. Fails when a value lies
+/// outside its joint's open range.
+bool MakeFixedPolicy(const robot::RobotDescription& description, const std::vector<double>& coefficients,
+                     policy::Policy* out, std::string* error);
+
+/// Writes a policy file atomically. `metadata` (an object; may be null) is stored under
+/// "metadata": the training command, seed, config, and so on.
+bool SavePolicy(const policy::Policy& policy, const nlohmann::json& metadata, const std::string& path,
+                std::string* error);
+
+/// Loads a policy file and checks it fits the robot: same robot name, features and
+/// planned joints. Errors name the file.
+bool LoadPolicyForRobot(const std::string& path, const robot::RobotDescription& description,
+                        policy::Policy* out, std::string* error);
+
+}  // namespace cascade::control

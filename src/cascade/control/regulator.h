@@ -1,0 +1,85 @@
+// The feedback regulator pi_m (IV): trajectory regulations (20)-(26) and the torso torque
+// regulation (IV-B), with Table 7's gains from the robot description.
+//
+// Joint directions (which way a hip joint moves the foot forward or to the left, how a toe
+// joint tilts the foot, how a hip torque turns the torso) are read off the model by
+// forward kinematics at the standing keyframe, so the same code serves any robot and the
+// paper's side signs S_y, S_theta fall out of the model.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+
+#include "cascade/control/features.h"
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/simulation.h"
+
+namespace cascade::control {
+
+/// The regulation vector delta_q of (22), in joint space of the current step's legs:
+///   [0] delta_hr^sw  swing hip roll offset (lateral foot placement, with beta_y)
+///   [1] delta_hp^sw  swing hip pitch offset (longitudinal foot placement, with beta_x)
+///   [2] delta_hy^sw  swing hip yaw offset (heading)
+///   [3] xi_tp        swing toe pitch target (swing foot parallel to the ground)
+///   [4] xi_tr        swing toe roll target
+///   [5] delta_tp^st  stance toe pitch offset (speed tracking, Digit)
+///   [6] delta_tr^st  stance toe roll offset
+enum RegulationTerm { kSwingHipRoll, kSwingHipPitch, kSwingHipYaw, kSwingToePitch, kSwingToeRoll,
+                      kStanceToePitch, kStanceToeRoll, kRegulationTerms };
+
+struct Regulation {
+  std::array<double, kRegulationTerms> delta{};
+  double beta_x = 0, beta_y = 0;       ///< PI terms (rad), already inside delta[1], delta[0].
+  double slope_pitch = 0;              ///< sigma: ground inclination along the heading (rad).
+  double slope_roll = 0;               ///< gamma: ground inclination across (rad).
+  double torso_roll_torque = 0;        ///< u_hr^st (N m) on the stance hip roll.
+  double torso_pitch_torque = 0;       ///< u_hp^st (N m) on the stance hip pitch.
+};
+
+/// Velocities the regulator compares (heading frame, m/s).
+struct VelocityState {
+  double vbar_x = 0, vbar_y = 0;  ///< Average over the last T_step.
+  double last_x = 0, last_y = 0;  ///< vbar at the end of the previous step (v^ls).
+};
+
+class FeedbackRegulator {
+ public:
+  /// Reads joint directions off `model` at the description's standing keyframe.
+  FeedbackRegulator(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& d);
+
+  /// Forgets the PI integral.
+  void Reset();
+  /// Adds a finished step's velocity error to the PI integral.
+  void EndStep(const VelocityState& v, const VelocityCommand& command);
+
+  /// Computes all terms for the current tick. tau is the step phase. Allocation-free.
+  void Compute(const sim::Measurements& m, robot::Side stance, double tau, const VelocityState& v,
+               const VelocityCommand& command, Regulation* out) const;
+
+  /// Direction signs and sensitivities read off the model (for tests and inspection).
+  struct Directions {
+    double hip_pitch_forward = 0;  ///< sign of d(foot x)/d(hip pitch), pelvis frame
+    double hip_roll_left = 0;      ///< sign of d(foot y)/d(hip roll)
+    double hip_yaw_left = 0;       ///< sign of d(foot yaw)/d(hip yaw)
+    double toe_pitch = 0;          ///< d(foot pitch)/d(toe pitch)
+    double toe_roll = 0;           ///< d(foot roll)/d(toe roll)
+    double hip_roll_tilt = 0;      ///< d(foot roll relative to pelvis)/d(hip roll)
+    double hip_pitch_tilt = 0;     ///< d(foot pitch relative to pelvis)/d(hip pitch)
+  };
+  const Directions& directions(robot::Side side) const { return dir_[side]; }
+
+  /// Pitch and roll of a foot relative to its flat standing orientation, in its heading
+  /// frame, from the IMU orientation (measured roll/pitch/yaw) and forward kinematics.
+  void FootTilt(const sim::Measurements& m, robot::Side side, double* pitch, double* roll) const;
+
+ private:
+  const robot::RobotIndex& index_;
+  const robot::RegulatorSpec& gains_;
+  const robot::GaitSpec& gait_;
+  std::array<Directions, 2> dir_{};
+  std::array<std::array<double, 9>, 2> foot_rel_nominal_{};  // Foot in base frame at the keyframe.
+  double integral_x_ = 0, integral_y_ = 0;
+};
+
+}  // namespace cascade::control
