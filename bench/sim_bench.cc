@@ -4,15 +4,19 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "cascade/control/balance.h"
+#include "cascade/control/cascade_controller.h"
+#include "cascade/control/motion_policy.h"
 #include "cascade/sim/simulation.h"
 
 namespace {
 
+namespace policy = cascade::policy;
 constexpr int kStepsBetweenResets = 1000;
 
 struct Fixture {
@@ -94,8 +98,60 @@ void BM_StandingControllerOnly(benchmark::State& state, const std::string& robot
   }
 }
 
+// One motion-policy query (pi_y: 6 features -> 24/28 coefficients), as at every switch.
+void BM_PolicyQuery(benchmark::State& state, const std::string& robot) {
+  Fixture f(robot);
+  policy::Policy p = cascade::control::MakePolicy(f.asset.description);
+  std::vector<double> params(p.ParameterCount());
+  for (size_t i = 0; i < params.size(); ++i) params[i] = 0.1 * std::sin(0.37 * static_cast<double>(i));
+  cascade::control::SetParameters(params.data(), &p);
+  std::vector<double> features(p.input_count(), 0.1), action(p.output_count()), scratch(p.ScratchSize());
+  for (auto _ : state) {
+    p.Evaluate(features.data(), action.data(), scratch.data());
+    benchmark::DoNotOptimize(action.data());
+  }
+}
+
+// One cascade control tick (features, switching, Bezier references, regulators, PD) on a
+// robot stepping in place with the hand-chosen coefficients, without the physics step.
+void BM_CascadeTick(benchmark::State& state, const std::string& robot) {
+  Fixture f(robot);
+  policy::Policy p;
+  std::string error;
+  if (!cascade::control::LoadPolicyForRobot(std::string(CASCADE_BENCH_POLICIES_DIR) + "/" + robot +
+                                                "_step_in_place.json",
+                                            f.asset.description, &p, &error)) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  cascade::control::CascadeController controller(*f.sim, p);
+  controller.Reset(f.sim->Measure());
+  std::vector<double> torques(f.sim->model()->nu);
+  // Walk 1 s first so the tick is timed mid-gait, then time Compute on fresh measurements.
+  for (int i = 0; i < 2000; ++i) {
+    controller.Compute(f.sim->Measure(), torques.data());
+    f.sim->SetTorques(torques.data());
+    f.sim->Step();
+  }
+  const cascade::sim::Measurements& m = f.sim->Measure();
+  for (auto _ : state) {
+    controller.Compute(m, torques.data());
+    benchmark::DoNotOptimize(torques.data());
+  }
+}
+
+// Measurements of the state (what the controller reads each tick).
+void BM_Measure(benchmark::State& state, const std::string& robot) {
+  Fixture f(robot);
+  for (auto _ : state) benchmark::DoNotOptimize(&f.sim->Measure());
+}
+
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_PolicyQuery, cassie, std::string("cassie"));
+BENCHMARK_CAPTURE(BM_PolicyQuery, digit, std::string("digit"));
+BENCHMARK_CAPTURE(BM_CascadeTick, cassie, std::string("cassie"));
+BENCHMARK_CAPTURE(BM_Measure, cassie, std::string("cassie"));
 BENCHMARK_CAPTURE(BM_MjStep, rabbit, std::string("rabbit"));
 BENCHMARK_CAPTURE(BM_MjStep, cassie, std::string("cassie"));
 BENCHMARK_CAPTURE(BM_MjStep, digit, std::string("digit"));

@@ -10,6 +10,7 @@ function(cascade_gtest target label source)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main cascade_warnings)
   target_compile_definitions(${target} PRIVATE CASCADE_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  target_compile_definitions(${target} PRIVATE CASCADE_TEST_POLICIES_DIR="${PROJECT_SOURCE_DIR}/policies")
   gtest_discover_tests(${target} TEST_PREFIX "${label}." NO_PRETTY_VALUES
                        PROPERTIES LABELS ${label} TIMEOUT 120
                        DISCOVERY_TIMEOUT 30)
@@ -22,7 +23,26 @@ cascade_gtest(terrain_test sim sim/terrain_test.cc LIBS cascade_sim)
 cascade_gtest(simulation_test sim sim/simulation_test.cc LIBS cascade_sim cascade_control)
 cascade_gtest(balance_test control control/balance_test.cc LIBS cascade_control)
 cascade_gtest(pool_test control control/pool_test.cc LIBS cascade_control cascade_io)
+cascade_gtest(bezier_test control control/bezier_test.cc LIBS cascade_control)
+cascade_gtest(motion_policy_test control control/motion_policy_test.cc LIBS cascade_control)
+cascade_gtest(step_plan_test control control/step_plan_test.cc LIBS cascade_control)
+cascade_gtest(regulator_test control control/regulator_test.cc LIBS cascade_control)
+cascade_gtest(cascade_controller_test control control/cascade_controller_test.cc LIBS cascade_control)
+cascade_gtest(inference_header_test policy policy/inference_header_test.cc LIBS cascade_control)
+
+# The inference header is dependency-free: this program includes only
+# <cascade/policy_inference.h>, is compiled as C++17 (the header's promise) and links
+# nothing but the C++ standard library; it loads the shipped Cassie policy.
+add_executable(inference_standalone policy/inference_standalone.cc)
+target_include_directories(inference_standalone PRIVATE ${PROJECT_SOURCE_DIR}/include)
+# cascade_warnings carries compile options only (no libraries, no include dirs).
+target_link_libraries(inference_standalone PRIVATE cascade_warnings)
+set_target_properties(inference_standalone PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+add_test(NAME policy.inference_standalone
+         COMMAND inference_standalone ${PROJECT_SOURCE_DIR}/policies/cassie_step_in_place.json)
+set_tests_properties(policy.inference_standalone PROPERTIES LABELS policy TIMEOUT 60)
 cascade_gtest(files_test io io/files_test.cc LIBS cascade_io)
+cascade_gtest(evolution_strategy_test es es/evolution_strategy_test.cc LIBS cascade_es)
 
 # Counts heap allocations with a replaced global operator new, so it is its own program.
 cascade_gtest(no_alloc_test control control/no_alloc_test.cc LIBS cascade_control)

@@ -302,6 +302,27 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
     }
     fmt::print("wrote fixed policy for {} ({} parameters) to {}\n", p.robot, p.ParameterCount(), *out);
   });
+  auto* init = cmd->add_subcommand("init", "Write an untrained policy (zero weights: every output mid-range)");
+  auto init_robot = std::make_shared<std::string>();
+  auto init_out = std::make_shared<std::string>();
+  init->add_option("--robot", *init_robot, "Robot name or folder with robot.toml")->required();
+  init->add_option("--out", *init_out, "Policy file to write")->required();
+  init->callback([init_robot, init_out, exit_code] {
+    std::string error;
+    robot::RobotAsset asset;
+    if (!robot::LoadRobot(*init_robot, &asset, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    const policy::Policy p = control::MakePolicy(asset.description);
+    if (!control::SavePolicy(p, {{"kind", "untrained"}}, *init_out, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    fmt::print("wrote untrained policy for {} ({} parameters) to {}\n", p.robot, p.ParameterCount(), *init_out);
+  });
   auto* show = cmd->add_subcommand("show", "Print a policy file's structure");
   auto path = std::make_shared<std::string>();
   show->add_option("policy", *path, "Policy file")->required();

@@ -1,5 +1,6 @@
-// The control loop allocates nothing: StandingController::Compute and Simulation's
-// Measure, SetTorques and Step make no heap allocation once warmed up. This program
+// The control loop allocates nothing: StandingController::Compute, CascadeController::Compute
+// (stance switches and policy queries included) and Simulation's Measure, SetTorques and
+// Step make no heap allocation once warmed up. This program
 // replaces the global operator new/delete with counting versions (hence its own
 // executable) and also counts MuJoCo's own allocations through mju_user_malloc.
 #include <gtest/gtest.h>
@@ -12,6 +13,8 @@
 #include <vector>
 
 #include "cascade/control/balance.h"
+#include "cascade/control/cascade_controller.h"
+#include "cascade/control/motion_policy.h"
 #include "support/robots.h"
 
 namespace {
@@ -97,6 +100,56 @@ TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
 
 INSTANTIATE_TEST_SUITE_P(Robots, NoAllocTest, ::testing::Values("rabbit", "cassie", "digit"),
                          test::StringParamName());
+
+TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
+  mju_user_malloc = MujocoMalloc;
+  mju_user_free = MujocoFree;
+  {
+    const robot::RobotAsset asset = test::LoadAsset("cassie");
+    policy::Policy policy;
+    std::string error;
+    ASSERT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json",
+                                   asset.description, &policy, &error))
+        << error;
+    std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
+    ASSERT_NE(world, nullptr);
+    sim::SimOptions options;
+    options.torque_delay_steps = 2;
+    options.noise_joint_pos = 0.001;
+    options.noise_gyro = 0.01;
+    sim::Simulation sim(*world, options);
+    sim.ResetToStand();
+    CascadeController controller(sim, policy);
+    controller.SetCommand({0, 0, 0});
+    controller.Reset(sim.Measure());
+    std::vector<double> torques(sim.model()->nu);
+    long switches = 0;
+    auto tick = [&] {
+      const sim::Measurements& m = sim.Measure();
+      controller.Compute(m, torques.data());
+      if (controller.status().switched) ++switches;
+      sim.SetTorques(torques.data());
+      sim.Step();
+    };
+    for (int i = 0; i < 50; ++i) tick();  // Warm-up.
+    ASSERT_GT(g_mujoco_allocations.load(), 0) << "the MuJoCo allocation hook is not in use";
+    const long before = g_allocations.load();
+    const long mujoco_before = g_mujoco_allocations.load();
+    const long switches_before = switches;
+    const long queries_before = controller.status().policy_queries;
+    for (int i = 0; i < 2400; ++i) tick();  // 1.2 s of stepping: ~6 stance switches.
+    const long allocated = g_allocations.load() - before;
+    const long mujoco_allocated = g_mujoco_allocations.load() - mujoco_before;
+    EXPECT_EQ(allocated, 0) << "operator new calls in 2400 cascade control ticks";
+    EXPECT_EQ(mujoco_allocated, 0) << "mju_malloc calls in 2400 cascade control ticks";
+    EXPECT_GE(switches - switches_before, 2) << "no stance switch inside the counted window";
+    EXPECT_GE(controller.status().policy_queries - queries_before, 2);
+    EXPECT_FALSE(sim.Unstable());
+    EXPECT_GT(sim.Measure().base_position[2], 0.8);
+  }
+  mju_user_malloc = nullptr;
+  mju_user_free = nullptr;
+}
 
 }  // namespace
 }  // namespace cascade::control

@@ -1,0 +1,103 @@
+#include "cascade/train/episode.h"
+
+#include <cmath>
+#include <random>
+
+namespace cascade::train {
+namespace {
+
+double Uniform(std::mt19937_64& rng, double lo, double hi) {
+  // Fixed by the code (not by the standard library's distribution implementation).
+  const double u = static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
+  return lo + (hi - lo) * u;
+}
+
+double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
+
+}  // namespace
+
+EpisodeRunner::EpisodeRunner(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
+                             const EpisodeConfig& config)
+    : world_(world),
+      pool_(pool),
+      config_(config),
+      sim_(world, config.randomize ? sim::SimOptions::Table5() : sim::SimOptions{}),
+      controller_(sim_, structure),
+      torques_(world.model()->nu) {}
+
+EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  EpisodeResult out;
+  const robot::RobotDescription& d = world_.description();
+  const size_t start = static_cast<size_t>(rng() % pool_.states.size());
+  out.vx_cmd = Uniform(rng, config_.vx_min, config_.vx_max);
+  out.vy_cmd = d.planar ? 0 : Uniform(rng, config_.vy_min, config_.vy_max);
+  const uint64_t randomization_seed = rng();
+  if (config_.randomize) {
+    sim_.Randomize(randomization_seed);
+  }
+  sim_.Reset(pool_.states[start]);
+  controller_.SetPolicyParameters(params);
+  const double heading = sim_.Measure().rpy[2];
+  controller_.SetCommand({out.vx_cmd, out.vy_cmd, heading});
+  controller_.Reset(sim_.Measure());
+
+  const mjModel* m = sim_.model();
+  const mjData* data = sim_.data();
+  double error_sum = 0;
+  long error_count = 0;
+  RewardInputs in;
+  in.vx_cmd = out.vx_cmd;
+  in.vy_cmd = out.vy_cmd;
+  for (int step = 0; step < config_.steps; ++step) {
+    const sim::Measurements& s = sim_.Measure();
+    controller_.Compute(s, torques_.data());
+    const control::ControllerStatus& st = controller_.status();
+    // Reward inputs at this step.
+    in.vbar_x = st.velocity.vbar_x;
+    in.vbar_y = st.velocity.vbar_y;
+    in.height = s.base_position[2] - world_.height()(s.base_position[0], s.base_position[1]);
+    const double qx = 0.5 * (s.foot[0].position[0] + s.foot[1].position[0]);
+    const double qy = 0.5 * (s.foot[0].position[1] + s.foot[1].position[1]);
+    in.com_to_feet = d.planar ? std::abs(s.com[0] - qx) : std::hypot(s.com[0] - qx, s.com[1] - qy);
+    in.roll = d.planar ? 0 : s.rpy[0];
+    in.pitch = s.rpy[1];
+    in.yaw_error = d.planar ? 0 : WrapAngle(s.rpy[2] - heading);
+    in.roll_rate = d.planar ? 0 : s.angular_velocity_heading[0];
+    in.pitch_rate = s.angular_velocity_heading[1];
+    in.yaw_rate = d.planar ? 0 : s.angular_velocity_heading[2];
+    const double fdx = s.foot[0].position[0] - s.foot[1].position[0];
+    const double fdy = s.foot[0].position[1] - s.foot[1].position[1];
+    in.feet_distance = d.planar ? std::abs(fdx) : std::hypot(fdx, fdy);
+    const sim::FootState& stance_foot = s.foot[st.stance];
+    in.stance_foot_speed2 = 0;
+    for (int i = 0; i < 3; ++i) {
+      in.stance_foot_speed2 += stance_foot.linear_velocity[i] * stance_foot.linear_velocity[i] +
+                               stance_foot.angular_velocity[i] * stance_foot.angular_velocity[i];
+    }
+    if (Terminated(d.termination, d.planar, in) || sim_.Unstable()) {
+      out.terminated = true;
+      break;
+    }
+    sim_.SetTorques(torques_.data());
+    in.control_squared = 0;
+    for (int a = 0; a < m->nu; ++a) in.control_squared += data->ctrl[a] * data->ctrl[a];
+    const RewardVector r = RewardTerms(d.reward, in);
+    for (int i = 0; i < kRewardTerms; ++i) {
+      const double weighted = d.reward.weights[i] * r[i];
+      out.terms[i] += weighted;
+      out.total += weighted;
+    }
+    if (st.switched && s.time >= config_.tracking_after) {
+      error_sum += std::abs(st.velocity.last_x - out.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.last_y - out.vy_cmd));
+      ++error_count;
+    }
+    sim_.Step();
+    ++out.sim_steps;
+  }
+  out.policy_queries = controller_.status().policy_queries;
+  out.mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
+  return out;
+}
+
+}  // namespace cascade::train

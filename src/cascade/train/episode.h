@@ -1,0 +1,56 @@
+// One training episode (III-D, V-C): a start state from the pool of balanced states, a
+// velocity command drawn uniformly from the configured ranges, Table 5 dynamics
+// randomization, the cascade controller with candidate policy parameters, the reward (13)
+// summed over every simulation step, and early termination (27).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "cascade/control/cascade_controller.h"
+#include "cascade/control/pool.h"
+#include "cascade/sim/simulation.h"
+#include "cascade/train/reward.h"
+
+namespace cascade::train {
+
+/// How episodes are drawn. Defaults: Cassie's 10000 steps (5 s) and command ranges.
+struct EpisodeConfig {
+  int steps = 10000;          ///< Simulation steps (Cassie 10000, Digit 15000).
+  double vx_min = -0.3, vx_max = 0.6;  ///< Uniform range of v_x^d (m/s).
+  double vy_min = -0.2, vy_max = 0.2;  ///< Uniform range of v_y^d (m/s).
+  bool randomize = true;      ///< Table 5 dynamics randomization.
+  double tracking_after = 2.0;  ///< Velocity error statistics start after this time (s).
+};
+
+/// The outcome of one episode.
+struct EpisodeResult {
+  double total = 0;          ///< Return: sum over steps of w^T r.
+  RewardVector terms{};      ///< Each term weighted and summed: w_i x sum over steps of r_i.
+  long sim_steps = 0;
+  long policy_queries = 0;
+  bool terminated = false;   ///< Ended early by (27) or an unstable simulation.
+  double mean_velocity_error = 0;  ///< Mean |vbar - v^d| (both axes) at step ends after tracking_after.
+  double vx_cmd = 0, vy_cmd = 0;
+};
+
+/// Runs episodes on one thread: owns its Simulation (and model copy for randomization).
+class EpisodeRunner {
+ public:
+  EpisodeRunner(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
+                const EpisodeConfig& config);
+
+  /// Runs one episode with `params` (the policy's flat parameters). Everything random in
+  /// the episode (start state, command, randomization) comes from `seed`.
+  EpisodeResult Run(const double* params, uint64_t seed);
+
+ private:
+  const sim::World& world_;
+  const control::StatePool& pool_;
+  EpisodeConfig config_;
+  sim::Simulation sim_;
+  control::CascadeController controller_;
+  std::vector<double> torques_;
+};
+
+}  // namespace cascade::train

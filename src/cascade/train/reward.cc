@@ -1,0 +1,67 @@
+#include "cascade/train/reward.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cascade::train {
+namespace {
+
+double VelocityTerm(double error, double bound, const robot::RewardSpec& s) {
+  const double e = std::abs(error);
+  if (e <= bound) return std::max(s.rho_v / (e + s.epsilon), 1.0);
+  return -s.rho_v / (e * e);
+}
+
+}  // namespace
+
+const char* RewardTermName(int term) {
+  static const char* const kNames[kRewardTerms] = {"r_vx", "r_vy", "r_h", "r_u", "r_com",
+                                                   "r_ang", "r_angvel", "r_fd", "r_stf"};
+  return term >= 0 && term < kRewardTerms ? kNames[term] : "?";
+}
+
+RewardVector RewardTerms(const robot::RewardSpec& s, const RewardInputs& in) {
+  RewardVector r{};
+  r[kRewardVx] = VelocityTerm(in.vbar_x - in.vx_cmd, s.e_vx, s);
+  r[kRewardVy] = VelocityTerm(in.vbar_y - in.vy_cmd, s.e_vy, s);
+  const double dz = in.height - s.height;
+  if (std::abs(dz) <= s.e_qz) {
+    const double ratio = in.height <= s.height ? in.height / s.height : s.height / in.height;
+    r[kRewardHeight] = ratio * ratio;
+  } else {
+    r[kRewardHeight] = -dz * dz;
+  }
+  r[kRewardTorque] = -in.control_squared;
+  if (in.com_to_feet <= s.com_radius) {
+    r[kRewardCom] = s.rho_d / std::max(in.com_to_feet, s.rho_d);
+  } else {
+    const double out = in.com_to_feet - s.com_radius;
+    r[kRewardCom] = -out * out / s.rho_d;
+  }
+  r[kRewardAngle] = -(in.roll * in.roll + in.pitch * in.pitch + in.yaw_error * in.yaw_error);
+  r[kRewardAngularVelocity] = -(in.roll_rate * in.roll_rate + in.pitch_rate * in.pitch_rate + in.yaw_rate * in.yaw_rate);
+  if (in.feet_distance < s.feet_min) {
+    r[kRewardFeetDistance] = -std::pow(in.feet_distance - s.feet_min, 2);
+  } else if (in.feet_distance > s.feet_max) {
+    r[kRewardFeetDistance] = -std::pow(in.feet_distance - s.feet_max, 2);
+  }
+  r[kRewardStanceFoot] = -in.stance_foot_speed2;
+  return r;
+}
+
+double WeightedReward(const robot::RewardSpec& s, const RewardVector& r) {
+  double total = 0;
+  for (int i = 0; i < kRewardTerms; ++i) total += s.weights[i] * r[i];
+  return total;
+}
+
+bool Terminated(const robot::TerminationSpec& t, bool planar, const RewardInputs& in) {
+  if (!(in.height > t.min_height && in.height < t.max_height)) return true;
+  if (!(std::abs(in.pitch) < t.max_pitch && std::abs(in.pitch_rate) < t.max_pitch_rate)) return true;
+  if (!(in.feet_distance > t.feet_min && in.feet_distance < t.feet_max)) return true;
+  if (planar) return false;  // A planar robot cannot roll or yaw.
+  return !(std::abs(in.roll) < t.max_roll && std::abs(in.yaw_error) < t.max_yaw &&
+           std::abs(in.roll_rate) < t.max_roll_rate && std::abs(in.yaw_rate) < t.max_yaw_rate);
+}
+
+}  // namespace cascade::train

@@ -1,0 +1,48 @@
+// The reward (13) with its nine terms, and the early termination (27).
+#pragma once
+
+#include <array>
+
+#include "cascade/robot/description.h"
+
+namespace cascade::train {
+
+/// Reward terms in the order of (13):
+///   [0] r_vx  [1] r_vy  [2] r_h  [3] r_u  [4] r_CoM  [5] r_ang  [6] r_angvel  [7] r_fd  [8] r_stf
+enum RewardTerm { kRewardVx, kRewardVy, kRewardHeight, kRewardTorque, kRewardCom, kRewardAngle,
+                  kRewardAngularVelocity, kRewardFeetDistance, kRewardStanceFoot, kRewardTerms };
+using RewardVector = std::array<double, kRewardTerms>;
+
+/// Names of the reward terms in order (for logs).
+const char* RewardTermName(int term);
+
+/// What one reward evaluation needs, all measured at one simulation step.
+struct RewardInputs {
+  double vbar_x = 0, vbar_y = 0;   ///< Per-step average velocity, heading frame (m/s).
+  double vx_cmd = 0, vy_cmd = 0;   ///< Commanded velocity (m/s).
+  double height = 0;               ///< Pelvis height above the ground (m).
+  double control_squared = 0;      ///< ||u||^2 of the actuator controls (motor side).
+  double com_to_feet = 0;          ///< d: COM ground projection to the feet midpoint Q (m).
+  double roll = 0, pitch = 0, yaw_error = 0;        ///< Torso angles (yaw against the command).
+  double roll_rate = 0, pitch_rate = 0, yaw_rate = 0;
+  double feet_distance = 0;        ///< Delta_f: horizontal distance between the feet (m).
+  double stance_foot_speed2 = 0;   ///< ||v_stf||^2 + ||w_stf||^2.
+};
+
+/// The nine unweighted terms. Readings where the paper's text is ambiguous (stated once
+/// here, and in the README):
+///  - r_vx, r_vy use |vbar - v^d| in the sharp branch (the printed form omits the bars,
+///    which would reward any negative error with 1);
+///  - r_h inside the band is (q_z/q_z^d)^2 or (q_z^d/q_z)^2, which peaks at 1 at q_z^d (the
+///    printed max{., 1} would make it the constant 1);
+///  - r_CoM inside P is rho_d / max(d, rho_d), which is bounded by 1 (rho_d / d is unbounded
+///    as d -> 0).
+RewardVector RewardTerms(const robot::RewardSpec& spec, const RewardInputs& in);
+
+/// The weighted sum w^T r.
+double WeightedReward(const robot::RewardSpec& spec, const RewardVector& terms);
+
+/// Early termination (27): true when any bound is violated.
+bool Terminated(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in);
+
+}  // namespace cascade::train

@@ -1,0 +1,327 @@
+// Integration tests of the cascade controller on Cassie with the hand-chosen step-in-place
+// policy (policies/cassie_step_in_place.json), driven like `cascade run`: impact
+// invariance at every stance switch, continuity and symmetry of the plans, one policy
+// query per step, stepping in place for 10 s with the regulators (and falling without
+// them), and bit-identical torques for identical inputs.
+#include "cascade/control/cascade_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cascade/control/motion_policy.h"
+#include "support/robots.h"
+
+namespace cascade::control {
+namespace {
+
+constexpr double kDt = 0.0005;
+
+std::string CassiePolicyPath() { return std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json"; }
+
+policy::Policy LoadCassiePolicy(const robot::RobotDescription& d) {
+  policy::Policy p;
+  std::string error;
+  EXPECT_TRUE(LoadPolicyForRobot(CassiePolicyPath(), d, &p, &error)) << error;
+  return p;
+}
+
+// A robot standing on flat ground with a cascade controller, as `cascade run` sets it up.
+struct Walker {
+  explicit Walker(robot::RobotAsset asset_in) : asset(std::move(asset_in)) {
+    world = test::MakeWorld(asset, "flat");
+    sim = std::make_unique<sim::Simulation>(*world);
+    sim->ResetToStand();
+    controller = std::make_unique<CascadeController>(*sim, LoadCassiePolicy(asset.description));
+    controller->SetCommand({0, 0, 0});
+    controller->Reset(sim->Measure());
+    torques.assign(sim->model()->nu, 0.0);
+  }
+  // One control tick; returns the measurements the controller saw.
+  const sim::Measurements& Tick() {
+    const sim::Measurements& m = sim->Measure();
+    controller->Compute(m, torques.data());
+    return m;
+  }
+  void Apply() {
+    sim->SetTorques(torques.data());
+    sim->Step();
+  }
+  long Ticks(double seconds) const { return std::lround(seconds / kDt); }
+
+  robot::RobotAsset asset;
+  std::unique_ptr<sim::World> world;
+  std::unique_ptr<sim::Simulation> sim;
+  std::unique_ptr<CascadeController> controller;
+  std::vector<double> torques;
+};
+
+TEST(CascadeControllerTest, UsesTheHalfMillisecondStep) {
+  Walker w(test::LoadAsset("cassie"));
+  EXPECT_EQ(w.sim->model()->opt.timestep, kDt);
+  EXPECT_EQ(w.controller->policy().output_count(), 24);
+}
+
+TEST(CascadeControllerTest, ReferenceEqualsTheMeasuredPositionAtEverySwitch) {
+  Walker w(test::LoadAsset("cassie"));
+  const StepPlan& plan = w.controller->plan();
+  ASSERT_EQ(plan.size(), 6u);
+  int switches = 0;
+  double worst = 0;
+  for (long i = 0; i < w.Ticks(5.0); ++i) {
+    const sim::Measurements& m = w.Tick();
+    if (w.controller->status().switched) {
+      ++switches;
+      EXPECT_EQ(w.controller->status().phase, 0.0);
+      for (size_t j = 0; j < plan.size(); ++j) {
+        const PlannedJoint& pj = plan.joint(j);
+        ASSERT_GE(pj.joint.actuator, 0) << j;
+        const double ref = w.controller->reference()[pj.joint.actuator];
+        const double q = m.qpos[pj.joint.qpos];
+        worst = std::max(worst, std::abs(ref - q));
+        EXPECT_NEAR(ref, q, 1e-12) << "t " << m.time << " planned joint " << j;
+        EXPECT_EQ(pj.alpha[0], q);
+      }
+    }
+    w.Apply();
+  }
+  EXPECT_GE(switches, 20) << "Cassie should take ~25 steps in 5 s";
+  RecordProperty("worst_reference_error", std::to_string(worst));
+}
+
+TEST(CascadeControllerTest, PlansEndAtTheMirrorJointAndMirrorBetweenStances) {
+  Walker w(test::LoadAsset("cassie"));
+  const StepPlan& plan = w.controller->plan();
+  const std::vector<double> t = SymmetryMatrix(w.world->index());
+  const size_t n = plan.size();
+  std::vector<PlannedJoint> previous(n), right_plan, left_plan;
+  std::vector<double> q_at_last_switch = w.sim->Measure().qpos;  // Reset starts the first step.
+  const std::vector<double> first_action = w.controller->action();
+  int checked = 0, mirrored = 0;
+  for (long i = 0; i < w.Ticks(5.0); ++i) {
+    for (size_t j = 0; j < n; ++j) previous[j] = plan.joint(j);  // The plan just before this tick.
+    const robot::Side previous_stance = plan.stance();
+    const sim::Measurements& m = w.Tick();
+    if (w.controller->status().switched) {
+      // Continuity: the step that just ended was planned to end at the mirror role's joint
+      // angle, measured at its own start, times the mirror sign.
+      for (size_t j = 0; j < n; ++j) {
+        EXPECT_EQ(previous[j].alpha[kBezierOrder], previous[j].sign * q_at_last_switch[previous[j].mirror.qpos])
+            << "t " << m.time << " joint " << j;
+      }
+      ++checked;
+      (previous_stance == robot::kRight ? right_plan : left_plan) = previous;
+      // The fixed policy gives the same action every step.
+      EXPECT_EQ(w.controller->action(), first_action);
+      q_at_last_switch = m.qpos;
+      if (!right_plan.empty() && !left_plan.empty()) {
+        // Symmetry: alpha^L[1..4] = T alpha^R[1..4].
+        for (size_t a = 0; a < n; ++a) {
+          for (int k = 1; k <= kFreeCoefficients; ++k) {
+            double mapped = 0;
+            for (size_t b = 0; b < n; ++b) mapped += t[a * n + b] * right_plan[b].alpha[k];
+            EXPECT_EQ(left_plan[a].alpha[k], mapped) << "joint " << a << " alpha[" << k << "]";
+            EXPECT_EQ(left_plan[a].alpha[k], right_plan[a].sign * right_plan[a].alpha[k]);
+          }
+        }
+        ++mirrored;
+      }
+    }
+    w.Apply();
+  }
+  EXPECT_GE(checked, 20);
+  EXPECT_GE(mirrored, 19);
+  // The hip roll and yaw really flip: the check above compares different numbers.
+  ASSERT_FALSE(right_plan.empty());
+  EXPECT_EQ(right_plan[0].sign, -1.0);
+  EXPECT_NE(right_plan[0].alpha[1], 0.0);
+}
+
+TEST(CascadeControllerTest, QueriesThePolicyOncePerStep) {
+  Walker w(test::LoadAsset("cassie"));
+  EXPECT_EQ(w.controller->status().steps, 1);  // Reset starts the first step.
+  EXPECT_EQ(w.controller->status().policy_queries, 1);
+  long switches = 0;
+  for (long i = 0; i < w.Ticks(5.0); ++i) {
+    w.Tick();
+    const ControllerStatus& s = w.controller->status();
+    if (s.switched) ++switches;
+    ASSERT_EQ(s.steps, switches + 1) << "tick " << i;
+    ASSERT_EQ(s.policy_queries, s.steps) << "tick " << i;
+    w.Apply();
+  }
+  EXPECT_GE(switches, 20);
+}
+
+TEST(CascadeControllerTest, NewParametersTakeEffectOnlyAtTheNextStep) {
+  Walker w(test::LoadAsset("cassie"));
+  const robot::RobotDescription& d = w.world->description();
+  // A second fixed set: stance knee -0.85 instead of -0.8 (outputs 20..23).
+  std::vector<double> other = w.controller->action();
+  for (int k = 20; k < 24; ++k) other[k] = -0.85;
+  policy::Policy p;
+  std::string error;
+  ASSERT_TRUE(MakeFixedPolicy(d, other, &p, &error)) << error;
+  const std::vector<double> params = GetParameters(p);
+  const std::vector<double> before = w.controller->action();
+  // Walk 1 s, up to the tick that starts a step; the new parameters arrive right after.
+  for (long i = 0; i < w.Ticks(1.0) || !w.controller->status().switched; ++i) {
+    w.Tick();
+    w.Apply();
+  }
+  w.controller->SetPolicyParameters(params.data());
+  bool switched = false;
+  long mid_step_ticks = 0;
+  for (long i = 0; i < w.Ticks(1.0) && !switched; ++i) {
+    w.Tick();
+    switched = w.controller->status().switched;
+    if (!switched) {
+      ASSERT_EQ(w.controller->action(), before) << "the policy was queried mid-step, tau " << w.controller->status().phase;
+      ++mid_step_ticks;
+    }
+    w.Apply();
+  }
+  ASSERT_TRUE(switched);
+  EXPECT_GT(mid_step_ticks, 200);
+  for (size_t k = 0; k < other.size(); ++k) EXPECT_NEAR(w.controller->action()[k], other[k], 1e-12) << k;
+}
+
+struct WalkStats {
+  bool fell = false;
+  double fell_at = 0;
+  double min_height = INFINITY;
+  double max_tilt = 0;
+  // Largest |per-step average velocity| (x or y) seen at the switches after 2 s.
+  double max_step_velocity = 0;
+  int steps_checked = 0;
+};
+
+// Steps in place for `seconds`; stops at the first tick that breaks the bounds
+// (pelvis below 0.8 m, |roll| or |pitch| at 0.5 rad or more). The per-step average
+// velocity is the paper's (and features.h's) vbar: the mean pelvis velocity in the heading
+// frame over the last T_step, kept here with its own ring buffer. (The landings come every
+// ~0.2 s, half of T_step; the mean over a single landing-to-landing interval also holds the
+// side-to-side sway of that one step, which alternates sign from step to step.)
+WalkStats StepInPlace(Walker& w, double seconds) {
+  WalkStats s;
+  const size_t window = static_cast<size_t>(std::lround(w.world->description().step_duration / kDt));
+  std::vector<double> vx(window, 0.0), vy(window, 0.0);
+  size_t filled = 0;
+  for (long i = 0; i < w.Ticks(seconds); ++i) {
+    const sim::Measurements& m = w.Tick();
+    const double h = m.base_position[2] - w.world->height()(m.base_position[0], m.base_position[1]);
+    const double tilt = std::max(std::abs(m.rpy[0]), std::abs(m.rpy[1]));
+    s.min_height = std::min(s.min_height, h);
+    s.max_tilt = std::max(s.max_tilt, tilt);
+    if (w.sim->Unstable() || h <= 0.8 || tilt >= 0.5) {
+      s.fell = true;
+      s.fell_at = m.time;
+      return s;
+    }
+    vx[filled % window] = m.base_velocity_heading[0];
+    vy[filled % window] = m.base_velocity_heading[1];
+    ++filled;
+    if (w.controller->status().switched && m.time >= 2.0) {
+      double sx = 0, sy = 0;
+      for (size_t k = 0; k < window; ++k) {
+        sx += vx[k];
+        sy += vy[k];
+      }
+      const double n = static_cast<double>(window);
+      s.max_step_velocity = std::max({s.max_step_velocity, std::abs(sx / n), std::abs(sy / n)});
+      ++s.steps_checked;
+    }
+    w.Apply();
+  }
+  return s;
+}
+
+TEST(CascadeControllerTest, StepsInPlaceForTenSecondsWithTheRegulators) {
+  Walker w(test::LoadAsset("cassie"));
+  const WalkStats s = StepInPlace(w, 10.0);
+  EXPECT_FALSE(s.fell) << "fell at " << s.fell_at << " s";
+  EXPECT_GT(s.min_height, 0.8);
+  EXPECT_LT(s.max_tilt, 0.5);
+  EXPECT_GE(s.steps_checked, 30);
+  EXPECT_LT(s.max_step_velocity, 0.1) << "worst per-step average velocity after 2 s";
+  RecordProperty("min_height", std::to_string(s.min_height));
+  RecordProperty("max_tilt", std::to_string(s.max_tilt));
+  RecordProperty("max_step_velocity", std::to_string(s.max_step_velocity));
+}
+
+TEST(CascadeControllerTest, FallsWithinThreeSecondsWithoutTheRegulators) {
+  robot::RobotAsset asset = test::LoadAsset("cassie");
+  robot::RegulatorSpec& g = asset.description.regulator;
+  g.foot_placement = g.integral = g.heading = g.swing_foot = g.stance_foot = g.torso = g.slope_estimate = false;
+  Walker w(asset);
+  ASSERT_FALSE(w.world->description().regulator.torso);
+  const WalkStats s = StepInPlace(w, 3.0);
+  EXPECT_TRUE(s.fell) << "min height " << s.min_height << ", max tilt " << s.max_tilt;
+  RecordProperty("fell_at", std::to_string(s.fell_at));
+}
+
+TEST(CascadeControllerTest, IdenticalInputsGiveBitIdenticalTorques) {
+  Walker w(test::LoadAsset("cassie"));
+  // A second controller fed the same measurements.
+  CascadeController twin(*w.sim, LoadCassiePolicy(w.asset.description));
+  twin.SetCommand({0, 0, 0});
+  twin.Reset(w.sim->Measure());
+  const size_t nu = w.torques.size();
+  std::vector<double> twin_torques(nu), copy_a(nu), copy_b(nu);
+  int switches = 0;
+  for (long i = 0; i < w.Ticks(2.0); ++i) {
+    if (i % 97 == 0) {
+      // Compute on two copies of the controller state: the same result, and the same as
+      // the original gives below.
+      CascadeController a = *w.controller, b = *w.controller;
+      const sim::Measurements& m = w.sim->Measure();
+      a.Compute(m, copy_a.data());
+      b.Compute(m, copy_b.data());
+      ASSERT_EQ(std::memcmp(copy_a.data(), copy_b.data(), nu * sizeof(double)), 0) << "tick " << i;
+    }
+    const sim::Measurements& m = w.Tick();
+    twin.Compute(m, twin_torques.data());
+    ASSERT_EQ(std::memcmp(w.torques.data(), twin_torques.data(), nu * sizeof(double)), 0) << "tick " << i;
+    if (i % 97 == 0) {
+      ASSERT_EQ(std::memcmp(w.torques.data(), copy_a.data(), nu * sizeof(double)), 0) << "tick " << i;
+    }
+    ASSERT_EQ(twin.status().steps, w.controller->status().steps);
+    if (w.controller->status().switched) ++switches;
+    w.Apply();
+  }
+  EXPECT_GE(switches, 5);
+}
+
+TEST(CascadeControllerTest, ACopyReplaysTheSameMeasurementsBitIdentically) {
+  Walker w(test::LoadAsset("cassie"));
+  for (long i = 0; i < w.Ticks(1.0); ++i) {
+    w.Tick();
+    w.Apply();
+  }
+  // Copy the controller mid-gait, then record 1 s (several switches) of inputs and outputs.
+  CascadeController replay = *w.controller;
+  const long n = w.Ticks(1.0);
+  std::vector<sim::Measurements> inputs;
+  std::vector<std::vector<double>> outputs;
+  const long steps_before = w.controller->status().steps;
+  for (long i = 0; i < n; ++i) {
+    inputs.push_back(w.Tick());
+    outputs.push_back(w.torques);
+    w.Apply();
+  }
+  EXPECT_GE(w.controller->status().steps - steps_before, 3);
+  std::vector<double> torques(w.torques.size());
+  for (long i = 0; i < n; ++i) {
+    replay.Compute(inputs[i], torques.data());
+    ASSERT_EQ(std::memcmp(torques.data(), outputs[i].data(), torques.size() * sizeof(double)), 0) << "tick " << i;
+  }
+  EXPECT_EQ(replay.status().steps, w.controller->status().steps);
+}
+
+}  // namespace
+}  // namespace cascade::control
