@@ -3,16 +3,19 @@
 include(GoogleTest)
 add_subdirectory(render)
 
-# cascade_gtest(<target> <label> <source> LIBS <libs...>)
+# cascade_gtest(<target> <label> <source> [TIMEOUT <seconds>] LIBS <libs...>)
 function(cascade_gtest target label source)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "LIBS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
   add_executable(${target} ${source})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest_main cascade_warnings)
   target_compile_definitions(${target} PRIVATE CASCADE_TEST_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   target_compile_definitions(${target} PRIVATE CASCADE_TEST_POLICIES_DIR="${PROJECT_SOURCE_DIR}/policies")
   gtest_discover_tests(${target} TEST_PREFIX "${label}." NO_PRETTY_VALUES
-                       PROPERTIES LABELS ${label} TIMEOUT 120
+                       PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT}
                        DISCOVERY_TIMEOUT 30)
 endfunction()
 
@@ -43,13 +46,18 @@ add_test(NAME policy.inference_standalone
 set_tests_properties(policy.inference_standalone PROPERTIES LABELS policy TIMEOUT 60)
 cascade_gtest(files_test io io/files_test.cc LIBS cascade_io)
 cascade_gtest(evolution_strategy_test es es/evolution_strategy_test.cc LIBS cascade_es)
+cascade_gtest(trainer_test train train/trainer_test.cc LIBS cascade_train cascade_io)
+# A real (short) Rabbit training run: about 10 s on 2 cores; label `slow` so a quick pass
+# can skip it with `ctest -LE slow`.
+cascade_gtest(trainer_learning_test slow train/trainer_learning_test.cc TIMEOUT 300 LIBS cascade_train)
 
 # Counts heap allocations with a replaced global operator new, so it is its own program.
 cascade_gtest(no_alloc_test control control/no_alloc_test.cc LIBS cascade_control)
 
 # CLI smoke tests: exit codes and output of the cascade binary (tests/cli/cli_test.sh).
 set(cli_script ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
-foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option)
+foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train_help train_bad_set
+             train_tiny_and_resume)
   add_test(NAME cli.${case} COMMAND bash ${cli_script} $<TARGET_FILE:cascade> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")

@@ -15,9 +15,12 @@ void RegisterPool(CLI::App& app, int* exit_code);
 void RegisterBench(CLI::App& app, int* exit_code);
 void RegisterRun(CLI::App& app, int* exit_code);
 void RegisterPolicy(CLI::App& app, int* exit_code);
+void RegisterTrain(CLI::App& app, int* exit_code);
 
 /// The process's own command line, kept so a subcommand can re-run itself under xvfb-run.
 void SetCommandLine(int argc, char** argv);
+/// That command line as shell text (arguments quoted where needed), for run metadata.
+std::string CommandLineText();
 /// Ensures a display for offscreen rendering (re-executes under xvfb-run when there is none).
 bool EnsureDisplayForVideo();
 

@@ -31,6 +31,19 @@ void SetCommandLine(int argc, char** argv) {
   g_argv = argv;
 }
 
+std::string CommandLineText() {
+  std::string text;
+  for (int i = 0; i < g_argc; ++i) {
+    const std::string arg = g_argv[i];
+    const bool plain = !arg.empty() && arg.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                                             "0123456789_./=:,+-@%") == std::string::npos;
+    std::string quoted = "'";
+    for (const char c : arg) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    text += (i > 0 ? " " : "") + (plain ? arg : quoted + "'");
+  }
+  return text;
+}
+
 bool EnsureDisplayForVideo() { return render::EnsureDisplay(g_argc, g_argv); }
 
 namespace {

@@ -25,7 +25,9 @@
   <default>
     <joint damping="0.5" armature="0.83" limited="true" solreflimit="0.005 1"/>
     <geom contype="0" conaffinity="1" condim="3" group="0" friction="1 0.005 0.0001"/>
-    <motor ctrlrange="-100 100"/>
+    <!-- Gear 50 as on the robot: ctrl is motor-side torque (like Cassie and Digit), so the
+         torque penalty r_u weighs motor torques. 2 N m x 50 = the 100 N m joint bound. -->
+    <motor ctrlrange="-2 2"/>
     <default class="visual">
       <geom contype="0" conaffinity="0" group="1" mass="0"/>
     </default>
@@ -67,10 +69,10 @@
     </body>
   </worldbody>
   <actuator>
-    <motor name="left_hip" joint="left_hip"/>
-    <motor name="left_knee" joint="left_knee"/>
-    <motor name="right_hip" joint="right_hip"/>
-    <motor name="right_knee" joint="right_knee"/>
+    <motor name="left_hip" joint="left_hip" gear="50"/>
+    <motor name="left_knee" joint="left_knee" gear="50"/>
+    <motor name="right_hip" joint="right_hip" gear="50"/>
+    <motor name="right_knee" joint="right_knee" gear="50"/>
   </actuator>
   <keyframe>
     <!-- Double support, feet 0.3 m apart, hips 0.76 m high, knees bent 0.5 rad. -->

@@ -23,6 +23,7 @@ target_link_libraries(cascade_control PUBLIC cascade_sim cascade_io Eigen3::Eige
 
 add_subdirectory(render)
 
-add_library(cascade_train train/reward.cc train/episode.cc)
-target_link_libraries(cascade_train PUBLIC cascade_control PRIVATE cascade_warnings)
+add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc train/trainer.cc)
+target_link_libraries(cascade_train PUBLIC cascade_control cascade_es
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt Threads::Threads cascade_warnings)
 add_subdirectory(es)

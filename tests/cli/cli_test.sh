@@ -5,7 +5,8 @@ set -u
 cascade="$1"
 case_name="$2"
 out="$(mktemp)"
-trap 'rm -f "$out"' EXIT
+scratch="$(mktemp -d)"
+trap 'rm -rf "$out" "$scratch"' EXIT
 
 run() {  # run <args...>: runs cascade, stdout and stderr into $out, sets $code.
   "$cascade" "$@" >"$out" 2>&1
@@ -44,6 +45,44 @@ case "$case_name" in
     run stand --robot cassie --bogus
     [ "$code" -ne 0 ] || fail "expected a non-zero exit code"
     expect_output 'bogus'
+    ;;
+  train_help)
+    run train --help
+    expect_code 0
+    expect_output '--resume'
+    expect_output '--set'
+    expect_output 'es.sigma=0.05'
+    ;;
+  train_bad_set)
+    run train --robot rabbit --out "$scratch/run" --set es.sigmaa=0.1
+    expect_code 1
+    expect_output '^cascade: error: --set es.sigmaa=0.1: es.sigmaa: unknown key$'
+    [ "$(wc -l <"$out")" -eq 1 ] || fail "expected a one-line error"
+    [ ! -e "$scratch/run" ] || fail "a rejected config must not create the run folder"
+    run train --robot rabbit --out "$scratch/run" --set es.population=7
+    expect_code 1
+    expect_output 'es.population must be even'
+    ;;
+  train_tiny_and_resume)
+    run train --robot rabbit --out "$scratch/run" --threads 2 --updates 1 --set es.population=4 \
+      --set episode.steps=1000 --set pool.count=2
+    expect_code 0
+    expect_output '^update 1/1 '
+    expect_output '^best policy +.*/run/best.json$'
+    [ -s "$scratch/run/checkpoint.json" ] || fail "no checkpoint.json"
+    run train --robot rabbit --out "$scratch/run"
+    expect_code 1
+    expect_output 'not empty'
+    run train --resume "$scratch/run" --seed 3
+    expect_code 1
+    expect_output '--seed cannot be combined with --resume'
+    run train --resume "$scratch/run" --updates 2
+    expect_code 0
+    expect_output '^resuming .* at update 1/2$'
+    expect_output '^update 2/2 '
+    run train --resume "$scratch/run"
+    expect_code 0
+    expect_output 'the run is complete'
     ;;
   *)
     echo "unknown case '$case_name'"

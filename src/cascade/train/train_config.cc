@@ -1,0 +1,365 @@
+#include "cascade/train/train_config.h"
+
+#include <toml++/toml.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <type_traits>
+#include <utility>
+
+#include "cascade/io/files.h"
+
+namespace cascade::train {
+namespace {
+
+// Calls `v(key, field)` for every field of a config, in file order: top-level keys first,
+// then one table at a time (the writer relies on that order to emit each [table] once).
+// es.seed is absent on purpose: the ES seed is the run's seed.
+template <class V>
+void VisitConfig(V& v, TrainConfig& c) {
+  v("robot", c.robot);
+  v("seed", c.seed);
+  v("updates", c.updates);
+  v("threads", c.threads);
+  v("episodes_per_candidate", c.episodes_per_candidate);
+  v("checkpoint_every", c.checkpoint_every);
+  v("eval_every", c.eval_every);
+  v("eval_episodes", c.eval_episodes);
+  es::EsOptions& e = c.es;
+  v("es.population", e.population);
+  v("es.sigma", e.sigma);
+  v("es.sigma_decay", e.sigma_decay);
+  v("es.sigma_min", e.sigma_min);
+  v("es.learning_rate", e.learning_rate);
+  v("es.learning_rate_decay", e.learning_rate_decay);
+  v("es.learning_rate_min", e.learning_rate_min);
+  v("es.antithetic", e.antithetic);
+  v("es.centered_rank", e.centered_rank);
+  v("es.optimizer", e.optimizer);
+  v("es.momentum", e.momentum);
+  v("es.adam_beta1", e.adam_beta1);
+  v("es.adam_beta2", e.adam_beta2);
+  v("es.adam_epsilon", e.adam_epsilon);
+  v("es.weight_decay", e.weight_decay);
+  EpisodeConfig& ep = c.episode;
+  v("episode.steps", ep.steps);
+  v("episode.vx_min", ep.vx_min);
+  v("episode.vx_max", ep.vx_max);
+  v("episode.vy_min", ep.vy_min);
+  v("episode.vy_max", ep.vy_max);
+  v("episode.randomize", ep.randomize);
+  v("episode.tracking_after", ep.tracking_after);
+  control::PoolOptions& p = c.pool;
+  v("pool.count", p.count);
+  v("pool.seed", p.seed);
+  v("pool.settle_seconds", p.settle_seconds);
+  v("pool.height_range", p.height_range);
+  v("pool.com_range", p.com_range);
+  v("pool.tilt_range", p.tilt_range);
+  v("pool.yaw_range", p.yaw_range);
+}
+
+const char* OptimizerName(es::EsOptimizer o) { return o == es::EsOptimizer::kSgd ? "sgd" : "adam"; }
+
+// Shortest text that reads back as the same double, always in a form TOML reads as a
+// float ("1.0", not "1").
+std::string DoubleText(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buffer[32];
+  const std::to_chars_result r = std::to_chars(buffer, buffer + sizeof(buffer), x);
+  std::string text(buffer, r.ptr);
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+// A TOML basic string: quotes, backslashes and control characters escaped.
+std::string QuoteToml(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char escape[8];
+      std::snprintf(escape, sizeof(escape), "\\u%04x", u);
+      out += escape;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// Reads the fields present in a parsed table into the config; remembers which keys it
+// consumed so every other key can be reported as unknown.
+class Reader {
+ public:
+  Reader(const toml::table& root, std::string name) : root_(root), name_(std::move(name)) {}
+
+  void operator()(const std::string& key, std::string& out) {
+    Read(key, "a string", [&](const toml::node& n) {
+      const std::optional<std::string> s = n.value_exact<std::string>();
+      if (s) out = *s;
+      return s.has_value();
+    });
+  }
+  void operator()(const std::string& key, int& out) {
+    Read(key, "an integer", [&](const toml::node& n) {
+      const std::optional<int64_t> i = n.value_exact<int64_t>();
+      if (!i || *i < std::numeric_limits<int>::min() || *i > std::numeric_limits<int>::max()) return false;
+      out = static_cast<int>(*i);
+      return true;
+    });
+  }
+  void operator()(const std::string& key, uint64_t& out) {
+    Read(key, "an integer >= 0", [&](const toml::node& n) {
+      const std::optional<int64_t> i = n.value_exact<int64_t>();
+      if (!i || *i < 0) return false;
+      out = static_cast<uint64_t>(*i);
+      return true;
+    });
+  }
+  void operator()(const std::string& key, double& out) {
+    Read(key, "a number", [&](const toml::node& n) {
+      if (!n.is_number()) return false;
+      out = *n.value<double>();
+      return true;
+    });
+  }
+  void operator()(const std::string& key, bool& out) {
+    Read(key, "true or false", [&](const toml::node& n) {
+      const std::optional<bool> b = n.value_exact<bool>();
+      if (b) out = *b;
+      return b.has_value();
+    });
+  }
+  void operator()(const std::string& key, es::EsOptimizer& out) {
+    Read(key, "\"adam\" or \"sgd\"", [&](const toml::node& n) {
+      const std::optional<std::string> s = n.value_exact<std::string>();
+      if (s && *s == "adam") {
+        out = es::EsOptimizer::kAdam;
+      } else if (s && *s == "sgd") {
+        out = es::EsOptimizer::kSgd;
+      } else {
+        return false;
+      }
+      return true;
+    });
+  }
+
+  /// Reports the first key that no field consumed.
+  void CheckUnknown() { Walk(root_, ""); }
+  const std::string& error() const { return error_; }
+
+ private:
+  template <class F>
+  void Read(const std::string& key, const char* expected, F parse) {
+    const toml::node_view<const toml::node> n = root_.at_path(key);
+    if (!n) return;  // Absent: keep the current value.
+    used_.insert(key);
+    if (!parse(*n.node())) Fail(key, std::string("expected ") + expected);
+  }
+  void Walk(const toml::table& t, const std::string& prefix) {
+    for (const auto& [name, node] : t) {
+      const std::string key = prefix + std::string(name.str());
+      if (used_.count(key)) continue;
+      if (const toml::table* sub = node.as_table()) {
+        Walk(*sub, key + ".");
+      } else {
+        Fail(key, "unknown key");
+      }
+    }
+  }
+  void Fail(const std::string& key, const std::string& problem) {
+    if (error_.empty()) error_ = name_ + ": " + key + ": " + problem;
+  }
+
+  const toml::table& root_;
+  std::string name_;
+  std::set<std::string> used_;
+  std::string error_;
+};
+
+// Writes "key = value" lines, opening a [table] whenever the dotted prefix changes.
+class Writer {
+ public:
+  void operator()(const std::string& key, const std::string& v) { Line(key, QuoteToml(v)); }
+  void operator()(const std::string& key, int v) { Line(key, std::to_string(v)); }
+  void operator()(const std::string& key, uint64_t v) { Line(key, std::to_string(v)); }
+  void operator()(const std::string& key, double v) { Line(key, DoubleText(v)); }
+  void operator()(const std::string& key, bool v) { Line(key, v ? "true" : "false"); }
+  void operator()(const std::string& key, es::EsOptimizer v) { Line(key, QuoteToml(OptimizerName(v))); }
+  std::string text() const { return out_.str(); }
+
+ private:
+  void Line(const std::string& key, const std::string& value) {
+    const size_t dot = key.find('.');
+    const std::string table = dot == std::string::npos ? "" : key.substr(0, dot);
+    if (table != table_) {
+      out_ << "\n[" << table << "]\n";
+      table_ = table;
+    }
+    out_ << (dot == std::string::npos ? key : key.substr(dot + 1)) << " = " << value << "\n";
+  }
+  std::ostringstream out_;
+  std::string table_;
+};
+
+template <class T>
+bool Bad(std::string* error, const std::string& key, const std::string& requirement, T value) {
+  std::string text;
+  if constexpr (std::is_same_v<T, double>) {
+    text = DoubleText(value);
+  } else {
+    text = std::to_string(value);
+  }
+  *error = key + " " + requirement + " (got " + text + ")";
+  return false;
+}
+
+bool Finite(double x) { return std::isfinite(x); }
+
+}  // namespace
+
+int DefaultEpisodeSteps(const robot::RobotDescription& description) {
+  const bool arms = !description.left.shoulder_pitch.empty() || !description.right.shoulder_pitch.empty();
+  return arms ? 15000 : 10000;
+}
+
+bool ValidateConfig(const TrainConfig& c, std::string* error) {
+  if (c.robot.empty()) {
+    *error = "robot: no robot given (set robot = \"<name or folder>\" or pass --robot)";
+    return false;
+  }
+  if (c.updates < 1) return Bad(error, "updates", "must be >= 1", c.updates);
+  if (c.threads < 0) return Bad(error, "threads", "must be >= 0 (0: one per hardware thread)", c.threads);
+  if (c.episodes_per_candidate < 1) {
+    return Bad(error, "episodes_per_candidate", "must be >= 1", c.episodes_per_candidate);
+  }
+  if (c.checkpoint_every < 1) return Bad(error, "checkpoint_every", "must be >= 1", c.checkpoint_every);
+  if (c.eval_every < 1) return Bad(error, "eval_every", "must be >= 1", c.eval_every);
+  if (c.eval_episodes < 1) return Bad(error, "eval_episodes", "must be >= 1", c.eval_episodes);
+  std::string es_error;
+  if (!c.es.Validate(&es_error)) {
+    // "EsOptions.sigma must be ..." names the struct field; the user knows it as es.sigma.
+    const std::string prefix = "EsOptions.";
+    *error = es_error.rfind(prefix, 0) == 0 ? "es." + es_error.substr(prefix.size()) : es_error;
+    return false;
+  }
+  const EpisodeConfig& e = c.episode;
+  if (e.steps < 0) return Bad(error, "episode.steps", "must be >= 0 (0: the robot's default)", e.steps);
+  if (!Finite(e.vx_min)) return Bad(error, "episode.vx_min", "must be finite", e.vx_min);
+  if (!(Finite(e.vx_max) && e.vx_max >= e.vx_min)) {
+    return Bad(error, "episode.vx_max", "must be finite and >= episode.vx_min", e.vx_max);
+  }
+  if (!Finite(e.vy_min)) return Bad(error, "episode.vy_min", "must be finite", e.vy_min);
+  if (!(Finite(e.vy_max) && e.vy_max >= e.vy_min)) {
+    return Bad(error, "episode.vy_max", "must be finite and >= episode.vy_min", e.vy_max);
+  }
+  if (!(Finite(e.tracking_after) && e.tracking_after >= 0)) {
+    return Bad(error, "episode.tracking_after", "must be finite and >= 0", e.tracking_after);
+  }
+  const control::PoolOptions& p = c.pool;
+  if (p.count < 1) return Bad(error, "pool.count", "must be >= 1", p.count);
+  if (!(Finite(p.settle_seconds) && p.settle_seconds > 0)) {
+    return Bad(error, "pool.settle_seconds", "must be finite and > 0", p.settle_seconds);
+  }
+  const std::pair<const char*, double> ranges[] = {{"pool.height_range", p.height_range},
+                                                   {"pool.com_range", p.com_range},
+                                                   {"pool.tilt_range", p.tilt_range},
+                                                   {"pool.yaw_range", p.yaw_range}};
+  for (const auto& [key, value] : ranges) {
+    if (!(Finite(value) && value >= 0)) return Bad(error, key, "must be finite and >= 0", value);
+  }
+  return true;
+}
+
+bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* config, std::string* error) {
+  toml::table parsed;
+  try {
+    parsed = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    *error = name + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
+    return false;
+  }
+  TrainConfig c = *config;
+  Reader reader(parsed, name);
+  VisitConfig(reader, c);
+  if (reader.error().empty()) reader.CheckUnknown();
+  if (!reader.error().empty()) {
+    *error = reader.error();
+    return false;
+  }
+  *config = std::move(c);
+  return true;
+}
+
+bool ReadConfigFile(const std::string& path, TrainConfig* config, std::string* error) {
+  std::string text;
+  if (!io::ReadFile(path, &text, error)) return false;
+  TrainConfig c;
+  if (!ParseConfig(text, path, &c, error)) return false;
+  std::string problem;
+  if (!ValidateConfig(c, &problem)) {
+    *error = path + ": " + problem;
+    return false;
+  }
+  *config = std::move(c);
+  return true;
+}
+
+bool ApplyOverride(const std::string& assignment, TrainConfig* config, std::string* error) {
+  const std::string name = "--set " + assignment;
+  const size_t eq = assignment.find('=');
+  auto trim = [](std::string s) {
+    const size_t b = s.find_first_not_of(" \t");
+    const size_t e = s.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  const std::string key = eq == std::string::npos ? "" : trim(assignment.substr(0, eq));
+  const std::string value = eq == std::string::npos ? "" : trim(assignment.substr(eq + 1));
+  if (key.empty()) {
+    *error = name + ": expected key=value, e.g. --set es.sigma=0.05";
+    return false;
+  }
+  // A value that is not TOML (es.optimizer=sgd, robot=cassie) is taken as a string, so
+  // the shell does not need quotes; the reader still checks the type the key wants.
+  std::string text = key + " = " + value;
+  try {
+    (void)toml::parse(text, name);
+  } catch (const toml::parse_error&) {
+    text = key + " = " + QuoteToml(value);
+  }
+  std::string problem;
+  if (!ParseConfig(text, name, config, &problem)) {
+    // Parse errors carry a line number of the one-line text; drop it.
+    const std::string numbered = name + ":1: ";
+    *error = problem.rfind(numbered, 0) == 0 ? name + ": " + problem.substr(numbered.size()) : problem;
+    return false;
+  }
+  return true;
+}
+
+bool ApplyOverrides(const std::vector<std::string>& assignments, TrainConfig* config, std::string* error) {
+  for (const std::string& a : assignments) {
+    if (!ApplyOverride(a, config, error)) return false;
+  }
+  return true;
+}
+
+std::string WriteConfig(const TrainConfig& config) {
+  TrainConfig copy = config;
+  Writer writer;
+  VisitConfig(writer, copy);
+  return "# cascade train configuration: every key of the run, read back by `cascade train --config`.\n" +
+         writer.text();
+}
+
+}  // namespace cascade::train

@@ -1,0 +1,81 @@
+// The settings of a training run (SPEC section 3): plain structs with defaults, read from
+// and written to TOML by one visitor (VisitConfig in train_config.cc), so the file format
+// and the structs cannot drift apart (STYLE.md point 6). The command line changes any key
+// with `--set key=value`, checked by the same reader.
+//
+// File layout (every key optional; absent keys keep their defaults):
+//
+//   robot = "rabbit"            seed = 1              updates = 300        threads = 0
+//   episodes_per_candidate = 1  checkpoint_every = 10 eval_every = 1       eval_episodes = 4
+//   [es]       population sigma sigma_decay sigma_min learning_rate learning_rate_decay
+//              learning_rate_min antithetic centered_rank optimizer ("adam" | "sgd")
+//              momentum adam_beta1 adam_beta2 adam_epsilon weight_decay
+//   [episode]  steps (0: the robot's default) vx_min vx_max vy_min vy_max randomize tracking_after
+//   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cascade/control/pool.h"
+#include "cascade/es/evolution_strategy.h"
+#include "cascade/robot/description.h"
+#include "cascade/train/episode.h"
+
+namespace cascade::train {
+
+/// Everything that defines a training run. Two runs with equal configs (and the same robot
+/// files) produce the same parameters bit for bit, whatever `threads` is.
+struct TrainConfig {
+  std::string robot;          ///< Robot name or folder, as given to robot::LoadRobot.
+  /// Fixes the ES perturbations (es.seed is set from it) and every episode draw. Explicit,
+  /// never taken from the clock.
+  uint64_t seed = 1;
+  int updates = 300;          ///< ES updates of the whole run (>= 1).
+  /// Rollout threads; 0 means one per hardware thread. Changes speed only, never results.
+  int threads = 0;
+  /// Episodes per candidate; a candidate's fitness is the mean return over them (>= 1).
+  int episodes_per_candidate = 1;
+  int checkpoint_every = 10;  ///< Updates between checkpoints (>= 1); also one when a run stops.
+  /// The mean parameters theta are evaluated after every eval_every-th update (>= 1), on
+  /// eval_episodes fixed episodes (>= 1), the same ones every time so the numbers compare.
+  int eval_every = 1;
+  int eval_episodes = 4;
+  /// Table 3 defaults. `seed` is not read from the file: it is the run's seed.
+  es::EsOptions es;
+  /// steps = 0 means the robot's default (DefaultEpisodeSteps); the resolved value is what
+  /// the run folder's config.toml records.
+  EpisodeConfig episode{.steps = 0};
+  control::PoolOptions pool;  ///< The pool of balanced initial states built for the run.
+};
+
+/// Episode length when the config says 0: 15000 steps (7.5 s) for a robot with arms (its
+/// description names a shoulder pitch joint, as Digit's does), else 10000 (5 s), as in V-C.
+int DefaultEpisodeSteps(const robot::RobotDescription& description);
+
+/// Checks every value. On failure returns false and sets `error` to one line naming the
+/// key and the value: "es.population must be even when antithetic sampling is on (got 7)".
+bool ValidateConfig(const TrainConfig& config, std::string* error);
+
+/// Applies the keys present in TOML `text` on top of `config` (keys absent from the text
+/// keep their current values). `name` names the text in messages. Unknown keys and values
+/// of the wrong type are errors: "<name>: <key>: <problem>". Does not run ValidateConfig.
+bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* config, std::string* error);
+
+/// Reads a config file on top of the defaults and validates it. Errors name the file.
+bool ReadConfigFile(const std::string& path, TrainConfig* config, std::string* error);
+
+/// Applies one command-line override "key=value" (e.g. "es.sigma=0.05", "es.optimizer=sgd",
+/// "updates=500"). The value is read as a TOML value, or as a string when it is not one.
+/// Errors are one line: "--set es.sigmaa=0.05: es.sigmaa: unknown key".
+bool ApplyOverride(const std::string& assignment, TrainConfig* config, std::string* error);
+
+/// Applies overrides in order; stops at the first error.
+bool ApplyOverrides(const std::vector<std::string>& assignments, TrainConfig* config, std::string* error);
+
+/// The whole config as TOML text with every key, which ParseConfig reads back to an equal
+/// config (doubles are written in their shortest exact form).
+std::string WriteConfig(const TrainConfig& config);
+
+}  // namespace cascade::train

@@ -1,0 +1,688 @@
+#include "cascade/train/trainer.h"
+
+#include <fcntl.h>
+#include <fmt/core.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "cascade/io/files.h"
+
+extern char** environ;
+
+namespace cascade::train {
+
+/// One episode to run: the policy parameters (dimension doubles, alive until Run returns)
+/// and the episode's seed.
+struct RolloutJob {
+  const double* params = nullptr;
+  uint64_t seed = 0;
+};
+
+/// A fixed set of threads, each owning one EpisodeRunner (so one mjData and model copy per
+/// thread, STYLE.md point 1). Run() hands jobs out by index through an atomic counter and
+/// stores each result at its job's index, so the results do not depend on which thread ran
+/// which job, nor on how many threads there are.
+class RolloutWorkers {
+ public:
+  RolloutWorkers(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
+                 const EpisodeConfig& config, int threads)
+      : world_(world), pool_(pool), structure_(structure), config_(config) {
+    threads_.reserve(static_cast<size_t>(threads));
+    for (int t = 0; t < threads; ++t) threads_.emplace_back([this] { Work(); });
+  }
+
+  ~RolloutWorkers() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      shutdown_ = true;
+    }
+    start_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+
+  /// The job list of the next Run(); the caller fills it.
+  std::vector<RolloutJob>& jobs() { return jobs_; }
+  /// Results of the last Run(), one per job, in job order.
+  const std::vector<EpisodeResult>& results() const { return results_; }
+
+  /// Runs every job on the worker threads and waits for all of them.
+  void Run() {
+    results_.resize(jobs_.size());
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      next_.store(0);
+      busy_ = static_cast<int>(threads_.size());
+      ++generation_;
+    }
+    start_.notify_all();
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return busy_ == 0; });
+  }
+
+ private:
+  void Work() {
+    // Built on its own thread so each runner's model copy and data are first touched there.
+    EpisodeRunner runner(world_, pool_, structure_, config_);
+    uint64_t seen = 0;
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      start_.wait(lock, [&] { return shutdown_ || generation_ != seen; });
+      if (shutdown_) return;
+      seen = generation_;
+      lock.unlock();
+      const size_t n = jobs_.size();
+      for (size_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) {
+        results_[i] = runner.Run(jobs_[i].params, jobs_[i].seed);
+      }
+      lock.lock();
+      if (--busy_ == 0) done_.notify_all();
+    }
+  }
+
+  const sim::World& world_;
+  const control::StatePool& pool_;
+  const policy::Policy& structure_;
+  const EpisodeConfig config_;
+  std::vector<std::thread> threads_;
+  std::mutex mutex_;
+  std::condition_variable start_;
+  std::condition_variable done_;
+  uint64_t generation_ = 0;
+  int busy_ = 0;
+  bool shutdown_ = false;
+  std::atomic<size_t> next_{0};
+  std::vector<RolloutJob> jobs_;
+  std::vector<EpisodeResult> results_;
+};
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// splitmix64's finalizer: a bijective mix, so neighbouring counters give unrelated seeds.
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Salts that keep the training and evaluation episode streams apart from each other and
+// from the ES noise streams (which mix the bare seed).
+constexpr uint64_t kTrainingSalt = 0x747261696e696e67ULL;    // "training"
+constexpr uint64_t kEvaluationSalt = 0x6576616c75617465ULL;  // "evaluate"
+
+// Shortest text that reads back as the same double ("0.1", "nan").
+std::string Num(double x) { return fmt::format("{}", x); }
+
+std::string JoinColumns() {
+  std::string header;
+  for (const std::string& c : ProgressColumns()) header += (header.empty() ? "" : ",") + c;
+  return header;
+}
+
+nlohmann::json FiniteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+double NullAsMinusInfinity(const nlohmann::json& j) { return j.is_null() ? -INFINITY : j.get<double>(); }
+
+bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string* error) {
+  std::error_code ec;
+  *exists = fs::exists(folder, ec);
+  if (!*exists) return true;
+  if (!fs::is_directory(folder, ec)) {
+    *error = folder + ": exists and is not a folder";
+    return false;
+  }
+  if (!fs::is_empty(folder, ec)) {
+    *error = folder + ": folder exists and is not empty (continue it with `cascade train --resume " + folder +
+             "` or choose another --out)";
+    return false;
+  }
+  return true;
+}
+
+// Single quotes for a gnuplot string: no escapes inside, '' stands for one quote.
+std::string GnuplotQuote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+std::vector<std::string> ProgressColumns() {
+  std::vector<std::string> c = {"update",      "episodes",   "sim_steps", "policy_queries",
+                                "wall_seconds", "return_mean", "return_max", "return_min"};
+  for (int i = 0; i < kRewardTerms; ++i) c.emplace_back(RewardTermName(i));
+  for (const char* s : {"mean_velocity_error", "sigma", "learning_rate", "eval_return"}) c.emplace_back(s);
+  return c;
+}
+
+std::string FormatProgressRow(const UpdateRow& r) {
+  std::string line = fmt::format("{},{},{},{},{},{},{},{}", r.update, r.episodes, r.sim_steps, r.policy_queries,
+                                 Num(r.wall_seconds), Num(r.return_mean), Num(r.return_max), Num(r.return_min));
+  for (double t : r.terms) line += "," + Num(t);
+  line += fmt::format(",{},{},{},{}", Num(r.mean_velocity_error), Num(r.sigma), Num(r.learning_rate),
+                      Num(r.eval_return));
+  return line;
+}
+
+int CandidatePair(const es::EsOptions& options, int member) { return options.antithetic ? member / 2 : member; }
+
+uint64_t EpisodeSeed(uint64_t run_seed, uint64_t update, int pair, int episode) {
+  uint64_t s = SplitMix64(run_seed ^ kTrainingSalt);
+  s = SplitMix64(s ^ update);
+  s = SplitMix64(s ^ static_cast<uint64_t>(pair));
+  return SplitMix64(s ^ static_cast<uint64_t>(episode));
+}
+
+uint64_t EvaluationSeed(uint64_t run_seed, int k) {
+  return SplitMix64(SplitMix64(run_seed ^ kEvaluationSalt) ^ static_cast<uint64_t>(k));
+}
+
+Trainer::~Trainer() = default;
+
+int Trainer::remaining_updates() const {
+  const long long left = static_cast<long long>(config_.updates) - static_cast<long long>(updates_done());
+  return left > 0 ? static_cast<int>(left) : 0;
+}
+
+std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainConfig& config,
+                                         const robot::RobotAsset& robot, const std::string& command_line,
+                                         std::string* error) {
+  TrainConfig c = config;
+  if (c.episode.steps == 0) c.episode.steps = DefaultEpisodeSteps(robot.description);
+  if (!ValidateConfig(c, error)) return nullptr;
+  bool existed = false;
+  if (!IsEmptyOrMissingFolder(folder, &existed, error)) return nullptr;
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) {
+    *error = folder + ": cannot create the run folder: " + ec.message();
+    return nullptr;
+  }
+  // A failed start leaves nothing behind, so the same --out can be used again.
+  auto fail = [&]() -> std::unique_ptr<Trainer> {
+    std::error_code ignored;
+    if (existed) {
+      for (const fs::directory_entry& e : fs::directory_iterator(folder, ignored)) fs::remove_all(e.path(), ignored);
+    } else {
+      fs::remove_all(folder, ignored);
+    }
+    return nullptr;
+  };
+
+  // The run keeps its own copy of the robot: a later edit of models/ cannot change a
+  // resumed run, and the folder alone reproduces it.
+  robot::RobotDescription copy = robot.description;
+  copy.model_file = kRobotModelFile;
+  const std::string robot_toml = folder + "/" + kRobotFile;
+  if (!io::WriteFileAtomically(folder + "/" + kConfigFile, WriteConfig(c), error) ||
+      !io::WriteFileAtomically(folder + "/" + kRobotModelFile, robot.model_xml, error) ||
+      !io::WriteFileAtomically(robot_toml, robot::WriteDescription(copy), error) ||
+      !io::WriteFileAtomically(folder + "/" + kProgressFile, JoinColumns() + "\n", error)) {
+    return fail();
+  }
+  robot::RobotAsset asset;
+  if (!robot::LoadRobot(robot_toml, &asset, error)) return fail();
+  std::unique_ptr<sim::World> world = sim::World::Create(asset, sim::TerrainSpec{}, error);
+  if (!world) return fail();
+  control::StatePool pool;
+  const auto pool_start = std::chrono::steady_clock::now();
+  if (!control::BuildPool(*world, c.pool, &pool, error) ||
+      !control::SavePool(pool, folder + "/" + kPoolFile, error)) {
+    return fail();
+  }
+  const double pool_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - pool_start).count();
+
+  std::unique_ptr<Trainer> t(new Trainer());
+  t->command_line_ = command_line;
+  if (!t->Open(folder, c, error)) return fail();
+  t->Log("started: " + command_line);
+  t->Log(fmt::format("robot {} ({} policy parameters), {} threads, population {}, {} updates, episode {} steps, "
+                     "seed {}; pool of {} states built in {:.1f} s",
+                     t->description().name, t->parameter_count(), t->threads_, c.es.population, c.updates,
+                     c.episode.steps, c.seed, t->pool_.states.size(), pool_seconds));
+  if (!t->WriteCheckpoint(error)) return fail();
+  return t;
+}
+
+std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const ResumeOptions& options,
+                                         std::string* error) {
+  const std::string config_path = folder + "/" + kConfigFile;
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    *error = folder + ": no such run folder";
+    return nullptr;
+  }
+  TrainConfig c;
+  if (!ReadConfigFile(config_path, &c, error)) return nullptr;
+  bool rewrite_config = false;
+  if (options.threads) c.threads = *options.threads;
+  if (options.updates && *options.updates != c.updates) {
+    c.updates = *options.updates;
+    rewrite_config = true;
+  }
+  std::string problem;
+  if (!ValidateConfig(c, &problem)) {
+    *error = problem;
+    return nullptr;
+  }
+  std::unique_ptr<Trainer> t(new Trainer());
+  if (!t->Open(folder, c, error)) return nullptr;
+  if (!t->LoadCheckpoint(error) || !t->TruncateProgress(error)) return nullptr;
+  if (options.updates && static_cast<uint64_t>(*options.updates) < t->updates_done()) {
+    *error = fmt::format("updates {} is fewer than the {} updates the run has done", *options.updates,
+                         t->updates_done());
+    return nullptr;
+  }
+  if (rewrite_config && !io::WriteFileAtomically(config_path, t->config_text_, error)) return nullptr;
+  t->Log(fmt::format("resumed at update {} with {} threads: {}", t->updates_done(), t->threads_,
+                     options.command_line.empty() ? "(no command line)" : options.command_line));
+  return t;
+}
+
+bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::string* error) {
+  folder_ = folder;
+  config_ = config;
+  const std::string robot_toml = Path(kRobotFile);
+  if (!robot::LoadRobot(robot_toml, &asset_, error)) return false;
+  if (config_.episode.steps == 0) config_.episode.steps = DefaultEpisodeSteps(asset_.description);
+  config_text_ = WriteConfig(config_);
+  world_ = sim::World::Create(asset_, sim::TerrainSpec{}, error);
+  if (!world_) return false;
+  const std::string pool_path = Path(kPoolFile);
+  if (!control::LoadPool(pool_path, &pool_, error)) return false;
+  const mjModel* m = world_->model();
+  if (pool_.robot != asset_.description.name || pool_.nq != m->nq || pool_.nv != m->nv) {
+    *error = fmt::format("{}: pool of robot {} (nq {}, nv {}) does not fit robot {} (nq {}, nv {})", pool_path,
+                         pool_.robot, pool_.nq, pool_.nv, asset_.description.name, m->nq, m->nv);
+    return false;
+  }
+  if (pool_.states.empty()) {
+    *error = pool_path + ": the pool holds no states";
+    return false;
+  }
+  structure_ = control::MakePolicy(asset_.description);
+  es::EsOptions options = config_.es;
+  options.seed = config_.seed;
+  try {
+    es_ = std::make_unique<es::EvolutionStrategy>(control::GetParameters(structure_), options);
+  } catch (const std::invalid_argument& e) {
+    *error = e.what();
+    return false;
+  }
+  threads_ = config_.threads > 0 ? config_.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  fitness_.assign(static_cast<size_t>(config_.es.population), 0.0);
+  eval_theta_.assign(static_cast<size_t>(es_->dimension()), 0.0);
+  workers_ = std::make_unique<RolloutWorkers>(*world_, pool_, structure_, config_.episode, threads_);
+  return true;
+}
+
+bool Trainer::LoadCheckpoint(std::string* error) {
+  const std::string path = Path(kCheckpointFile);
+  std::string text;
+  if (!io::ReadFile(path, &text, error)) return false;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) {
+    *error = path + ": not valid JSON (truncated or corrupt checkpoint)";
+    return false;
+  }
+  try {
+    if (!j.is_object() || j.value("format", "") != "cascade-checkpoint") {
+      *error = path + ": not a cascade checkpoint (format is not \"cascade-checkpoint\")";
+      return false;
+    }
+    const int version = j.at("version").get<int>();
+    if (version != kCheckpointVersion) {
+      *error = fmt::format("{}: checkpoint version {} (this cascade reads version {})", path, version,
+                           kCheckpointVersion);
+      return false;
+    }
+    const std::string robot = j.at("robot").get<std::string>();
+    if (robot != asset_.description.name) {
+      *error = path + ": checkpoint of robot " + robot + ", but the run's robot is " + asset_.description.name;
+      return false;
+    }
+    const nlohmann::json& e = j.at("es");
+    es::EsState s;
+    s.theta = e.at("theta").get<std::vector<double>>();
+    s.adam_m = e.at("adam_m").get<std::vector<double>>();
+    s.adam_v = e.at("adam_v").get<std::vector<double>>();
+    s.sgd_velocity = e.at("sgd_velocity").get<std::vector<double>>();
+    s.sigma = e.at("sigma").get<double>();
+    s.learning_rate = e.at("learning_rate").get<double>();
+    s.update = e.at("update").get<uint64_t>();
+    s.best_theta = e.at("best_theta").get<std::vector<double>>();
+    s.best_fitness = NullAsMinusInfinity(e.at("best_fitness"));
+    if (j.at("update").get<uint64_t>() != s.update) {
+      *error = path + ": update and es.update disagree";
+      return false;
+    }
+    std::vector<double> best = j.at("best_theta").get<std::vector<double>>();
+    if (!best.empty() && best.size() != static_cast<size_t>(es_->dimension())) {
+      *error = fmt::format("{}: best_theta has {} values, expected {}", path, best.size(), es_->dimension());
+      return false;
+    }
+    es_->Restore(s);  // Checks every size against the policy's parameter count.
+    episodes_ = j.at("episodes").get<long>();
+    sim_steps_ = j.at("sim_steps").get<long>();
+    policy_queries_ = j.at("policy_queries").get<long>();
+    eval_sim_steps_ = j.at("eval_sim_steps").get<long>();
+    wall_seconds_ = j.at("wall_seconds").get<double>();
+    best_eval_return_ = NullAsMinusInfinity(j.at("best_eval_return"));
+    best_eval_update_ = j.at("best_eval_update").get<uint64_t>();
+    best_theta_ = std::move(best);
+    command_line_ = j.at("command").get<std::string>();
+  } catch (const std::exception& ex) {
+    *error = path + ": " + ex.what();
+    return false;
+  }
+  checkpoint_update_ = es_->update();
+  return true;
+}
+
+bool Trainer::TruncateProgress(std::string* error) {
+  const std::string path = Path(kProgressFile);
+  std::string text;
+  if (!io::ReadFile(path, &text, error)) return false;
+  std::istringstream in(text);
+  std::string line;
+  std::string kept;
+  size_t rows = 0;
+  const size_t wanted = static_cast<size_t>(updates_done());
+  if (!std::getline(in, line) || line != JoinColumns()) {
+    *error = path + ": the first line is not the expected header";
+    return false;
+  }
+  kept = line + "\n";
+  // Rows after the checkpoint are dropped: the resumed run recomputes them identically.
+  while (rows < wanted && std::getline(in, line)) {
+    kept += line + "\n";
+    ++rows;
+  }
+  if (rows < wanted) {
+    *error = fmt::format("{}: has {} rows, but {} is at update {}", path, rows, kCheckpointFile, wanted);
+    return false;
+  }
+  return kept == text || io::WriteFileAtomically(path, kept, error);
+}
+
+void Trainer::Log(const std::string& line) {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char stamp[32];
+  std::strftime(stamp, sizeof(stamp), "%Y-%m-%d %H:%M:%S", &local);
+  std::ofstream out(Path(kLogFile), std::ios::app);
+  out << stamp << "  " << line << "\n";
+}
+
+bool Trainer::SavePolicyFile(const char* file, const std::vector<double>& params, uint64_t update,
+                             double eval_return, std::string* error) const {
+  policy::Policy p = structure_;
+  control::SetParameters(params.data(), &p);
+  const nlohmann::json meta = {{"kind", "trained"},
+                               {"which", file == std::string(kBestPolicyFile)
+                                             ? "mean parameters with the highest evaluation return"
+                                             : "mean parameters at the last checkpoint"},
+                               {"robot", asset_.description.name},
+                               {"command", command_line_},
+                               {"seed", config_.seed},
+                               {"update", update},
+                               {"eval_return", FiniteOrNull(eval_return)},
+                               {"config", config_text_}};
+  return control::SavePolicy(p, meta, Path(file), error);
+}
+
+bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
+  const uint64_t u = es_->update();
+  const std::vector<std::vector<double>>& candidates = es_->Ask();
+  const int population = config_.es.population;
+  const int per = config_.episodes_per_candidate;
+  std::vector<RolloutJob>& jobs = workers_->jobs();
+  jobs.clear();
+  for (int i = 0; i < population; ++i) {
+    const int pair = CandidatePair(config_.es, i);
+    for (int e = 0; e < per; ++e) {
+      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e)});
+    }
+  }
+  workers_->Run();
+
+  // Reduced in job order: the sums do not depend on the thread that ran each episode.
+  const std::vector<EpisodeResult>& results = workers_->results();
+  RewardVector terms{};
+  double error_sum = 0;
+  long error_count = 0;
+  for (int i = 0; i < population; ++i) {
+    double sum = 0;
+    for (int e = 0; e < per; ++e) {
+      const EpisodeResult& r = results[static_cast<size_t>(i * per + e)];
+      sum += r.total;
+      for (int k = 0; k < kRewardTerms; ++k) terms[k] += r.terms[k];
+      if (!std::isnan(r.mean_velocity_error)) {
+        error_sum += r.mean_velocity_error;
+        ++error_count;
+      }
+      sim_steps_ += r.sim_steps;
+      policy_queries_ += r.policy_queries;
+    }
+    fitness_[static_cast<size_t>(i)] = sum / per;
+  }
+  const long episodes = static_cast<long>(population) * per;
+  episodes_ += episodes;
+  es::UpdateStats stats;
+  try {
+    stats = es_->Tell(fitness_);
+  } catch (const std::invalid_argument& e) {
+    *error = fmt::format("update {}: {}", u + 1, e.what());
+    return false;
+  }
+  for (int k = 0; k < kRewardTerms; ++k) row->terms[k] = terms[k] / static_cast<double>(episodes);
+  row->mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
+  row->return_mean = stats.mean_fitness;
+  row->return_max = stats.max_fitness;
+  row->return_min = stats.min_fitness;
+  row->sigma = stats.sigma;
+  row->learning_rate = stats.learning_rate;
+
+  if (es_->update() % static_cast<uint64_t>(config_.eval_every) == 0) {
+    // The new mean, on the same fixed episodes every time.
+    std::copy(es_->theta().begin(), es_->theta().end(), eval_theta_.begin());
+    jobs.clear();
+    for (int k = 0; k < config_.eval_episodes; ++k) jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k)});
+    workers_->Run();
+    double sum = 0;
+    for (const EpisodeResult& r : workers_->results()) {
+      sum += r.total;
+      eval_sim_steps_ += r.sim_steps;
+    }
+    row->eval_return = sum / config_.eval_episodes;
+    if (row->eval_return > best_eval_return_) {
+      best_eval_return_ = row->eval_return;
+      best_eval_update_ = es_->update();
+      best_theta_ = eval_theta_;
+      if (!SavePolicyFile(kBestPolicyFile, best_theta_, best_eval_update_, best_eval_return_, error)) return false;
+    }
+  }
+  row->update = es_->update();
+  row->episodes = episodes_;
+  row->sim_steps = sim_steps_;
+  row->policy_queries = policy_queries_;
+  return true;
+}
+
+bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std::atomic<bool>* stop,
+                         std::string* error) {
+  const auto start = std::chrono::steady_clock::now();
+  const double wall_before = wall_seconds_;
+  bool stopped = false;
+  for (int k = 0; k < count; ++k) {
+    if (stop != nullptr && stop->load()) {
+      stopped = true;
+      break;
+    }
+    UpdateRow row;
+    if (!RunOneUpdate(&row, error)) return false;
+    wall_seconds_ = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    row.wall_seconds = wall_seconds_;
+    {
+      std::ofstream csv(Path(kProgressFile), std::ios::app);
+      csv << FormatProgressRow(row) << "\n";
+      csv.flush();
+      if (!csv) {
+        *error = Path(kProgressFile) + ": cannot append a row";
+        return false;
+      }
+    }
+    Log(fmt::format("update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {:.2f}, sigma {:.6g}, "
+                    "learning rate {:.6g}, {} sim steps",
+                    row.update, row.return_mean, row.return_max, row.return_min, row.eval_return, row.sigma,
+                    row.learning_rate, row.sim_steps));
+    if (progress) progress(row);
+    if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0 && !WriteCheckpoint(error)) {
+      return false;
+    }
+  }
+  if (stop != nullptr && stop->load()) stopped = true;
+  if (checkpoint_update_ != updates_done() && !WriteCheckpoint(error)) return false;
+  if (stopped) Log(fmt::format("stopped after update {}", updates_done()));
+  return true;
+}
+
+bool Trainer::WriteCheckpoint(std::string* error) {
+  const es::EsState s = es_->state();
+  nlohmann::json j;
+  j["format"] = "cascade-checkpoint";
+  j["version"] = kCheckpointVersion;
+  j["robot"] = asset_.description.name;
+  j["parameters"] = es_->dimension();
+  j["update"] = s.update;
+  j["episodes"] = episodes_;
+  j["sim_steps"] = sim_steps_;
+  j["policy_queries"] = policy_queries_;
+  j["eval_sim_steps"] = eval_sim_steps_;
+  j["wall_seconds"] = wall_seconds_;
+  j["best_eval_return"] = FiniteOrNull(best_eval_return_);
+  j["best_eval_update"] = best_eval_update_;
+  j["best_theta"] = best_theta_;
+  j["command"] = command_line_;
+  // nlohmann writes doubles with round-trip precision, so the state comes back bit for bit.
+  j["es"] = {{"theta", s.theta},
+             {"adam_m", s.adam_m},
+             {"adam_v", s.adam_v},
+             {"sgd_velocity", s.sgd_velocity},
+             {"sigma", s.sigma},
+             {"learning_rate", s.learning_rate},
+             {"update", s.update},
+             {"best_theta", s.best_theta},
+             {"best_fitness", FiniteOrNull(s.best_fitness)}};
+  if (!io::WriteFileAtomically(Path(kCheckpointFile), j.dump() + "\n", error) ||
+      !SavePolicyFile(kLatestPolicyFile, s.theta, s.update, NAN, error)) {
+    return false;
+  }
+  checkpoint_update_ = s.update;
+  Log(fmt::format("checkpoint at update {}", s.update));
+  WriteLearningCurve();
+  return true;
+}
+
+void Trainer::WriteLearningCurve() {
+  if (updates_done() == 0) return;  // No rows to plot yet.
+  const std::vector<std::string> columns = ProgressColumns();
+  auto column = [&](const char* name) {
+    return std::find(columns.begin(), columns.end(), name) - columns.begin() + 1;  // gnuplot counts from 1.
+  };
+  const std::string script = fmt::format(
+      "# Written by cascade train: the learning curve of this run folder's progress.csv.\n"
+      "# Redraw it with: cd <this folder> && gnuplot learning_curve.gp\n"
+      "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {{\n"
+      "  set terminal pngcairo size 1000,600 font 'Sans,11'\n"
+      "}} else {{\n"
+      "  set terminal png size 1000,600\n"
+      "}}\n"
+      "set output 'learning_curve.png.part'\n"
+      "set datafile separator ','\n"
+      "# Rows without an evaluation hold nan: skipped, so the evaluation points stay joined.\n"
+      "set datafile missing 'nan'\n"
+      "set title {}\n"
+      "set xlabel 'update'\n"
+      "set ylabel 'return (sum of the weighted reward (13) over an episode)'\n"
+      "set grid\n"
+      "set key outside top center horizontal maxrows 1\n"
+      "plot 'progress.csv' skip 1 using {}:{}:{} with filledcurves lc rgb '#c6dbef' title 'candidates: min to max', \\\n"
+      "     '' skip 1 using {}:{} with lines lw 2 lc rgb '#2171b5' title 'candidates: mean', \\\n"
+      "     '' skip 1 using {}:{} with linespoints pt 7 ps 0.6 lw 2 lc rgb '#d94801' title 'theta: evaluation "
+      "({} fixed episodes)'\n",
+      GnuplotQuote(fmt::format("{}: seed {}, population {}, sigma {}, learning rate {}, {} steps per episode",
+                               asset_.description.name, config_.seed, config_.es.population, config_.es.sigma,
+                               config_.es.learning_rate, config_.episode.steps)),
+      column("update"), column("return_min"), column("return_max"), column("update"), column("return_mean"),
+      column("update"), column("eval_return"), config_.eval_episodes);
+  std::string error;
+  if (!io::WriteFileAtomically(Path(kPlotScriptFile), script, &error)) {
+    Log("warning: " + error);
+    return;
+  }
+  std::error_code ec;
+  const std::string folder = fs::absolute(folder_, ec).string();
+  const std::string cd = "cd " + GnuplotQuote(folder);
+  const std::string script_path = folder + "/" + kPlotScriptFile;
+  const std::string err_path = folder + "/.gnuplot.err";
+  const std::string part = folder + "/" + kPlotFile + ".part";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<std::string> args = {"gnuplot", "-e", cd, script_path};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawn = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  std::string problem;
+  if (spawn != 0) {
+    problem = spawn == ENOENT ? "gnuplot not found on PATH (install gnuplot-nox)" : std::strerror(spawn);
+  } else {
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::string messages;
+      io::ReadFile(err_path, &messages, &error);
+      const size_t first = messages.find_first_not_of("\n ");
+      messages = first == std::string::npos ? "" : messages.substr(first);
+      problem = WIFEXITED(status) && WEXITSTATUS(status) == 127
+                    ? "gnuplot not found on PATH (install gnuplot-nox)"
+                    : "gnuplot failed: " + messages.substr(0, messages.find('\n'));
+    } else if (std::rename(part.c_str(), (folder + "/" + kPlotFile).c_str()) != 0) {
+      problem = std::string("cannot rename ") + part + ": " + std::strerror(errno);
+    }
+  }
+  fs::remove(err_path, ec);
+  if (!problem.empty()) {
+    fs::remove(part, ec);
+    // Once per session: a missing gnuplot must not fill the log or stop training.
+    if (!plot_warned_) Log("warning: learning curve not drawn: " + problem);
+    plot_warned_ = true;
+  }
+}
+
+}  // namespace cascade::train

@@ -1,0 +1,243 @@
+// The training loop (III-D, V-C): Evolution Strategies over the motion policy's parameters,
+// candidates evaluated by parallel episode rollouts, and the run folder that makes a run
+// reproducible, resumable and inspectable (SPEC section 3).
+//
+// A run folder holds:
+//   config.toml         the full resolved TrainConfig (written at the start)
+//   robot.toml          the robot description the run uses (a copy, via WriteDescription)
+//   robot.xml           the robot's MJCF (a copy, so the run does not depend on models/)
+//   pool.json           the pool of balanced initial states, built at the start
+//   progress.csv        one row per update (UpdateRow; columns from ProgressColumns())
+//   checkpoint.json     the whole optimizer state and counters, written atomically
+//   best.json           policy of the mean theta with the highest evaluation return so far
+//   latest.json         policy of the current theta (at the last checkpoint)
+//   learning_curve.gp   gnuplot script; learning_curve.png its plot of progress.csv
+//   train.log           plain text log lines
+//
+// The best policy is chosen by evaluation, not by the candidates' returns: after every
+// eval_every-th update the mean theta runs the same eval_episodes fixed episodes, and
+// best.json is the theta with the highest mean return there (progress.csv's eval_return).
+// A candidate's return is one noisy draw of a perturbed theta, so the largest of them
+// mostly measures luck.
+//
+// Reproducibility: every random draw is a pure function of the run seed and counters:
+// the ES noise of (seed, update, member), the episode of (seed, update, antithetic pair,
+// episode index), and the evaluation episodes of (seed, k). Results are stored by index
+// and reduced in index order, so a run gives the same bits with 1 or N threads, and a
+// resumed run the same bits as an uninterrupted one.
+#pragma once
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cascade/control/motion_policy.h"
+#include "cascade/control/pool.h"
+#include "cascade/es/evolution_strategy.h"
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/simulation.h"
+#include "cascade/train/episode.h"
+#include "cascade/train/train_config.h"
+
+namespace cascade::train {
+
+/// File names inside a run folder.
+inline constexpr const char* kConfigFile = "config.toml";
+inline constexpr const char* kRobotFile = "robot.toml";
+inline constexpr const char* kRobotModelFile = "robot.xml";
+inline constexpr const char* kPoolFile = "pool.json";
+inline constexpr const char* kProgressFile = "progress.csv";
+inline constexpr const char* kCheckpointFile = "checkpoint.json";
+inline constexpr const char* kBestPolicyFile = "best.json";
+inline constexpr const char* kLatestPolicyFile = "latest.json";
+inline constexpr const char* kPlotScriptFile = "learning_curve.gp";
+inline constexpr const char* kPlotFile = "learning_curve.png";
+inline constexpr const char* kLogFile = "train.log";
+
+/// Version of checkpoint.json's layout; Resume rejects any other.
+inline constexpr int kCheckpointVersion = 1;
+
+/// One row of progress.csv, written after each update. Columns, in order:
+///   update, episodes, sim_steps, policy_queries, wall_seconds,
+///   return_mean, return_max, return_min,
+///   r_vx, r_vy, r_h, r_u, r_com, r_ang, r_angvel, r_fd, r_stf,
+///   mean_velocity_error, sigma, learning_rate, eval_return
+struct UpdateRow {
+  uint64_t update = 0;        ///< Updates completed, this one included (the first row is 1).
+  long episodes = 0;          ///< Training episodes so far (cumulative; evaluation excluded).
+  long sim_steps = 0;         ///< Simulation steps of those episodes (cumulative).
+  long policy_queries = 0;    ///< Motion policy queries of those episodes (cumulative).
+  double wall_seconds = 0;    ///< Wall time spent in updates so far, summed across resumes.
+  double return_mean = 0;     ///< Mean of the candidates' fitness (a fitness is the mean
+                              ///< return of the candidate's episodes).
+  double return_max = 0;      ///< Largest candidate fitness.
+  double return_min = 0;      ///< Smallest candidate fitness.
+  RewardVector terms{};       ///< Per weighted reward term (reward.h order): mean over this
+                              ///< update's episodes of the term's sum over the episode.
+  double mean_velocity_error = NAN;  ///< Mean over this update's episodes of
+                                     ///< EpisodeResult::mean_velocity_error, NaNs ignored.
+  double sigma = 0;           ///< Perturbation scale of this update (before decay).
+  double learning_rate = 0;   ///< Step size of this update (before decay).
+  /// Mean return of theta after this update on the config's evaluation episodes; NaN for
+  /// updates without evaluation (see TrainConfig::eval_every).
+  double eval_return = NAN;
+};
+
+/// Names of progress.csv's columns, in order (the header line).
+std::vector<std::string> ProgressColumns();
+
+/// One CSV line (no newline) for `row`; doubles in their shortest exact form.
+std::string FormatProgressRow(const UpdateRow& row);
+
+/// The antithetic pair of `member`: member / 2 with antithetic sampling, else member.
+/// Both members of a pair get the same episodes (common random numbers), so their return
+/// difference measures the perturbation rather than the luck of the draw.
+int CandidatePair(const es::EsOptions& options, int member);
+
+/// Seed of training episode `episode` (0 .. episodes_per_candidate - 1) of antithetic pair
+/// `pair` at update `update` (0-based): a pure function of these four numbers.
+uint64_t EpisodeSeed(uint64_t run_seed, uint64_t update, int pair, int episode);
+
+/// Seed of evaluation episode k: the same at every update, so evaluation returns compare
+/// across updates, and apart from every training episode's stream.
+uint64_t EvaluationSeed(uint64_t run_seed, int k);
+
+/// What Trainer::Resume may change without changing the run's results.
+struct ResumeOptions {
+  std::optional<int> threads;  ///< Rollout threads (0: one per hardware thread); default: the config's.
+  /// New total number of updates (to extend a finished run); rewrites config.toml.
+  std::optional<int> updates;
+  std::string command_line;    ///< Logged in train.log.
+};
+
+class RolloutWorkers;
+
+/// Runs Evolution Strategies on one robot's motion policy and keeps the run folder.
+///
+///   auto trainer = Trainer::Create("runs/rabbit-1", config, asset, "cascade train ...", &error);
+///   trainer->RunUpdates(trainer->remaining_updates(), on_row, &stop_flag, &error);
+class Trainer {
+ public:
+  /// Called after each update with its progress.csv row.
+  using ProgressCallback = std::function<void(const UpdateRow& row)>;
+
+  /// Starts a run in `folder` (created; it must not exist or be empty): validates the
+  /// config, resolves episode.steps, writes config.toml and the robot copies, builds and
+  /// saves the pool, and writes an initial checkpoint (update 0). The run then uses the
+  /// folder's copies of the robot and pool, exactly as a resumed run does. `robot` is the
+  /// loaded config.robot; `command_line` is stored in the policies' metadata. Returns null
+  /// with a one-line error on failure (and removes the folder if it created it).
+  static std::unique_ptr<Trainer> Create(const std::string& folder, const TrainConfig& config,
+                                         const robot::RobotAsset& robot, const std::string& command_line,
+                                         std::string* error);
+
+  /// Continues the run in `folder` from its checkpoint.json: reads config.toml, robot.toml,
+  /// pool.json and the checkpoint, and truncates progress.csv to the checkpoint's update
+  /// (later rows are recomputed, identically). Returns null with a one-line error naming
+  /// the file when something is missing, truncated or inconsistent.
+  static std::unique_ptr<Trainer> Resume(const std::string& folder, const ResumeOptions& options,
+                                         std::string* error);
+
+  ~Trainer();
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  /// Runs up to `count` updates. After each: appends its row to progress.csv and train.log,
+  /// calls `progress` (may be empty), checkpoints every config().checkpoint_every updates,
+  /// and stops early once `*stop` (may be null) is true. Before returning, it writes a
+  /// checkpoint, latest.json and the learning curve, so a stopped run resumes from where
+  /// it stopped. Returns false with a one-line error when a file cannot be written.
+  bool RunUpdates(int count, const ProgressCallback& progress, const std::atomic<bool>* stop, std::string* error);
+
+  /// Writes checkpoint.json (atomically), latest.json and the learning curve now.
+  bool WriteCheckpoint(std::string* error);
+
+  /// Appends a time-stamped line to train.log.
+  void Log(const std::string& line);
+
+  /// The resolved config (episode.steps filled in).
+  const TrainConfig& config() const { return config_; }
+  /// The run folder.
+  const std::string& folder() const { return folder_; }
+  /// The robot as loaded from the run folder.
+  const robot::RobotDescription& description() const { return asset_.description; }
+  /// Updates completed so far (the next update's 0-based index).
+  uint64_t updates_done() const { return es_->update(); }
+  /// config().updates minus updates_done(), at least 0.
+  int remaining_updates() const;
+  /// Current mean parameters theta.
+  const std::vector<double>& theta() const { return es_->theta(); }
+  /// Current perturbation scale.
+  double sigma() const { return es_->sigma(); }
+  /// Number of policy parameters.
+  int parameter_count() const { return es_->dimension(); }
+  /// Rollout threads in use.
+  int threads() const { return threads_; }
+  /// Training episodes so far (evaluation excluded), as in progress.csv.
+  long episodes() const { return episodes_; }
+  /// Simulation steps of the training episodes so far, as in progress.csv.
+  long sim_steps() const { return sim_steps_; }
+  /// Motion policy queries of the training episodes so far, as in progress.csv.
+  long policy_queries() const { return policy_queries_; }
+  /// Simulation steps of evaluation episodes (not in progress.csv's sim_steps).
+  long eval_sim_steps() const { return eval_sim_steps_; }
+  /// Wall time spent in updates, summed across resumes (s).
+  double wall_seconds() const { return wall_seconds_; }
+  /// Highest evaluation return of theta so far; -infinity before the first evaluation.
+  /// best.json holds the theta that scored it.
+  double best_eval_return() const { return best_eval_return_; }
+  /// The update after which theta scored best_eval_return() (0 before any evaluation).
+  uint64_t best_eval_update() const { return best_eval_update_; }
+  /// The parameters in best.json (empty before any evaluation).
+  const std::vector<double>& best_theta() const { return best_theta_; }
+  /// Path of a file in the run folder.
+  std::string Path(const char* file) const { return folder_ + "/" + file; }
+
+ private:
+  Trainer() = default;
+
+  // Builds world, policy structure, optimizer and workers from the folder's files.
+  bool Open(const std::string& folder, const TrainConfig& config, std::string* error);
+  bool LoadCheckpoint(std::string* error);
+  bool TruncateProgress(std::string* error);
+  bool SavePolicyFile(const char* file, const std::vector<double>& params, uint64_t update, double eval_return,
+                      std::string* error) const;
+  void WriteLearningCurve();
+  bool RunOneUpdate(UpdateRow* row, std::string* error);
+
+  std::string folder_;
+  TrainConfig config_;
+  std::string config_text_;
+  std::string command_line_;
+  robot::RobotAsset asset_;
+  std::unique_ptr<sim::World> world_;
+  control::StatePool pool_;
+  policy::Policy structure_;
+  std::unique_ptr<es::EvolutionStrategy> es_;
+  int threads_ = 1;
+
+  long episodes_ = 0;
+  long sim_steps_ = 0;
+  long policy_queries_ = 0;
+  long eval_sim_steps_ = 0;
+  double wall_seconds_ = 0;
+  double best_eval_return_ = -INFINITY;
+  uint64_t best_eval_update_ = 0;
+  std::vector<double> best_theta_;
+  uint64_t checkpoint_update_ = 0;  // Update of the last checkpoint written or loaded.
+  bool plot_warned_ = false;
+
+  // Per-update scratch, sized once: candidate fitness and the copy of theta evaluated.
+  std::vector<double> fitness_;
+  std::vector<double> eval_theta_;
+
+  // Declared last so its threads stop before the world and pool they read are destroyed.
+  std::unique_ptr<RolloutWorkers> workers_;
+};
+
+}  // namespace cascade::train

@@ -1,0 +1,620 @@
+// Tests for the training config (TOML round trip, unknown keys, bad values, --set) and the
+// Trainer: bitwise-identical results with 1 and 2 threads, bitwise-identical resume from
+// a checkpoint (also after rows past the checkpoint were written), rejection of a damaged
+// checkpoint, and the contents of the run folder. All on Rabbit with short episodes.
+#include "cascade/train/trainer.h"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cascade/control/motion_policy.h"
+#include "cascade/io/files.h"
+#include "support/robots.h"
+#include "support/test_support.h"
+
+namespace cascade::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool BitEqual(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// A run small enough for unit tests: Rabbit falls within about 0.7 s, so a 2000-step
+// (1 s) episode costs about 1500 steps; 8 candidates + 4 evaluations per update.
+TrainConfig SmallConfig() {
+  TrainConfig c;
+  c.robot = test::RobotDir("rabbit");
+  c.updates = 4;
+  c.threads = 1;
+  c.episode.steps = 2000;
+  c.es.population = 8;
+  c.pool.count = 2;
+  return c;
+}
+
+std::unique_ptr<Trainer> CreateRun(const std::string& folder, const TrainConfig& config) {
+  std::string error;
+  std::unique_ptr<Trainer> t = Trainer::Create(folder, config, test::LoadAsset("rabbit"), "cascade train (test)", &error);
+  EXPECT_NE(t, nullptr) << error;
+  return t;
+}
+
+// progress.csv's data rows with the wall_seconds column (the only one that may differ
+// between equal runs) removed.
+std::vector<std::string> RowsWithoutWallTime(const std::string& folder) {
+  std::istringstream in(test::ReadText(folder + "/" + kProgressFile));
+  std::string line;
+  std::getline(in, line);  // Header.
+  const size_t wall = 4;   // Column index of wall_seconds.
+  EXPECT_EQ(ProgressColumns()[wall], "wall_seconds");
+  std::vector<std::string> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream s(line);
+    for (std::string f; std::getline(s, f, ',');) fields.push_back(f);
+    EXPECT_EQ(fields.size(), ProgressColumns().size()) << line;
+    if (fields.size() > wall) fields.erase(fields.begin() + wall);
+    std::string joined;
+    for (const std::string& f : fields) joined += f + ",";
+    rows.push_back(joined);
+  }
+  return rows;
+}
+
+// --- Config ---------------------------------------------------------------------------
+
+TEST(TrainConfigTest, DefaultsAreTable3) {
+  const TrainConfig c;
+  EXPECT_EQ(c.seed, 1u);
+  EXPECT_EQ(c.updates, 300);
+  EXPECT_EQ(c.es.population, 24);
+  EXPECT_EQ(c.es.sigma, 0.1);
+  EXPECT_EQ(c.es.sigma_decay, 0.9999);
+  EXPECT_EQ(c.es.sigma_min, 1e-4);
+  EXPECT_EQ(c.es.learning_rate, 0.01);
+  EXPECT_EQ(c.es.learning_rate_decay, 0.9999);
+  EXPECT_EQ(c.es.learning_rate_min, 1e-4);
+  EXPECT_TRUE(c.es.antithetic);
+  EXPECT_TRUE(c.es.centered_rank);
+  EXPECT_EQ(c.es.optimizer, es::EsOptimizer::kAdam);
+  EXPECT_EQ(c.episode.steps, 0);  // The robot's default.
+  EXPECT_EQ(c.episode.vx_min, -0.3);
+  EXPECT_EQ(c.episode.vx_max, 0.6);
+  EXPECT_EQ(c.episode.vy_min, -0.2);
+  EXPECT_EQ(c.episode.vy_max, 0.2);
+  EXPECT_TRUE(c.episode.randomize);
+  EXPECT_EQ(c.episodes_per_candidate, 1);
+  EXPECT_EQ(c.pool.count, 16);
+  EXPECT_EQ(c.pool.seed, 1u);
+  EXPECT_EQ(c.checkpoint_every, 10);
+  EXPECT_EQ(c.eval_episodes, 4);
+}
+
+TEST(TrainConfigTest, DefaultEpisodeStepsFollowTheRobot) {
+  for (const auto& [robot, steps] : {std::pair<std::string, int>{"rabbit", 10000}, {"cassie", 10000}, {"digit", 15000}}) {
+    robot::RobotDescription d;
+    std::string error;
+    ASSERT_TRUE(robot::ReadDescription(test::RobotDir(robot) + "/robot.toml", &d, &error)) << error;
+    EXPECT_EQ(DefaultEpisodeSteps(d), steps) << robot;
+  }
+}
+
+TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
+  TrainConfig c;
+  c.robot = "some \"quoted\" robot\\path";
+  c.seed = 9007199254740993ULL;  // Not representable as a double: must stay an integer.
+  c.updates = 1234;
+  c.threads = 3;
+  c.episodes_per_candidate = 2;
+  c.checkpoint_every = 7;
+  c.eval_every = 3;
+  c.eval_episodes = 5;
+  c.es.population = 30;
+  c.es.sigma = 1.0 / 3.0;
+  c.es.sigma_min = 1e-300;
+  c.es.learning_rate = 0.1 + 0.2;  // 0.30000000000000004.
+  c.es.antithetic = false;
+  c.es.centered_rank = false;
+  c.es.optimizer = es::EsOptimizer::kSgd;
+  c.es.momentum = 0.9;
+  c.es.weight_decay = 5e-3;
+  c.episode.steps = 4321;
+  c.episode.vx_min = -1;
+  c.episode.vy_max = 0.25;
+  c.episode.randomize = false;
+  c.pool.count = 3;
+  c.pool.seed = 77;
+  c.pool.settle_seconds = 1.5;
+  const std::string text = WriteConfig(c);
+  TrainConfig parsed;
+  std::string error;
+  ASSERT_TRUE(ParseConfig(text, "written.toml", &parsed, &error)) << error << "\n" << text;
+  EXPECT_EQ(parsed.robot, c.robot);
+  EXPECT_EQ(parsed.seed, c.seed);
+  EXPECT_EQ(parsed.es.sigma, c.es.sigma);
+  EXPECT_EQ(parsed.es.sigma_min, c.es.sigma_min);
+  EXPECT_EQ(parsed.es.learning_rate, c.es.learning_rate);
+  EXPECT_EQ(parsed.es.optimizer, es::EsOptimizer::kSgd);
+  EXPECT_FALSE(parsed.es.antithetic);
+  EXPECT_EQ(parsed.episode.steps, 4321);
+  EXPECT_EQ(parsed.pool.seed, 77u);
+  // Every key goes through the same visitor, so equal text means every field is equal.
+  EXPECT_EQ(WriteConfig(parsed), text);
+  // And the defaults survive too.
+  TrainConfig defaults;
+  ASSERT_TRUE(ParseConfig(WriteConfig(TrainConfig{}), "defaults.toml", &defaults, &error)) << error;
+  EXPECT_EQ(WriteConfig(defaults), WriteConfig(TrainConfig{}));
+}
+
+TEST(TrainConfigTest, AbsentKeysKeepTheirDefaults) {
+  TrainConfig c;
+  std::string error;
+  ASSERT_TRUE(ParseConfig("robot = \"rabbit\"\n[es]\nsigma = 0.05\n", "small.toml", &c, &error)) << error;
+  EXPECT_EQ(c.robot, "rabbit");
+  EXPECT_EQ(c.es.sigma, 0.05);
+  EXPECT_EQ(c.es.population, 24);
+  EXPECT_EQ(c.updates, 300);
+}
+
+TEST(TrainConfigTest, RejectsUnknownKeysNamingFileAndKey) {
+  TrainConfig c;
+  std::string error;
+  EXPECT_FALSE(ParseConfig("[es]\nsigmaa = 0.1\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: es.sigmaa: unknown key");
+  EXPECT_FALSE(ParseConfig("[reward]\nweight = 1\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: reward.weight: unknown key");
+  EXPECT_FALSE(ParseConfig("upates = 5\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: upates: unknown key");
+}
+
+TEST(TrainConfigTest, RejectsValuesOfTheWrongType) {
+  TrainConfig c;
+  std::string error;
+  EXPECT_FALSE(ParseConfig("updates = \"many\"\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: updates: expected an integer");
+  EXPECT_FALSE(ParseConfig("updates = 2.5\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: updates: expected an integer");
+  EXPECT_FALSE(ParseConfig("seed = -1\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: seed: expected an integer >= 0");
+  EXPECT_FALSE(ParseConfig("[es]\noptimizer = \"rmsprop\"\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: es.optimizer: expected \"adam\" or \"sgd\"");
+  EXPECT_FALSE(ParseConfig("[episode]\nrandomize = 1\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: episode.randomize: expected true or false");
+  EXPECT_FALSE(ParseConfig("es = 3\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: es: unknown key");
+  EXPECT_FALSE(ParseConfig("[es\n", "run.toml", &c, &error));
+  EXPECT_NE(error.find("run.toml:1:"), std::string::npos) << error;
+  EXPECT_EQ(c.updates, 300) << "a failed parse must leave the config unchanged";
+}
+
+TEST(TrainConfigTest, RejectsOutOfRangeValuesNamingFileKeyAndValue) {
+  test::TempDir dir;
+  std::string error;
+  TrainConfig c;
+  test::WriteText(dir / "odd.toml", "robot = \"rabbit\"\n[es]\npopulation = 7\n");
+  EXPECT_FALSE(ReadConfigFile(dir / "odd.toml", &c, &error));
+  EXPECT_EQ(error, dir / "odd.toml" + ": es.population must be even when antithetic sampling is on (got 7)");
+  test::WriteText(dir / "sigma.toml", "robot = \"rabbit\"\n[es]\nsigma = -0.1\n");
+  EXPECT_FALSE(ReadConfigFile(dir / "sigma.toml", &c, &error));
+  EXPECT_EQ(error, dir / "sigma.toml" + ": es.sigma must be finite and > 0 (got -0.1)");
+  test::WriteText(dir / "range.toml", "robot = \"rabbit\"\n[episode]\nvx_min = 1.0\nvx_max = 0.5\n");
+  EXPECT_FALSE(ReadConfigFile(dir / "range.toml", &c, &error));
+  EXPECT_EQ(error, dir / "range.toml" + ": episode.vx_max must be finite and >= episode.vx_min (got 0.5)");
+  test::WriteText(dir / "norobot.toml", "updates = 3\n");
+  EXPECT_FALSE(ReadConfigFile(dir / "norobot.toml", &c, &error));
+  EXPECT_NE(error.find("robot: no robot given"), std::string::npos) << error;
+  EXPECT_FALSE(ReadConfigFile(dir / "missing.toml", &c, &error));
+  EXPECT_NE(error.find("missing.toml"), std::string::npos) << error;
+  TrainConfig bad = SmallConfig();
+  bad.updates = 0;
+  EXPECT_FALSE(ValidateConfig(bad, &error));
+  EXPECT_EQ(error, "updates must be >= 1 (got 0)");
+  bad = SmallConfig();
+  bad.episodes_per_candidate = 0;
+  EXPECT_FALSE(ValidateConfig(bad, &error));
+  EXPECT_EQ(error, "episodes_per_candidate must be >= 1 (got 0)");
+  EXPECT_TRUE(ValidateConfig(SmallConfig(), &error)) << error;
+}
+
+TEST(TrainConfigTest, OverridesSetAnyKey) {
+  TrainConfig c;
+  std::string error;
+  ASSERT_TRUE(ApplyOverrides({"es.sigma=0.05", "updates=500", "es.optimizer=sgd", "robot=cassie",
+                              "episode.randomize=false", " episode.steps = 4000 ", "seed=42"},
+                             &c, &error))
+      << error;
+  EXPECT_EQ(c.es.sigma, 0.05);
+  EXPECT_EQ(c.updates, 500);
+  EXPECT_EQ(c.es.optimizer, es::EsOptimizer::kSgd);
+  EXPECT_EQ(c.robot, "cassie");
+  EXPECT_FALSE(c.episode.randomize);
+  EXPECT_EQ(c.episode.steps, 4000);
+  EXPECT_EQ(c.seed, 42u);
+}
+
+TEST(TrainConfigTest, RejectsBadOverridesWithOneLine) {
+  TrainConfig c;
+  std::string error;
+  EXPECT_FALSE(ApplyOverride("es.sigmaa=0.05", &c, &error));
+  EXPECT_EQ(error, "--set es.sigmaa=0.05: es.sigmaa: unknown key");
+  EXPECT_FALSE(ApplyOverride("updates=abc", &c, &error));
+  EXPECT_EQ(error, "--set updates=abc: updates: expected an integer");
+  EXPECT_FALSE(ApplyOverride("es.optimizer=rmsprop", &c, &error));
+  EXPECT_EQ(error, "--set es.optimizer=rmsprop: es.optimizer: expected \"adam\" or \"sgd\"");
+  EXPECT_FALSE(ApplyOverride("es.sigma", &c, &error));
+  EXPECT_EQ(error, "--set es.sigma: expected key=value, e.g. --set es.sigma=0.05");
+  EXPECT_FALSE(ApplyOverride("=3", &c, &error));
+  EXPECT_NE(error.find("expected key=value"), std::string::npos) << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  EXPECT_EQ(c.es.sigma, 0.1) << "a rejected override must leave the config unchanged";
+  // Values in range are checked by ValidateConfig after all overrides.
+  ASSERT_TRUE(ApplyOverride("es.population=5", &c, &error)) << error;
+  c.robot = "rabbit";
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_EQ(error, "es.population must be even when antithetic sampling is on (got 5)");
+}
+
+// --- Episode seeds ---------------------------------------------------------------------
+
+TEST(EpisodeSeedTest, AntitheticPairsShareEpisodesAndOthersDiffer) {
+  es::EsOptions o;
+  EXPECT_EQ(CandidatePair(o, 0), CandidatePair(o, 1));
+  EXPECT_EQ(CandidatePair(o, 6), CandidatePair(o, 7));
+  EXPECT_NE(CandidatePair(o, 1), CandidatePair(o, 2));
+  o.antithetic = false;
+  EXPECT_NE(CandidatePair(o, 0), CandidatePair(o, 1));
+  std::set<uint64_t> seeds;
+  for (uint64_t update = 0; update < 20; ++update) {
+    for (int pair = 0; pair < 12; ++pair) {
+      for (int episode = 0; episode < 3; ++episode) seeds.insert(EpisodeSeed(1, update, pair, episode));
+    }
+  }
+  for (int k = 0; k < 4; ++k) seeds.insert(EvaluationSeed(1, k));
+  EXPECT_EQ(seeds.size(), 20u * 12u * 3u + 4u) << "every episode draws its own seed";
+  EXPECT_EQ(EpisodeSeed(5, 3, 2, 1), EpisodeSeed(5, 3, 2, 1));
+  EXPECT_NE(EpisodeSeed(5, 3, 2, 1), EpisodeSeed(6, 3, 2, 1));
+  EXPECT_NE(EvaluationSeed(5, 0), EvaluationSeed(6, 0));
+}
+
+// --- Trainer ---------------------------------------------------------------------------
+
+TEST(TrainerTest, OneAndTwoThreadsGiveIdenticalResults) {
+  test::TempDir dir;
+  TrainConfig config = SmallConfig();
+  config.updates = 3;
+  config.threads = 1;
+  std::unique_ptr<Trainer> one = CreateRun(dir / "one", config);
+  config.threads = 2;
+  std::unique_ptr<Trainer> two = CreateRun(dir / "two", config);
+  ASSERT_TRUE(one && two);
+  EXPECT_EQ(one->threads(), 1);
+  EXPECT_EQ(two->threads(), 2);
+  std::string error;
+  ASSERT_TRUE(one->RunUpdates(3, nullptr, nullptr, &error)) << error;
+  ASSERT_TRUE(two->RunUpdates(3, nullptr, nullptr, &error)) << error;
+  EXPECT_TRUE(BitEqual(one->theta(), two->theta()));
+  EXPECT_FALSE(BitEqual(one->theta(), control::GetParameters(control::MakePolicy(one->description()))))
+      << "theta must have moved";
+  const std::vector<std::string> rows = RowsWithoutWallTime(dir / "one");
+  EXPECT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows, RowsWithoutWallTime(dir / "two"));
+  EXPECT_EQ(one->sim_steps(), two->sim_steps());
+  EXPECT_EQ(one->best_eval_return(), two->best_eval_return());
+  EXPECT_TRUE(BitEqual(one->best_theta(), two->best_theta()));
+}
+
+TEST(TrainerTest, ProgressRowsCountUpdatesAndEpisodes) {
+  test::TempDir dir;
+  std::unique_ptr<Trainer> t = CreateRun(dir / "run", SmallConfig());
+  ASSERT_TRUE(t);
+  std::vector<UpdateRow> rows;
+  std::string error;
+  ASSERT_TRUE(t->RunUpdates(2, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].update, 1u);
+  EXPECT_EQ(rows[1].update, 2u);
+  EXPECT_EQ(rows[1].episodes, 16);
+  EXPECT_GT(rows[1].sim_steps, rows[0].sim_steps);
+  EXPECT_LE(rows[0].sim_steps, 8 * 2000);
+  EXPECT_LE(rows[0].return_min, rows[0].return_mean);
+  EXPECT_LE(rows[0].return_mean, rows[0].return_max);
+  EXPECT_EQ(rows[0].sigma, 0.1);
+  EXPECT_EQ(rows[1].sigma, 0.1 * 0.9999);
+  EXPECT_TRUE(std::isfinite(rows[1].eval_return));
+  double terms = 0;
+  for (double x : rows[0].terms) terms += x;
+  EXPECT_NEAR(terms, rows[0].return_mean, 1e-9 * std::abs(rows[0].return_mean))
+      << "the mean return is the sum of the mean weighted terms (one episode per candidate)";
+  EXPECT_EQ(t->best_eval_return(), std::max(rows[0].eval_return, rows[1].eval_return));
+  EXPECT_EQ(t->remaining_updates(), 2);
+}
+
+// The reference for the resume tests: 4 uninterrupted updates, computed once.
+struct Reference {
+  std::vector<double> theta;
+  std::vector<std::string> rows;
+  double best_eval_return = 0;
+  std::vector<double> best_theta;
+};
+
+const Reference& Uninterrupted() {
+  static test::TempDir dir;
+  static Reference ref;
+  if (ref.theta.empty()) {
+    TrainConfig config = SmallConfig();
+    config.checkpoint_every = 2;
+    std::unique_ptr<Trainer> t = CreateRun(dir / "run", config);
+    std::string error;
+    EXPECT_TRUE(t && t->RunUpdates(4, nullptr, nullptr, &error)) << error;
+    if (t) {
+      ref.theta = t->theta();
+      ref.best_eval_return = t->best_eval_return();
+      ref.best_theta = t->best_theta();
+    }
+    ref.rows = RowsWithoutWallTime(dir / "run");
+  }
+  return ref;
+}
+
+void ExpectSameAsUninterrupted(const Trainer& t, const std::string& folder) {
+  const Reference& ref = Uninterrupted();
+  EXPECT_EQ(t.updates_done(), 4u);
+  EXPECT_TRUE(BitEqual(t.theta(), ref.theta)) << "theta differs from the uninterrupted run";
+  EXPECT_EQ(RowsWithoutWallTime(folder), ref.rows);
+  EXPECT_EQ(t.best_eval_return(), ref.best_eval_return);
+  EXPECT_TRUE(BitEqual(t.best_theta(), ref.best_theta));
+}
+
+TEST(TrainerResumeTest, StopAndResumeIsBitIdentical) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  TrainConfig config = SmallConfig();
+  config.checkpoint_every = 2;
+  {
+    std::unique_ptr<Trainer> t = CreateRun(folder, config);
+    ASSERT_TRUE(t);
+    std::atomic<bool> stop{false};
+    std::string error;
+    // The stop flag is raised during update 2, as Ctrl-C would: the update completes.
+    ASSERT_TRUE(t->RunUpdates(4, [&](const UpdateRow& r) { stop = r.update == 2; }, &stop, &error)) << error;
+    EXPECT_EQ(t->updates_done(), 2u);
+  }
+  std::string error;
+  ResumeOptions options;
+  options.threads = 2;  // A different thread count must not matter either.
+  std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, options, &error);
+  ASSERT_NE(resumed, nullptr) << error;
+  EXPECT_EQ(resumed->updates_done(), 2u);
+  EXPECT_EQ(resumed->threads(), 2);
+  EXPECT_EQ(resumed->remaining_updates(), 2);
+  ASSERT_TRUE(resumed->RunUpdates(resumed->remaining_updates(), nullptr, nullptr, &error)) << error;
+  ExpectSameAsUninterrupted(*resumed, folder);
+  // The cumulative wall time continues across the resume.
+  EXPECT_GT(resumed->wall_seconds(), 0);
+}
+
+TEST(TrainerResumeTest, RowsAfterTheCheckpointAreRecomputed) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  TrainConfig config = SmallConfig();
+  config.checkpoint_every = 2;
+  std::string error;
+  {
+    std::unique_ptr<Trainer> t = CreateRun(folder, config);
+    ASSERT_TRUE(t);
+    ASSERT_TRUE(t->RunUpdates(2, nullptr, nullptr, &error)) << error;
+    fs::copy_file(folder + "/" + kCheckpointFile, dir / "checkpoint2.json");
+    ASSERT_TRUE(t->RunUpdates(1, nullptr, nullptr, &error)) << error;
+  }
+  // As if the process died after writing row 3 but before checkpointing it.
+  fs::copy_file(dir / "checkpoint2.json", folder + "/" + kCheckpointFile, fs::copy_options::overwrite_existing);
+  EXPECT_EQ(RowsWithoutWallTime(folder).size(), 3u);
+  std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, {}, &error);
+  ASSERT_NE(resumed, nullptr) << error;
+  EXPECT_EQ(RowsWithoutWallTime(folder).size(), 2u) << "rows after the checkpoint are dropped";
+  ASSERT_TRUE(resumed->RunUpdates(2, nullptr, nullptr, &error)) << error;
+  ExpectSameAsUninterrupted(*resumed, folder);
+}
+
+TEST(TrainerResumeTest, ResumeCanExtendTheRun) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  TrainConfig config = SmallConfig();
+  config.updates = 2;
+  std::string error;
+  {
+    std::unique_ptr<Trainer> t = CreateRun(folder, config);
+    ASSERT_TRUE(t && t->RunUpdates(t->remaining_updates(), nullptr, nullptr, &error)) << error;
+  }
+  ResumeOptions options;
+  options.updates = 1;
+  EXPECT_EQ(Trainer::Resume(folder, options, &error), nullptr);
+  EXPECT_EQ(error, "updates 1 is fewer than the 2 updates the run has done");
+  options.updates = 4;
+  std::unique_ptr<Trainer> t = Trainer::Resume(folder, options, &error);
+  ASSERT_NE(t, nullptr) << error;
+  EXPECT_EQ(t->remaining_updates(), 2);
+  TrainConfig written;
+  ASSERT_TRUE(ReadConfigFile(folder + "/" + kConfigFile, &written, &error)) << error;
+  EXPECT_EQ(written.updates, 4);
+}
+
+class DamagedCheckpointTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    folder_ = dir_ / "run";
+    TrainConfig config = SmallConfig();
+    std::unique_ptr<Trainer> t = CreateRun(folder_, config);
+    ASSERT_TRUE(t);
+    std::string error;
+    ASSERT_TRUE(t->RunUpdates(1, nullptr, nullptr, &error)) << error;
+    checkpoint_ = folder_ + "/" + kCheckpointFile;
+    text_ = test::ReadText(checkpoint_);
+  }
+  // Resumes and returns the error (empty if it resumed).
+  std::string ResumeError() {
+    std::string error;
+    std::unique_ptr<Trainer> t = Trainer::Resume(folder_, {}, &error);
+    EXPECT_EQ(error.find('\n'), std::string::npos) << "errors are one line: " << error;
+    return t ? "" : error;
+  }
+  test::TempDir dir_;
+  std::string folder_;
+  std::string checkpoint_;
+  std::string text_;
+};
+
+TEST_F(DamagedCheckpointTest, TruncatedFileIsRejectedNamingIt) {
+  test::WriteText(checkpoint_, text_.substr(0, text_.size() / 2));
+  const std::string error = ResumeError();
+  EXPECT_NE(error.find(checkpoint_), std::string::npos) << error;
+  EXPECT_NE(error.find("truncated or corrupt"), std::string::npos) << error;
+}
+
+TEST_F(DamagedCheckpointTest, EmptyOrMissingFileIsRejected) {
+  test::WriteText(checkpoint_, "");
+  EXPECT_NE(ResumeError().find(checkpoint_), std::string::npos);
+  fs::remove(checkpoint_);
+  EXPECT_NE(ResumeError().find(checkpoint_), std::string::npos);
+}
+
+TEST_F(DamagedCheckpointTest, WrongVersionOrSizeIsRejected) {
+  nlohmann::json j = nlohmann::json::parse(text_);
+  j["version"] = kCheckpointVersion + 1;
+  test::WriteText(checkpoint_, j.dump());
+  std::string error = ResumeError();
+  EXPECT_NE(error.find(checkpoint_), std::string::npos) << error;
+  EXPECT_NE(error.find("version"), std::string::npos) << error;
+  j = nlohmann::json::parse(text_);
+  j["es"]["theta"].erase(0);
+  test::WriteText(checkpoint_, j.dump());
+  error = ResumeError();
+  EXPECT_NE(error.find(checkpoint_), std::string::npos) << error;
+  EXPECT_NE(error.find("theta"), std::string::npos) << error;
+  j = nlohmann::json::parse(text_);
+  j.erase("sim_steps");
+  test::WriteText(checkpoint_, j.dump());
+  error = ResumeError();
+  EXPECT_NE(error.find(checkpoint_), std::string::npos) << error;
+  EXPECT_NE(error.find("sim_steps"), std::string::npos) << error;
+}
+
+TEST_F(DamagedCheckpointTest, MissingProgressRowsAreRejected) {
+  test::WriteText(folder_ + "/" + kProgressFile, test::ReadText(folder_ + "/" + kProgressFile).substr(0, 30));
+  const std::string error = ResumeError();
+  EXPECT_NE(error.find(kProgressFile), std::string::npos) << error;
+}
+
+TEST(TrainerFolderTest, HoldsEveryFileAndThePoliciesLoad) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  std::unique_ptr<Trainer> t = CreateRun(folder, SmallConfig());
+  ASSERT_TRUE(t);
+  std::string error;
+  ASSERT_TRUE(t->RunUpdates(2, nullptr, nullptr, &error)) << error;
+  for (const char* file : {kConfigFile, kRobotFile, kRobotModelFile, kPoolFile, kProgressFile, kCheckpointFile,
+                           kBestPolicyFile, kLatestPolicyFile, kPlotScriptFile, kLogFile}) {
+    EXPECT_TRUE(fs::exists(folder + "/" + file)) << file;
+  }
+  if (std::system("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_TRUE(fs::exists(folder + "/" + kPlotFile));
+    EXPECT_FALSE(fs::exists(folder + "/" + kPlotFile + ".part"));
+  }
+  robot::RobotAsset asset = test::LoadAsset("rabbit");
+  policy::Policy best;
+  ASSERT_TRUE(control::LoadPolicyForRobot(folder + "/" + kBestPolicyFile, asset.description, &best, &error)) << error;
+  EXPECT_EQ(best.ParameterCount(), t->parameter_count());
+  policy::Policy latest;
+  ASSERT_TRUE(control::LoadPolicyForRobot(folder + "/" + kLatestPolicyFile, asset.description, &latest, &error))
+      << error;
+  EXPECT_TRUE(BitEqual(control::GetParameters(latest), t->theta()));
+  EXPECT_TRUE(BitEqual(control::GetParameters(best), t->best_theta()));
+  const nlohmann::json meta = nlohmann::json::parse(test::ReadText(folder + "/" + kBestPolicyFile))["metadata"];
+  EXPECT_EQ(meta["robot"], "rabbit");
+  EXPECT_EQ(meta["command"], "cascade train (test)");
+  EXPECT_EQ(meta["seed"], 1);
+  EXPECT_EQ(meta["update"], t->best_eval_update());
+  EXPECT_EQ(meta["eval_return"].get<double>(), t->best_eval_return());
+  EXPECT_EQ(meta["config"], test::ReadText(folder + "/" + kConfigFile));
+  // config.toml is the resolved config; robot.toml reads back as the robot.
+  TrainConfig written;
+  ASSERT_TRUE(ReadConfigFile(folder + "/" + kConfigFile, &written, &error)) << error;
+  EXPECT_EQ(WriteConfig(written), WriteConfig(t->config()));
+  robot::RobotDescription d;
+  ASSERT_TRUE(robot::ReadDescription(folder + "/" + kRobotFile, &d, &error)) << error;
+  EXPECT_EQ(d.name, "rabbit");
+  control::StatePool pool;
+  ASSERT_TRUE(control::LoadPool(folder + "/" + kPoolFile, &pool, &error)) << error;
+  EXPECT_EQ(pool.states.size(), 2u);
+  std::istringstream progress(test::ReadText(folder + "/" + kProgressFile));
+  std::string header;
+  std::getline(progress, header);
+  std::string expected;
+  for (const std::string& c : ProgressColumns()) expected += (expected.empty() ? "" : ",") + c;
+  EXPECT_EQ(header, expected);
+  EXPECT_EQ(ProgressColumns().size(), 21u);
+}
+
+TEST(TrainerFolderTest, EpisodeStepsDefaultToTheRobots) {
+  test::TempDir dir;
+  TrainConfig config = SmallConfig();
+  config.episode.steps = 0;
+  std::unique_ptr<Trainer> t = CreateRun(dir / "run", config);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->config().episode.steps, 10000);
+  TrainConfig written;
+  std::string error;
+  ASSERT_TRUE(ReadConfigFile(dir / "run/config.toml", &written, &error)) << error;
+  EXPECT_EQ(written.episode.steps, 10000) << "config.toml records the resolved value";
+}
+
+TEST(TrainerFolderTest, RefusesANonEmptyFolderAndBadConfigs) {
+  test::TempDir dir;
+  test::WriteText(dir / "something.txt", "keep me");
+  std::string error;
+  EXPECT_EQ(Trainer::Create(dir.path().string(), SmallConfig(), test::LoadAsset("rabbit"), "", &error), nullptr);
+  EXPECT_NE(error.find("not empty"), std::string::npos) << error;
+  EXPECT_NE(error.find("--resume"), std::string::npos) << error;
+  EXPECT_TRUE(fs::exists(dir / "something.txt"));
+  TrainConfig bad = SmallConfig();
+  bad.es.population = 3;
+  EXPECT_EQ(Trainer::Create(dir / "new", bad, test::LoadAsset("rabbit"), "", &error), nullptr);
+  EXPECT_EQ(error, "es.population must be even when antithetic sampling is on (got 3)");
+  EXPECT_FALSE(fs::exists(dir / "new"));
+  EXPECT_EQ(Trainer::Resume(dir / "nothing-here", {}, &error), nullptr);
+  EXPECT_NE(error.find("nothing-here"), std::string::npos) << error;
+}
+
+TEST(TrainerFolderTest, MissingGnuplotWarnsAndTrainingGoesOn) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  const char* old = std::getenv("PATH");
+  const std::string saved = old ? old : "";
+  ::setenv("PATH", (dir / "empty-bin").c_str(), 1);
+  std::unique_ptr<Trainer> t = CreateRun(folder, SmallConfig());
+  std::string error;
+  const bool ok = t && t->RunUpdates(1, nullptr, nullptr, &error);
+  ::setenv("PATH", saved.c_str(), 1);
+  ASSERT_TRUE(ok) << error;
+  EXPECT_FALSE(fs::exists(folder + "/" + kPlotFile));
+  EXPECT_NE(test::ReadText(folder + "/" + kLogFile).find("warning: learning curve not drawn: gnuplot not found"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(folder + "/" + kCheckpointFile));
+}
+
+}  // namespace
+}  // namespace cascade::train
