@@ -1,5 +1,7 @@
 #include "cascade/robot/description.h"
 
+#include "cascade/io/toml_fields.h"
+
 #include <toml++/toml.h>
 
 #include <fstream>
@@ -127,161 +129,6 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("stand.posture_scale", s.posture_scale);
 }
 
-// Reads fields from a parsed table; remembers which keys it consumed so that every other
-// key in the file can be reported as unknown.
-class Reader {
- public:
-  Reader(const toml::table& root, std::string file) : root_(root), file_(std::move(file)) {}
-
-  void operator()(const std::string& key, std::string& out) {
-    Read(key, [&](const toml::node& n) {
-      if (auto s = n.value_exact<std::string>()) {
-        out = *s;
-        return true;
-      }
-      return false;
-    }, "a string");
-  }
-  void operator()(const std::string& key, double& out) {
-    Read(key, [&](const toml::node& n) {
-      if (!n.is_number()) return false;
-      out = *n.value<double>();
-      return true;
-    }, "a number");
-  }
-  void operator()(const std::string& key, bool& out) {
-    Read(key, [&](const toml::node& n) {
-      if (auto b = n.value_exact<bool>()) {
-        out = *b;
-        return true;
-      }
-      return false;
-    }, "true or false");
-  }
-  void operator()(const std::string& key, std::vector<std::string>& out) {
-    Read(key, [&](const toml::node& n) {
-      const toml::array* a = n.as_array();
-      if (!a) return false;
-      std::vector<std::string> values;
-      for (const toml::node& e : *a) {
-        auto s = e.value_exact<std::string>();
-        if (!s) return false;
-        values.push_back(*s);
-      }
-      out = std::move(values);
-      return true;
-    }, "an array of strings");
-  }
-  void operator()(const std::string& key, std::vector<double>& out) {
-    Read(key, [&](const toml::node& n) {
-      const toml::array* a = n.as_array();
-      if (!a) return false;
-      std::vector<double> values;
-      for (const toml::node& e : *a) {
-        if (!e.is_number()) return false;
-        values.push_back(*e.value<double>());
-      }
-      out = std::move(values);
-      return true;
-    }, "an array of numbers");
-  }
-  template <size_t N>
-  void operator()(const std::string& key, std::array<double, N>& out) {
-    Read(key, [&](const toml::node& n) {
-      const toml::array* a = n.as_array();
-      if (!a || a->size() != N) return false;
-      for (size_t i = 0; i < N; ++i) {
-        if (!(*a)[i].is_number()) return false;
-        out[i] = *(*a)[i].value<double>();
-      }
-      return true;
-    }, "an array of " + std::to_string(N) + " numbers");
-  }
-  void Map(const std::string& key, std::map<std::string, double>& out) {
-    const toml::table* t = Table(key);
-    if (!t) return;
-    out.clear();
-    for (const auto& [name, node] : *t) {
-      std::string full = key + "." + std::string(name.str());
-      (*this)(full, out[std::string(name.str())]);
-    }
-  }
-  template <class T, class F>
-  void Map(const std::string& key, std::map<std::string, T>& out, F visit) {
-    const toml::table* t = Table(key);
-    if (!t) return;
-    out.clear();
-    for (const auto& [name, node] : *t) {
-      std::string full = key + "." + std::string(name.str());
-      if (!node.is_table()) {
-        Fail(full, "expected a table");
-        continue;
-      }
-      visit(*this, full + ".", out[std::string(name.str())]);
-    }
-  }
-  template <class T, class F>
-  void Array(const std::string& key, std::vector<T>& out, F visit) {
-    toml::node_view<const toml::node> n = root_.at_path(key);
-    if (!n) return;
-    const toml::array* a = n.as_array();
-    if (!a || !a->is_array_of_tables()) {
-      Fail(key, "expected an array of tables ([[" + key + "]])");
-      return;
-    }
-    out.assign(a->size(), T{});
-    for (size_t i = 0; i < a->size(); ++i) {
-      visit(*this, key + "[" + std::to_string(i) + "].", out[i]);
-    }
-  }
-
-  /// Reports the first key in the file that no field consumed.
-  void CheckUnknown() { Walk(root_, ""); }
-
-  const std::string& error() const { return error_; }
-
- private:
-  template <class F>
-  void Read(const std::string& key, F parse, const std::string& expected) {
-    toml::node_view<const toml::node> n = root_.at_path(key);
-    if (!n) return;  // Absent: keep the default.
-    used_.insert(key);
-    if (!parse(*n.node())) Fail(key, "expected " + expected);
-  }
-  const toml::table* Table(const std::string& key) {
-    toml::node_view<const toml::node> n = root_.at_path(key);
-    if (!n) return nullptr;
-    if (!n.is_table()) {
-      Fail(key, "expected a table");
-      return nullptr;
-    }
-    return n.as_table();
-  }
-  void Walk(const toml::table& t, const std::string& prefix) {
-    for (const auto& [name, node] : t) {
-      std::string key = prefix + std::string(name.str());
-      if (used_.count(key)) continue;
-      if (const toml::table* sub = node.as_table()) {
-        Walk(*sub, key + ".");
-      } else if (const toml::array* a = node.as_array(); a && a->is_array_of_tables()) {
-        for (size_t i = 0; i < a->size(); ++i) {
-          Walk(*(*a)[i].as_table(), key + "[" + std::to_string(i) + "].");
-        }
-      } else {
-        Fail(key, "unknown key");
-      }
-    }
-  }
-  void Fail(const std::string& key, const std::string& problem) {
-    if (error_.empty()) error_ = file_ + ": " + key + ": " + problem;
-  }
-
-  const toml::table& root_;
-  std::string file_;
-  std::set<std::string> used_;
-  std::string error_;
-};
-
 // Builds a TOML table from the fields, creating sub-tables along dotted keys.
 class Writer {
  public:
@@ -350,7 +197,7 @@ bool ParseDescription(const std::string& text, const std::string& name, RobotDes
     return false;
   }
   RobotDescription d;
-  Reader reader(parsed, name);
+  io::TomlFieldReader reader(parsed, name);
   VisitDescription(reader, d);
   if (reader.error().empty()) reader.CheckUnknown();
   if (!reader.error().empty()) {

@@ -1,5 +1,7 @@
 #include "cascade/train/train_config.h"
 
+#include "cascade/io/toml_fields.h"
+
 #include <toml++/toml.h>
 
 #include <charconv>
@@ -97,51 +99,13 @@ std::string QuoteToml(const std::string& s) {
   return out + "\"";
 }
 
-// Reads the fields present in a parsed table into the config; remembers which keys it
-// consumed so every other key can be reported as unknown.
-class Reader {
+// The shared TOML field reader, plus the optimizer name.
+class Reader : public io::TomlFieldReader {
  public:
-  Reader(const toml::table& root, std::string name) : root_(root), name_(std::move(name)) {}
-
-  void operator()(const std::string& key, std::string& out) {
-    Read(key, "a string", [&](const toml::node& n) {
-      const std::optional<std::string> s = n.value_exact<std::string>();
-      if (s) out = *s;
-      return s.has_value();
-    });
-  }
-  void operator()(const std::string& key, int& out) {
-    Read(key, "an integer", [&](const toml::node& n) {
-      const std::optional<int64_t> i = n.value_exact<int64_t>();
-      if (!i || *i < std::numeric_limits<int>::min() || *i > std::numeric_limits<int>::max()) return false;
-      out = static_cast<int>(*i);
-      return true;
-    });
-  }
-  void operator()(const std::string& key, uint64_t& out) {
-    Read(key, "an integer >= 0", [&](const toml::node& n) {
-      const std::optional<int64_t> i = n.value_exact<int64_t>();
-      if (!i || *i < 0) return false;
-      out = static_cast<uint64_t>(*i);
-      return true;
-    });
-  }
-  void operator()(const std::string& key, double& out) {
-    Read(key, "a number", [&](const toml::node& n) {
-      if (!n.is_number()) return false;
-      out = *n.value<double>();
-      return true;
-    });
-  }
-  void operator()(const std::string& key, bool& out) {
-    Read(key, "true or false", [&](const toml::node& n) {
-      const std::optional<bool> b = n.value_exact<bool>();
-      if (b) out = *b;
-      return b.has_value();
-    });
-  }
+  using io::TomlFieldReader::TomlFieldReader;
+  using io::TomlFieldReader::operator();
   void operator()(const std::string& key, es::EsOptimizer& out) {
-    Read(key, "\"adam\" or \"sgd\"", [&](const toml::node& n) {
+    Read(key, [&](const toml::node& n) {
       const std::optional<std::string> s = n.value_exact<std::string>();
       if (s && *s == "adam") {
         out = es::EsOptimizer::kAdam;
@@ -151,40 +115,8 @@ class Reader {
         return false;
       }
       return true;
-    });
+    }, "\"adam\" or \"sgd\"");
   }
-
-  /// Reports the first key that no field consumed.
-  void CheckUnknown() { Walk(root_, ""); }
-  const std::string& error() const { return error_; }
-
- private:
-  template <class F>
-  void Read(const std::string& key, const char* expected, F parse) {
-    const toml::node_view<const toml::node> n = root_.at_path(key);
-    if (!n) return;  // Absent: keep the current value.
-    used_.insert(key);
-    if (!parse(*n.node())) Fail(key, std::string("expected ") + expected);
-  }
-  void Walk(const toml::table& t, const std::string& prefix) {
-    for (const auto& [name, node] : t) {
-      const std::string key = prefix + std::string(name.str());
-      if (used_.count(key)) continue;
-      if (const toml::table* sub = node.as_table()) {
-        Walk(*sub, key + ".");
-      } else {
-        Fail(key, "unknown key");
-      }
-    }
-  }
-  void Fail(const std::string& key, const std::string& problem) {
-    if (error_.empty()) error_ = name_ + ": " + key + ": " + problem;
-  }
-
-  const toml::table& root_;
-  std::string name_;
-  std::set<std::string> used_;
-  std::string error_;
 };
 
 // Writes "key = value" lines, opening a [table] whenever the dotted prefix changes.
