@@ -24,11 +24,10 @@ TEST(TrainerLearningTest, RabbitMeanReturnRises) {
   // Table 3 settings (population 24, sigma 0.1, learning rate 0.01, Adam, antithetic,
   // centred ranks) on 4000-step (2 s) episodes, 30 updates, seed 1. Measured with this
   // seed (the run is bitwise reproducible, whatever the thread count):
-  //   return_mean, mean of updates 1-3:   -453
-  //   return_mean, mean of updates 28-30:  +26   (+480)
-  //   eval_return of theta: -697 after update 1, +85 after update 30 (+782)
-  // 30 updates take about 5-9 s of wall time on 2 cores. (r_u weighs motor-side torques:
-  // Rabbit's motors have gear 50, like the robot's.)
+  //   return_mean, mean of updates 1-3:   -405
+  //   return_mean, mean of updates 28-30:   -0.2 (+405)
+  //   eval_return of theta: -688 after update 1, +140 after update 30 (+828)
+  // 30 updates take about 5-15 s of wall time on 2 cores.
   TrainConfig config;
   config.robot = test::RobotDir("rabbit");
   config.updates = 30;
@@ -53,9 +52,11 @@ TEST(TrainerLearningTest, RabbitMeanReturnRises) {
   const double last = Mean(mean, mean.size() - 3, mean.size());
   RecordProperty("first3_return_mean", std::to_string(first));
   RecordProperty("last3_return_mean", std::to_string(last));
+  RecordProperty("eval_first", std::to_string(eval.front()));
+  RecordProperty("eval_last", std::to_string(eval.back()));
   // Half the observed gain: robust to small numeric differences between machines.
-  EXPECT_GT(last, first + 240) << "first 3 updates " << first << ", last 3 " << last;
-  EXPECT_GT(eval.back(), eval.front() + 390) << "eval after update 1 " << eval.front() << ", after 30 " << eval.back();
+  EXPECT_GT(last, first + 200) << "first 3 updates " << first << ", last 3 " << last;
+  EXPECT_GT(eval.back(), eval.front() + 400) << "eval after update 1 " << eval.front() << ", after 30 " << eval.back();
   EXPECT_EQ(t->best_eval_return(), *std::max_element(eval.begin(), eval.end()));
   EXPECT_GT(t->wall_seconds(), 0);
 }

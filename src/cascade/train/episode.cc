@@ -81,7 +81,13 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed) {
     }
     sim_.SetTorques(torques_.data());
     in.control_squared = 0;
-    for (int a = 0; a < m->nu; ++a) in.control_squared += data->ctrl[a] * data->ctrl[a];
+    for (int a = 0; a < m->nu; ++a) {
+      // Torque as a fraction of the actuator's limit: dimensionless, so one weight serves
+      // robots of any size and gearing.
+      const robot::ActuatorIndex& act = sim_.index().actuators[a];
+      const double u = data->ctrl[a] * act.gear / act.torque_limit;
+      in.control_squared += u * u;
+    }
     const RewardVector r = RewardTerms(d.reward, in);
     for (int i = 0; i < kRewardTerms; ++i) {
       const double weighted = d.reward.weights[i] * r[i];

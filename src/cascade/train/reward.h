@@ -21,7 +21,7 @@ struct RewardInputs {
   double vbar_x = 0, vbar_y = 0;   ///< Per-step average velocity, heading frame (m/s).
   double vx_cmd = 0, vy_cmd = 0;   ///< Commanded velocity (m/s).
   double height = 0;               ///< Pelvis height above the ground (m).
-  double control_squared = 0;      ///< ||u||^2 of the actuator controls (motor side).
+  double control_squared = 0;      ///< ||u||^2, each torque divided by its limit.
   double com_to_feet = 0;          ///< d: COM ground projection to the feet midpoint Q (m).
   double roll = 0, pitch = 0, yaw_error = 0;        ///< Torso angles (yaw against the command).
   double roll_rate = 0, pitch_rate = 0, yaw_rate = 0;
@@ -36,7 +36,10 @@ struct RewardInputs {
 ///  - r_h inside the band is (q_z/q_z^d)^2 or (q_z^d/q_z)^2, which peaks at 1 at q_z^d (the
 ///    printed max{., 1} would make it the constant 1);
 ///  - r_CoM inside P is rho_d / max(d, rho_d), which is bounded by 1 (rho_d / d is unbounded
-///    as d -> 0).
+///    as d -> 0);
+///  - r_u = -||u||^2 with each torque divided by its actuator's limit: with torques in N m
+///    the term outweighed every other (about -0.3 per step for Cassie, more than the
+///    velocity terms earn), so a longer walk scored lower than an early fall.
 RewardVector RewardTerms(const robot::RewardSpec& spec, const RewardInputs& in);
 
 /// The weighted sum w^T r.
