@@ -24,9 +24,10 @@ TEST(TrainerLearningTest, RabbitMeanReturnRises) {
   // Table 3 settings (population 24, sigma 0.1, learning rate 0.01, Adam, antithetic,
   // centred ranks) on 4000-step (2 s) episodes, 30 updates, seed 1. Measured with this
   // seed (the run is bitwise reproducible, whatever the thread count):
-  //   return_mean, mean of updates 1-3:   -405
-  //   return_mean, mean of updates 28-30:   -0.2 (+405)
-  //   eval_return of theta: -688 after update 1, +140 after update 30 (+828)
+  //   return_mean, mean of updates 1-3:   -432
+  //   return_mean, mean of updates 28-30:  -20   (+411)
+  //   eval_return of theta: -681 after update 1, -34 after update 30 (+647)
+  // (random initial weights, the default init).
   // 30 updates take about 5-15 s of wall time on 2 cores.
   TrainConfig config;
   config.robot = test::RobotDir("rabbit");

@@ -54,6 +54,40 @@ std::vector<double> GetParameters(const policy::Policy& p) {
   return out;
 }
 
+namespace {
+
+// splitmix64: a tiny, fully specified generator, so initial weights do not depend on the
+// standard library's distribution implementations.
+uint64_t SplitMix(uint64_t* state) {
+  uint64_t z = (*state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+double StandardNormal(uint64_t* state) {
+  // Box-Muller on two uniforms in (0, 1].
+  const double u1 = (static_cast<double>(SplitMix(state) >> 11) + 1.0) * (1.0 / 9007199254740992.0);
+  const double u2 = static_cast<double>(SplitMix(state) >> 11) * (1.0 / 9007199254740992.0);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+}  // namespace
+
+std::vector<double> RandomParameters(const policy::Policy& p, uint64_t seed, double output_scale) {
+  uint64_t state = seed ^ 0x5eedc0dec0ffee11ULL;
+  std::vector<double> out;
+  out.reserve(p.ParameterCount());
+  for (size_t l = 0; l < p.layers.size(); ++l) {
+    const policy::Layer& layer = p.layers[l];
+    const bool last = l + 1 == p.layers.size();
+    const double scale = (last ? output_scale : std::sqrt(2.0)) / std::sqrt(static_cast<double>(layer.inputs));
+    for (size_t i = 0; i < layer.weights.size(); ++i) out.push_back(scale * StandardNormal(&state));
+    for (size_t i = 0; i < layer.biases.size(); ++i) out.push_back(0.0);
+  }
+  return out;
+}
+
 bool MakeFixedPolicy(const robot::RobotDescription& d, const std::vector<double>& coefficients, policy::Policy* out,
                      std::string* error) {
   policy::Policy p = MakePolicy(d);

@@ -6,6 +6,7 @@
 
 #include <cascade/policy_inference.h>
 
+#include <cstdint>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
@@ -30,6 +31,13 @@ policy::Policy MakePolicy(const robot::RobotDescription& description);
 void SetParameters(const double* params, policy::Policy* policy);
 /// The inverse of SetParameters.
 std::vector<double> GetParameters(const policy::Policy& policy);
+
+/// Random initial parameters for training, fixed by `seed`: hidden weights ~ N(0, 2/fan_in)
+/// (He), output weights ~ N(0, output_scale^2/fan_in), biases zero. Unlike all zeros, the
+/// features then reach the outputs, so ES can learn feature-dependent plans from the first
+/// update (with zero weights every hidden unit is 0 and only the output biases matter); a
+/// small output_scale keeps the first plans near mid-range.
+std::vector<double> RandomParameters(const policy::Policy& policy, uint64_t seed, double output_scale);
 
 /// A fixed (not learned) policy: zero weights, biases chosen so the outputs equal
 /// `coefficients` (N x 4, action layout) whatever the features. Fails when a value lies

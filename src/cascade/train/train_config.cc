@@ -32,6 +32,8 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("checkpoint_every", c.checkpoint_every);
   v("eval_every", c.eval_every);
   v("eval_episodes", c.eval_episodes);
+  v("init", c.init);
+  v("init_output_scale", c.init_output_scale);
   es::EsOptions& e = c.es;
   v("es.population", e.population);
   v("es.sigma", e.sigma);
@@ -178,6 +180,13 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (c.checkpoint_every < 1) return Bad(error, "checkpoint_every", "must be >= 1", c.checkpoint_every);
   if (c.eval_every < 1) return Bad(error, "eval_every", "must be >= 1", c.eval_every);
   if (c.eval_episodes < 1) return Bad(error, "eval_episodes", "must be >= 1", c.eval_episodes);
+  if (c.init != "random" && c.init != "zeros") {
+    *error = "init must be \"random\" or \"zeros\" (got \"" + c.init + "\")";
+    return false;
+  }
+  if (!(c.init_output_scale >= 0 && std::isfinite(c.init_output_scale))) {
+    return Bad(error, "init_output_scale", "must be finite and >= 0", c.init_output_scale);
+  }
   std::string es_error;
   if (!c.es.Validate(&es_error)) {
     // "EsOptions.sigma must be ..." names the struct field; the user knows it as es.sigma.

@@ -42,6 +42,10 @@ struct TrainConfig {
   /// eval_episodes fixed episodes (>= 1), the same ones every time so the numbers compare.
   int eval_every = 1;
   int eval_episodes = 4;
+  /// Initial policy parameters: "random" (control::RandomParameters from the run seed) or
+  /// "zeros" (every output mid-range, features ignored until the weights grow).
+  std::string init = "random";
+  double init_output_scale = 0.1;  ///< With "random": spread of the output layer's weights.
   /// Table 3 defaults. `seed` is not read from the file: it is the run's seed.
   es::EsOptions es;
   /// steps = 0 means the robot's default (DefaultEpisodeSteps); the resolved value is what

@@ -321,7 +321,10 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   es::EsOptions options = config_.es;
   options.seed = config_.seed;
   try {
-    es_ = std::make_unique<es::EvolutionStrategy>(control::GetParameters(structure_), options);
+    const std::vector<double> theta0 = config_.init == "zeros"
+                                           ? control::GetParameters(structure_)
+                                           : control::RandomParameters(structure_, config_.seed, config_.init_output_scale);
+    es_ = std::make_unique<es::EvolutionStrategy>(theta0, options);
   } catch (const std::invalid_argument& e) {
     *error = e.what();
     return false;
