@@ -3,6 +3,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <mujoco/mujoco.h>
+
+#include <memory>
+#include <string>
+
+#include "cascade/render/video_recorder.h"
 
 namespace cascade::app {
 
@@ -23,6 +29,14 @@ void SetCommandLine(int argc, char** argv);
 std::string CommandLineText();
 /// Ensures a display for offscreen rendering (re-executes under xvfb-run when there is none).
 bool EnsureDisplayForVideo();
+
+/// Opens an offscreen MP4 recording that follows `track_body`; prints the error and
+/// returns null on failure.
+std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std::string& path,
+                                                 const std::string& track_body);
+/// Finishes a recording (atomically in place) and prints its path; prints the error and
+/// returns false on failure.
+bool FinishVideo(render::VideoRecorder* video);
 
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);

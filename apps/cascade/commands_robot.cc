@@ -46,6 +46,27 @@ std::string CommandLineText() {
 
 bool EnsureDisplayForVideo() { return render::EnsureDisplay(g_argc, g_argv); }
 
+std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std::string& path,
+                                                 const std::string& track_body) {
+  render::VideoOptions options;
+  options.path = path;
+  options.track_body = track_body;
+  std::string error;
+  std::unique_ptr<render::VideoRecorder> video = render::VideoRecorder::Open(model, options, &error);
+  if (!video) PrintError(error);
+  return video;
+}
+
+bool FinishVideo(render::VideoRecorder* video) {
+  std::string error;
+  if (!video->Finish(&error)) {
+    PrintError(error);
+    return false;
+  }
+  fmt::print("video: {} ({} frames)\n", video->options().path, video->frame_count());
+  return true;
+}
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -291,16 +312,9 @@ void RegisterStand(CLI::App& app, int* exit_code) {
       }
     }
     std::unique_ptr<render::VideoRecorder> video;
-    if (!a->video.empty()) {
-      render::VideoOptions vo;
-      vo.path = a->video;
-      vo.track_body = asset.description.base_body;
-      video = render::VideoRecorder::Open(sim.model(), vo, &error);
-      if (!video) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
+    if (!a->video.empty() && !(video = OpenVideo(sim.model(), a->video, asset.description.base_body))) {
+      *exit_code = kError;
+      return;
     }
     const size_t runs = starts.empty() ? 1 : starts.size();
     fmt::print("standing {} for {} s on {}{}, {} start state{}\n", asset.description.name, a->seconds,
@@ -337,13 +351,9 @@ void RegisterStand(CLI::App& app, int* exit_code) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     fmt::print("{}: worst pelvis height error {:.4f} m (tolerance {} m); {:.1f} s wall\n",
                all_ok ? "OK" : "FAILED", worst, a->tolerance, wall);
-    if (video) {
-      if (!video->Finish(&error)) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
-      fmt::print("video: {} ({} frames)\n", a->video, video->frame_count());
+    if (video && !FinishVideo(video.get())) {
+      *exit_code = kError;
+      return;
     }
     *exit_code = all_ok ? kOk : kFailedCheck;
   });

@@ -128,16 +128,9 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     sim.ResetToStand(0, 0, 0);
 
     std::unique_ptr<render::VideoRecorder> video;
-    if (!a->video.empty()) {
-      render::VideoOptions vo;
-      vo.path = a->video;
-      vo.track_body = asset.description.base_body;
-      video = render::VideoRecorder::Open(sim.model(), vo, &error);
-      if (!video) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
+    if (!a->video.empty() && !(video = OpenVideo(sim.model(), a->video, asset.description.base_body))) {
+      *exit_code = kError;
+      return;
     }
     std::FILE* csv = nullptr;
     if (!a->csv.empty()) {
@@ -236,13 +229,9 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     }
     fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", sim.Measure().base_position[0],
                sim.Measure().base_position[1], sim.Measure().rpy[2], wall);
-    if (video) {
-      if (!video->Finish(&error)) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
-      fmt::print("video: {} ({} frames)\n", a->video, video->frame_count());
+    if (video && !FinishVideo(video.get())) {
+      *exit_code = kError;
+      return;
     }
     *exit_code = fell ? kFailedCheck : kOk;
   });
