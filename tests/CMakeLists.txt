@@ -62,3 +62,6 @@ foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 endforeach()
+
+# The shipped, trained policies walk (a short real simulation each).
+cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_control)
