@@ -1,6 +1,7 @@
 // Subcommands that drive a robot with the cascade controller: run, policy.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "cascade/render/video_recorder.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
+#include "cascade/train/episode.h"
 #include "commands.h"
 
 namespace cascade::app {
@@ -156,8 +158,13 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     bool fell = false;
     double fell_at = 0;
     // Speed tracking after the first 2 s: per-step averages at each switch.
-    double sum_ex2 = 0, sum_ey2 = 0;
+    double sum_ex2 = 0, sum_ey2 = 0, max_ex = 0, max_ey = 0;
     long samples = 0;
+    // When training's early termination (27) would have ended this walk, and why: the
+    // first thing to look at when training episodes end early.
+    train::RewardInputs reward_inputs;
+    train::Termination first_termination = train::Termination::kNone;
+    double terminated_at = 0;
     const auto wall0 = std::chrono::steady_clock::now();
     for (long i = 0; i < ticks; ++i) {
       const sim::Measurements& m = sim.Measure();
@@ -169,9 +176,19 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       }
       controller.Compute(m, torques.data());
       const control::ControllerStatus& s = controller.status();
+      if (first_termination == train::Termination::kNone) {
+        train::MeasureRewardInputs(asset.description, m, s,
+                                   sim.world().height()(m.base_position[0], m.base_position[1]), a->heading,
+                                   &reward_inputs);
+        first_termination = train::TerminationCause(asset.description.termination, asset.description.planar,
+                                                    reward_inputs);
+        terminated_at = m.time;
+      }
       if (s.switched && m.time >= 2.0) {
         sum_ex2 += std::pow(s.velocity.last_x - a->vx, 2);
         sum_ey2 += std::pow(s.velocity.last_y - a->vy, 2);
+        max_ex = std::max(max_ex, std::abs(s.velocity.last_x - a->vx));
+        max_ey = std::max(max_ey, std::abs(s.velocity.last_y - a->vy));
         ++samples;
       }
       if (csv && i % 20 == 0) {
@@ -222,10 +239,17 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       fmt::print("walked {:.1f} s: {} steps (mean {:.3f} s), {} policy queries\n", a->seconds, s.steps,
                  s.steps > 1 ? a->seconds / static_cast<double>(s.steps) : 0.0, s.policy_queries);
     }
+    if (first_termination != train::Termination::kNone) {
+      fmt::print("training's early termination (27) would have ended this walk at {:.2f} s: {} (feet distance "
+                 "{:.3f} m, height {:.3f} m, roll {:.2f}, pitch {:.2f}, yaw error {:.2f} rad)\n",
+                 terminated_at, train::TerminationName(first_termination), reward_inputs.feet_distance,
+                 reward_inputs.height, reward_inputs.roll, reward_inputs.pitch, reward_inputs.yaw_error);
+    }
     if (samples > 0) {
-      fmt::print("per-step average velocity after 2 s: rmse vx {:.3f} m/s, vy {:.3f} m/s over {} steps\n",
+      fmt::print("per-step average velocity after 2 s: rmse vx {:.3f} m/s, vy {:.3f} m/s; max error vx {:.3f}, "
+                 "vy {:.3f} m/s; over {} steps\n",
                  std::sqrt(sum_ex2 / static_cast<double>(samples)), std::sqrt(sum_ey2 / static_cast<double>(samples)),
-                 samples);
+                 max_ex, max_ey, samples);
     }
     fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", sim.Measure().base_position[0],
                sim.Measure().base_position[1], sim.Measure().rpy[2], wall);

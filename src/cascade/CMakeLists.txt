@@ -19,7 +19,7 @@ add_library(cascade_control control/balance.cc control/pool.cc control/features.
   control/step_plan.cc control/regulator.cc control/cascade_controller.cc)
 target_include_directories(cascade_control PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(cascade_control PUBLIC cascade_sim cascade_io Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE cascade_warnings)
+  PRIVATE fmt::fmt cascade_warnings)
 
 add_subdirectory(render)
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -102,6 +103,43 @@ TEST(MotionPolicyTest, FixedPolicyGivesTheCoefficientsForAnyFeatures) {
       for (size_t o = 0; o < action.size(); ++o) ASSERT_NEAR(action[o], coefficients[o], 1e-12) << "output " << o;
     }
   }
+}
+
+TEST(MotionPolicyTest, AnchoringReproducesTheGaitAtZeroFeaturesAndKeepsTheWeights) {
+  const robot::RobotDescription d = test::LoadAsset("cassie").description;
+  std::vector<double> coefficients;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> unit(0.05, 0.95);
+  for (const robot::PolicyJointSpec& j : d.policy.joints) {
+    for (int k = 0; k < kFreeCoefficients; ++k) coefficients.push_back(j.lo + (j.hi - j.lo) * unit(rng));
+  }
+  policy::Policy gait, p = MakePolicy(d);
+  std::string error;
+  ASSERT_TRUE(MakeFixedPolicy(d, coefficients, &gait, &error)) << error;
+  const std::vector<double> random = control::RandomParameters(p, 7, 0.5);
+  SetParameters(random.data(), &p);
+  ASSERT_TRUE(AnchorAtZeroFeatures(gait, &p, &error)) << error;
+
+  std::vector<double> features(p.input_count(), 0.0), action(p.output_count()), scratch(p.ScratchSize());
+  p.Evaluate(features.data(), action.data(), scratch.data());
+  for (size_t o = 0; o < action.size(); ++o) EXPECT_NEAR(action[o], coefficients[o], 1e-9) << "output " << o;
+  // Only the output biases moved: the plan still depends on the features.
+  const std::vector<double> anchored = GetParameters(p);
+  const size_t biases_from = anchored.size() - p.layers.back().biases.size();
+  for (size_t i = 0; i < biases_from; ++i) ASSERT_EQ(anchored[i], random[i]) << "parameter " << i;
+  features[0] = 0.5;
+  p.Evaluate(features.data(), action.data(), scratch.data());
+  double moved = 0;
+  for (size_t o = 0; o < action.size(); ++o) moved = std::max(moved, std::abs(action[o] - coefficients[o]));
+  EXPECT_GT(moved, 1e-3);
+}
+
+TEST(MotionPolicyTest, AnchoringRejectsAGaitOfAnotherShape) {
+  policy::Policy cassie = MakePolicy(test::LoadAsset("cassie").description);
+  const policy::Policy rabbit = MakePolicy(test::LoadAsset("rabbit").description);
+  std::string error;
+  EXPECT_FALSE(AnchorAtZeroFeatures(rabbit, &cassie, &error));
+  EXPECT_NE(error.find("features"), std::string::npos) << error;
 }
 
 TEST(MotionPolicyTest, FixedPolicyRejectsValuesOutsideTheRanges) {

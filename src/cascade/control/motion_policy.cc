@@ -1,5 +1,8 @@
 #include "cascade/control/motion_policy.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -109,6 +112,39 @@ bool MakeFixedPolicy(const robot::RobotDescription& d, const std::vector<double>
     last.biases[o] = std::log(u / (1 - u));  // sigmoid^-1
   }
   *out = std::move(p);
+  return true;
+}
+
+bool AnchorAtZeroFeatures(const policy::Policy& gait, policy::Policy* p, std::string* error) {
+  if (gait.outputs.size() != p->outputs.size() || gait.input_count() != p->input_count()) {
+    *error = fmt::format("the gait plans {} values from {} features, the policy {} from {}", gait.outputs.size(),
+                         gait.input_count(), p->outputs.size(), p->input_count());
+    return false;
+  }
+  const size_t n = p->outputs.size();
+  std::vector<double> zeros(static_cast<size_t>(p->input_count()), 0.0);
+  std::vector<double> target(n), current(n);
+  std::vector<double> scratch(std::max(gait.ScratchSize(), p->ScratchSize()));
+  gait.Evaluate(zeros.data(), target.data(), scratch.data());
+  p->Evaluate(zeros.data(), current.data(), scratch.data());
+  auto logit = [](double u) { return std::log(u / (1 - u)); };
+  policy::Layer& last = p->layers.back();
+  for (size_t o = 0; o < n; ++o) {
+    const policy::OutputSpec& spec = p->outputs[o];
+    if (gait.outputs[o].joint != spec.joint || gait.outputs[o].coefficient != spec.coefficient) {
+      *error = fmt::format("output {} is {} alpha[{}] in the gait but {} alpha[{}] in the policy", o,
+                           gait.outputs[o].joint, gait.outputs[o].coefficient, spec.joint, spec.coefficient);
+      return false;
+    }
+    const double want = (target[o] - spec.lo) / (spec.hi - spec.lo);
+    const double have = (current[o] - spec.lo) / (spec.hi - spec.lo);
+    if (!(want > 0 && want < 1) || !(have > 0 && have < 1)) {
+      *error = fmt::format("{} alpha[{}] = {:.4f} lies outside its range ({}, {})", spec.joint, spec.coefficient,
+                           target[o], spec.lo, spec.hi);
+      return false;
+    }
+    last.biases[o] += logit(want) - logit(have);
+  }
   return true;
 }
 

@@ -45,6 +45,13 @@ std::vector<double> RandomParameters(const policy::Policy& policy, uint64_t seed
 bool MakeFixedPolicy(const robot::RobotDescription& description, const std::vector<double>& coefficients,
                      policy::Policy* out, std::string* error);
 
+/// Shifts the output biases of `policy` so that, at zero features (standing still under a
+/// zero command), it plans exactly what `gait` plans there; the other weights are kept, so
+/// the plans still vary with the features. Training can then start from a known gait
+/// (stepping in place) instead of mid-range outputs. Both must plan the same joints; fails
+/// when a gait value lies outside `policy`'s open output range.
+bool AnchorAtZeroFeatures(const policy::Policy& gait, policy::Policy* policy, std::string* error);
+
 /// Writes a policy file atomically. `metadata` (an object; may be null) is stored under
 /// "metadata": the training command, seed, config, and so on.
 bool SavePolicy(const policy::Policy& policy, const nlohmann::json& metadata, const std::string& path,

@@ -16,6 +16,31 @@ double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
 
 }  // namespace
 
+void MeasureRewardInputs(const robot::RobotDescription& d, const sim::Measurements& s,
+                         const control::ControllerStatus& st, double ground_height, double heading, RewardInputs* in) {
+  in->vbar_x = st.velocity.vbar_x;
+  in->vbar_y = st.velocity.vbar_y;
+  in->height = s.base_position[2] - ground_height;
+  const double qx = 0.5 * (s.foot[0].position[0] + s.foot[1].position[0]);
+  const double qy = 0.5 * (s.foot[0].position[1] + s.foot[1].position[1]);
+  in->com_to_feet = d.planar ? std::abs(s.com[0] - qx) : std::hypot(s.com[0] - qx, s.com[1] - qy);
+  in->roll = d.planar ? 0 : s.rpy[0];
+  in->pitch = s.rpy[1];
+  in->yaw_error = d.planar ? 0 : WrapAngle(s.rpy[2] - heading);
+  in->roll_rate = d.planar ? 0 : s.angular_velocity_heading[0];
+  in->pitch_rate = s.angular_velocity_heading[1];
+  in->yaw_rate = d.planar ? 0 : s.angular_velocity_heading[2];
+  const double fdx = s.foot[0].position[0] - s.foot[1].position[0];
+  const double fdy = s.foot[0].position[1] - s.foot[1].position[1];
+  in->feet_distance = d.planar ? std::abs(fdx) : std::hypot(fdx, fdy);
+  const sim::FootState& stance_foot = s.foot[st.stance];
+  in->stance_foot_speed2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    in->stance_foot_speed2 += stance_foot.linear_velocity[i] * stance_foot.linear_velocity[i] +
+                              stance_foot.angular_velocity[i] * stance_foot.angular_velocity[i];
+  }
+}
+
 EpisodeRunner::EpisodeRunner(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
                              const EpisodeConfig& config)
     : world_(world),
@@ -53,30 +78,12 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed) {
     const sim::Measurements& s = sim_.Measure();
     controller_.Compute(s, torques_.data());
     const control::ControllerStatus& st = controller_.status();
-    // Reward inputs at this step.
-    in.vbar_x = st.velocity.vbar_x;
-    in.vbar_y = st.velocity.vbar_y;
-    in.height = s.base_position[2] - world_.height()(s.base_position[0], s.base_position[1]);
-    const double qx = 0.5 * (s.foot[0].position[0] + s.foot[1].position[0]);
-    const double qy = 0.5 * (s.foot[0].position[1] + s.foot[1].position[1]);
-    in.com_to_feet = d.planar ? std::abs(s.com[0] - qx) : std::hypot(s.com[0] - qx, s.com[1] - qy);
-    in.roll = d.planar ? 0 : s.rpy[0];
-    in.pitch = s.rpy[1];
-    in.yaw_error = d.planar ? 0 : WrapAngle(s.rpy[2] - heading);
-    in.roll_rate = d.planar ? 0 : s.angular_velocity_heading[0];
-    in.pitch_rate = s.angular_velocity_heading[1];
-    in.yaw_rate = d.planar ? 0 : s.angular_velocity_heading[2];
-    const double fdx = s.foot[0].position[0] - s.foot[1].position[0];
-    const double fdy = s.foot[0].position[1] - s.foot[1].position[1];
-    in.feet_distance = d.planar ? std::abs(fdx) : std::hypot(fdx, fdy);
-    const sim::FootState& stance_foot = s.foot[st.stance];
-    in.stance_foot_speed2 = 0;
-    for (int i = 0; i < 3; ++i) {
-      in.stance_foot_speed2 += stance_foot.linear_velocity[i] * stance_foot.linear_velocity[i] +
-                               stance_foot.angular_velocity[i] * stance_foot.angular_velocity[i];
-    }
-    if (Terminated(d.termination, d.planar, in) || sim_.Unstable()) {
+    MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading, &in);
+    Termination cause = TerminationCause(d.termination, d.planar, in);
+    if (cause == Termination::kNone && sim_.Unstable()) cause = Termination::kUnstable;
+    if (cause != Termination::kNone) {
       out.terminated = true;
+      out.termination = cause;
       break;
     }
     sim_.SetTorques(torques_.data());

@@ -30,9 +30,17 @@ struct EpisodeResult {
   long sim_steps = 0;
   long policy_queries = 0;
   bool terminated = false;   ///< Ended early by (27) or an unstable simulation.
+  Termination termination = Termination::kNone;  ///< Why, when terminated.
   double mean_velocity_error = 0;  ///< Mean |vbar - v^d| (both axes) at step ends after tracking_after.
   double vx_cmd = 0, vy_cmd = 0;
 };
+
+/// The reward and termination inputs at one simulation step, from the measurements and the
+/// controller's status (everything except vx_cmd, vy_cmd and control_squared, which the
+/// caller sets). `heading` is the commanded yaw, `ground_height` the terrain under the pelvis.
+void MeasureRewardInputs(const robot::RobotDescription& description, const sim::Measurements& s,
+                         const control::ControllerStatus& status, double ground_height, double heading,
+                         RewardInputs* in);
 
 /// Runs episodes on one thread: owns its Simulation (and model copy for randomization).
 class EpisodeRunner {

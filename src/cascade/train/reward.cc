@@ -55,13 +55,33 @@ double WeightedReward(const robot::RewardSpec& s, const RewardVector& r) {
   return total;
 }
 
-bool Terminated(const robot::TerminationSpec& t, bool planar, const RewardInputs& in) {
-  if (!(in.height > t.min_height && in.height < t.max_height)) return true;
-  if (!(std::abs(in.pitch) < t.max_pitch && std::abs(in.pitch_rate) < t.max_pitch_rate)) return true;
-  if (!(in.feet_distance > t.feet_min && in.feet_distance < t.feet_max)) return true;
-  if (planar) return false;  // A planar robot cannot roll or yaw.
-  return !(std::abs(in.roll) < t.max_roll && std::abs(in.yaw_error) < t.max_yaw &&
-           std::abs(in.roll_rate) < t.max_roll_rate && std::abs(in.yaw_rate) < t.max_yaw_rate);
+const char* TerminationName(Termination cause) {
+  switch (cause) {
+    case Termination::kNone: return "none";
+    case Termination::kHeight: return "height";
+    case Termination::kPitch: return "pitch";
+    case Termination::kPitchRate: return "pitch_rate";
+    case Termination::kFeetDistance: return "feet_distance";
+    case Termination::kRoll: return "roll";
+    case Termination::kYaw: return "yaw";
+    case Termination::kRollRate: return "roll_rate";
+    case Termination::kYawRate: return "yaw_rate";
+    case Termination::kUnstable: return "unstable";
+  }
+  return "unknown";
+}
+
+Termination TerminationCause(const robot::TerminationSpec& t, bool planar, const RewardInputs& in) {
+  if (!(in.height > t.min_height && in.height < t.max_height)) return Termination::kHeight;
+  if (!(std::abs(in.pitch) < t.max_pitch)) return Termination::kPitch;
+  if (!(std::abs(in.pitch_rate) < t.max_pitch_rate)) return Termination::kPitchRate;
+  if (!(in.feet_distance > t.feet_min && in.feet_distance < t.feet_max)) return Termination::kFeetDistance;
+  if (planar) return Termination::kNone;  // A planar robot cannot roll or yaw.
+  if (!(std::abs(in.roll) < t.max_roll)) return Termination::kRoll;
+  if (!(std::abs(in.yaw_error) < t.max_yaw)) return Termination::kYaw;
+  if (!(std::abs(in.roll_rate) < t.max_roll_rate)) return Termination::kRollRate;
+  if (!(std::abs(in.yaw_rate) < t.max_yaw_rate)) return Termination::kYawRate;
+  return Termination::kNone;
 }
 
 }  // namespace cascade::train

@@ -45,7 +45,16 @@ RewardVector RewardTerms(const robot::RewardSpec& spec, const RewardInputs& in);
 /// The weighted sum w^T r.
 double WeightedReward(const robot::RewardSpec& spec, const RewardVector& terms);
 
-/// Early termination (27): true when any bound is violated.
-bool Terminated(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in);
+/// Why an episode ended early: the first bound of (27) violated, in the order checked.
+enum class Termination { kNone, kHeight, kPitch, kPitchRate, kFeetDistance, kRoll, kYaw, kRollRate, kYawRate, kUnstable };
+inline constexpr int kTerminationKinds = 10;
+/// "height", "pitch", ..., "unstable" (the simulation diverged); "none" for kNone.
+const char* TerminationName(Termination cause);
+
+/// Early termination (27): the first violated bound, or kNone.
+Termination TerminationCause(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in);
+inline bool Terminated(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in) {
+  return TerminationCause(spec, planar, in) != Termination::kNone;
+}
 
 }  // namespace cascade::train

@@ -34,6 +34,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("eval_episodes", c.eval_episodes);
   v("init", c.init);
   v("init_output_scale", c.init_output_scale);
+  v("init_gait", c.init_gait);
   es::EsOptions& e = c.es;
   v("es.population", e.population);
   v("es.sigma", e.sigma);

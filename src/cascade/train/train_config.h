@@ -46,6 +46,10 @@ struct TrainConfig {
   /// "zeros" (every output mid-range, features ignored until the weights grow).
   std::string init = "random";
   double init_output_scale = 0.1;  ///< With "random": spread of the output layer's weights.
+  /// A policy file (for instance a hand-chosen fixed gait) or "": when set, the initial
+  /// output biases are shifted so the first policy plans, at zero features, what this one
+  /// plans there (control::AnchorAtZeroFeatures). The run folder keeps a copy.
+  std::string init_gait;
   /// Table 3 defaults. `seed` is not read from the file: it is the run's seed.
   es::EsOptions es;
   /// steps = 0 means the robot's default (DefaultEpisodeSteps); the resolved value is what

@@ -201,6 +201,21 @@ int Trainer::remaining_updates() const {
   return left > 0 ? static_cast<int>(left) : 0;
 }
 
+std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings) {
+  int total = 0;
+  for (int n : endings) total += n;
+  const int early = total - endings[static_cast<size_t>(Termination::kNone)];
+  if (early == 0) return fmt::format("{} of {} ran to the end", total, total);
+  std::string causes;
+  for (int k = 1; k < kTerminationKinds; ++k) {
+    const int n = endings[static_cast<size_t>(k)];
+    if (n == 0) continue;
+    if (!causes.empty()) causes += ", ";
+    causes += fmt::format("{} {}", TerminationName(static_cast<Termination>(k)), n);
+  }
+  return fmt::format("{} of {} ended early ({})", early, total, causes);
+}
+
 std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainConfig& config,
                                          const robot::RobotAsset& robot, const std::string& command_line,
                                          std::string* error) {
@@ -236,6 +251,16 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
       !io::WriteFileAtomically(robot_toml, robot::WriteDescription(copy), error) ||
       !io::WriteFileAtomically(folder + "/" + kProgressFile, JoinColumns() + "\n", error)) {
     return fail();
+  }
+  if (!c.init_gait.empty()) {
+    policy::Policy gait;
+    std::string text;
+    if (!control::LoadPolicyForRobot(c.init_gait, robot.description, &gait, error) ||
+        !io::ReadFile(c.init_gait, &text, error) ||
+        !io::WriteFileAtomically(folder + "/" + kInitGaitFile, text, error)) {
+      *error = "init_gait: " + *error;
+      return fail();
+    }
   }
   robot::RobotAsset asset;
   if (!robot::LoadRobot(robot_toml, &asset, error)) return fail();
@@ -321,9 +346,22 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   es::EsOptions options = config_.es;
   options.seed = config_.seed;
   try {
-    const std::vector<double> theta0 = config_.init == "zeros"
-                                           ? control::GetParameters(structure_)
-                                           : control::RandomParameters(structure_, config_.seed, config_.init_output_scale);
+    std::vector<double> theta0 = config_.init == "zeros"
+                                     ? control::GetParameters(structure_)
+                                     : control::RandomParameters(structure_, config_.seed, config_.init_output_scale);
+    if (!config_.init_gait.empty()) {
+      const std::string gait_path = Path(kInitGaitFile);
+      policy::Policy gait;
+      policy::Policy start = structure_;
+      control::SetParameters(theta0.data(), &start);
+      std::string anchor_error;
+      if (!control::LoadPolicyForRobot(gait_path, asset_.description, &gait, error)) return false;
+      if (!control::AnchorAtZeroFeatures(gait, &start, &anchor_error)) {
+        *error = gait_path + ": " + anchor_error;
+        return false;
+      }
+      theta0 = control::GetParameters(start);
+    }
     es_ = std::make_unique<es::EvolutionStrategy>(theta0, options);
   } catch (const std::invalid_argument& e) {
     *error = e.what();
@@ -484,6 +522,7 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
       }
       sim_steps_ += r.sim_steps;
       policy_queries_ += r.policy_queries;
+      ++row->endings[static_cast<size_t>(r.termination)];
     }
     fitness_[static_cast<size_t>(i)] = sum / per;
   }
@@ -514,6 +553,7 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
     for (const EpisodeResult& r : workers_->results()) {
       sum += r.total;
       eval_sim_steps_ += r.sim_steps;
+      ++row->eval_endings[static_cast<size_t>(r.termination)];
     }
     row->eval_return = sum / config_.eval_episodes;
     if (row->eval_return > best_eval_return_) {
@@ -554,9 +594,10 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
       }
     }
     Log(fmt::format("update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {:.2f}, sigma {:.6g}, "
-                    "learning rate {:.6g}, {} sim steps",
+                    "learning rate {:.6g}, {} sim steps; training episodes: {}; evaluation: {}",
                     row.update, row.return_mean, row.return_max, row.return_min, row.eval_return, row.sigma,
-                    row.learning_rate, row.sim_steps));
+                    row.learning_rate, row.sim_steps, DescribeEndings(row.endings),
+                    DescribeEndings(row.eval_endings)));
     if (progress) progress(row);
     if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0 && !WriteCheckpoint(error)) {
       return false;

@@ -27,6 +27,7 @@
 // resumed run the same bits as an uninterrupted one.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -51,6 +52,7 @@ inline constexpr const char* kConfigFile = "config.toml";
 inline constexpr const char* kRobotFile = "robot.toml";
 inline constexpr const char* kRobotModelFile = "robot.xml";
 inline constexpr const char* kPoolFile = "pool.json";
+inline constexpr const char* kInitGaitFile = "init_gait.json";
 inline constexpr const char* kProgressFile = "progress.csv";
 inline constexpr const char* kCheckpointFile = "checkpoint.json";
 inline constexpr const char* kBestPolicyFile = "best.json";
@@ -86,7 +88,14 @@ struct UpdateRow {
   /// Mean return of theta after this update on the config's evaluation episodes; NaN for
   /// updates without evaluation (see TrainConfig::eval_every).
   double eval_return = NAN;
+  /// This update's training episodes that ended early, by cause (Termination order; the
+  /// kNone slot counts the episodes that ran to the end). Logged, not in the CSV.
+  std::array<int, kTerminationKinds> endings{};
+  std::array<int, kTerminationKinds> eval_endings{};  ///< The same for the evaluation.
 };
+
+/// "24 of 24 ran to the end" or "9 of 24 ended early (feet_distance 6, roll_rate 3)".
+std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings);
 
 /// Names of progress.csv's columns, in order (the header line).
 std::vector<std::string> ProgressColumns();
