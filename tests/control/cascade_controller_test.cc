@@ -323,5 +323,41 @@ TEST(CascadeControllerTest, ACopyReplaysTheSameMeasurementsBitIdentically) {
   EXPECT_EQ(replay.status().steps, w.controller->status().steps);
 }
 
+// The velocity command the controller follows ramps at gait.command_acceleration toward the
+// one it is given (the heading at once), and jumps when the acceleration is 0.
+TEST(CascadeControllerTest, CommandRampsAtTheConfiguredAcceleration) {
+  robot::RobotAsset asset = test::LoadAsset("cassie");
+  asset.description.gait.command_acceleration = 0.5;
+  Walker w(asset);
+  w.controller->SetCommand({0.3, -0.1, 0.2});
+  w.controller->Reset(w.sim->Measure());
+  EXPECT_NEAR(w.controller->command().vx, w.sim->Measure().base_velocity_heading[0], 1e-12);
+  EXPECT_EQ(w.controller->command().heading, 0.2);
+  EXPECT_EQ(w.controller->target_command().vx, 0.3);
+  const double vx0 = w.controller->command().vx, vy0 = w.controller->command().vy;
+  for (long i = 0; i < w.Ticks(0.1); ++i) {
+    w.Tick();
+    w.Apply();
+  }
+  // 0.1 s at 0.5 m/s^2: 0.05 m/s closer on each axis (neither has arrived yet).
+  EXPECT_NEAR(w.controller->command().vx, vx0 + 0.05, 1e-9);
+  EXPECT_NEAR(w.controller->command().vy, std::max(vy0 - 0.05, -0.1), 1e-9);
+  for (long i = 0; i < w.Ticks(0.6); ++i) {
+    w.Tick();
+    w.Apply();
+  }
+  EXPECT_EQ(w.controller->command().vx, 0.3);
+  EXPECT_EQ(w.controller->command().vy, -0.1);
+
+  robot::RobotAsset jump = test::LoadAsset("cassie");
+  jump.description.gait.command_acceleration = 0;
+  Walker j(jump);
+  j.controller->SetCommand({0.3, -0.1, 0.2});
+  j.controller->Reset(j.sim->Measure());
+  j.Tick();
+  EXPECT_EQ(j.controller->command().vx, 0.3);
+  EXPECT_EQ(j.controller->command().vy, -0.1);
+}
+
 }  // namespace
 }  // namespace cascade::control

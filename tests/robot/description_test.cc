@@ -170,6 +170,11 @@ TEST_F(BadCassieTest, TerminationMinHeightNotBelowMaxIsRejected) {
   ExpectMessage(error, "termination.min_height", "1.2 must be below termination.max_height 1.2");
 }
 
+TEST_F(BadCassieTest, NegativeCommandAccelerationIsRejected) {
+  const std::string error = Load({{"command_acceleration = 0.5", "command_acceleration = -1"}});
+  ExpectMessage(error, "gait.command_acceleration", "must be finite and >= 0");
+}
+
 TEST_F(BadCassieTest, NominalHeightOutsideTerminationBoundsIsRejected) {
   const std::string error = Load({{"nominal_height = 1.006", "nominal_height = 1.25"}});
   ExpectMessage(error, "robot.nominal_height", "1.25 lies outside the termination height bounds");

@@ -27,6 +27,7 @@ CascadeController::CascadeController(const sim::Simulation& sim, const policy::P
                                                                         : sim.description().step_duration) /
                                                                    sim.model()->opt.timestep)))) {
   const mjModel* m = sim.model();
+  dt_ = m->opt.timestep;
   features_.assign(FeatureCount(desc_.planar), 0.0);
   action_.assign(policy_.output_count(), 0.0);
   scratch_.assign(policy_.ScratchSize(), 0.0);
@@ -37,6 +38,12 @@ CascadeController::CascadeController(const sim::Simulation& sim, const policy::P
   q_ref_.assign(m->nu, kNaN);
   qd_ref_.assign(m->nu, 0.0);
   planned_of_actuator_.assign(m->nu, -1);
+}
+
+void CascadeController::SetCommand(const VelocityCommand& command) {
+  target_ = command;
+  command_.heading = command.heading;
+  if (desc_.gait.command_acceleration <= 0) command_ = command;
 }
 
 void CascadeController::SetPolicyParameters(const double* params) { SetParameters(params, &policy_); }
@@ -52,6 +59,12 @@ void CascadeController::Reset(const sim::Measurements& m) {
   status_.velocity.vbar_y = regulator_average_.mean_y();
   status_.velocity.last_x = status_.velocity.vbar_x;
   status_.velocity.last_y = status_.velocity.vbar_y;
+  if (desc_.gait.command_acceleration > 0) {
+    // The ramp starts from the velocity the robot has: zero from a standing state.
+    command_ = {m.base_velocity_heading[0], m.base_velocity_heading[1], target_.heading};
+  } else {
+    command_ = target_;
+  }
   StartStep(m, robot::kRight);
 }
 
@@ -77,6 +90,11 @@ void CascadeController::StartStep(const sim::Measurements& m, robot::Side stance
 
 void CascadeController::Compute(const sim::Measurements& m, double* torques) {
   status_.switched = false;
+  if (desc_.gait.command_acceleration > 0) {
+    const double limit = desc_.gait.command_acceleration * dt_;
+    command_.vx += std::clamp(target_.vx - command_.vx, -limit, limit);
+    command_.vy += std::clamp(target_.vy - command_.vy, -limit, limit);
+  }
   // Per-step average velocity in the heading frame (a sliding window of one T_step).
   average_.Add(m.base_velocity_heading[0], m.base_velocity_heading[1]);
   regulator_average_.Add(m.base_velocity_heading[0], m.base_velocity_heading[1]);

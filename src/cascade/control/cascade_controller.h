@@ -37,7 +37,12 @@ class CascadeController {
   /// Starts walking from the current state: right stance first, a fresh step at `m.time`.
   void Reset(const sim::Measurements& m);
 
-  void SetCommand(const VelocityCommand& command) { command_ = command; }
+  /// The command to walk at. The velocities followed ramp toward it at
+  /// gait.command_acceleration (at once when that is 0); the heading is taken at once.
+  void SetCommand(const VelocityCommand& command);
+  /// What was last given to SetCommand.
+  const VelocityCommand& target_command() const { return target_; }
+  /// What the controller follows this tick (features, regulations): the ramped command.
   const VelocityCommand& command() const { return command_; }
 
   /// Replaces the policy's parameters (same structure), e.g. for a new ES candidate.
@@ -68,7 +73,8 @@ class CascadeController {
   FeedbackRegulator regulator_;
   WindowAverage average_;            // Over T_step: the features' vbar.
   WindowAverage regulator_average_;  // Over regulator.velocity_window: the regulations' vbar.
-  VelocityCommand command_;
+  VelocityCommand target_, command_;
+  double dt_ = 0;
   ControllerStatus status_;
   double step_start_ = 0;
   double feature_vbar_x_ = 0, feature_vbar_y_ = 0;

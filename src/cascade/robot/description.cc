@@ -70,6 +70,7 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("gait.min_phase", d.gait.min_phase);
   v("gait.max_phase", d.gait.max_phase);
   v("gait.smoothing_phase", d.gait.smoothing_phase);
+  v("gait.command_acceleration", d.gait.command_acceleration);
   RewardSpec& r = d.reward;
   v("reward.rho_v", r.rho_v);
   v("reward.epsilon", r.epsilon);

@@ -88,6 +88,11 @@ struct GaitSpec {
   double min_phase = 0.5;      ///< Minimum tau before a contact may end the step.
   double max_phase = 1.5;      ///< A step is ended at this tau whatever the contact.
   double smoothing_phase = 1.0;  ///< Regulations ramp in over tau in [0, smoothing_phase].
+  /// The velocity command the controller follows moves toward the one it is given at most
+  /// this fast (m/s^2, each axis); 0 means it jumps at once. A jump of v^d from standing
+  /// makes the foot-placement regulation (Table 7 gains) throw the first swing foot far
+  /// sideways or ahead; a joystick-like ramp avoids that.
+  double command_acceleration = 0;
 };
 
 /// Feedback regulator gains, Table 7 (and the IK offsets lambda_r, lambda_p).

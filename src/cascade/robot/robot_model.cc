@@ -329,6 +329,9 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
     check.Fail("gait.min_phase", "must be in [0, gait.max_phase)");
   }
   if (check.ok() && !(gait.smoothing_phase > 0)) check.Fail("gait.smoothing_phase", "must be positive");
+  if (check.ok() && !(gait.command_acceleration >= 0 && std::isfinite(gait.command_acceleration))) {
+    check.Fail("gait.command_acceleration", "must be finite and >= 0 (0: no ramp)");
+  }
 
   const RewardSpec& r = d.reward;
   if (check.ok() && !(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");

@@ -72,12 +72,13 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed) {
   double error_sum = 0;
   long error_count = 0;
   RewardInputs in;
-  in.vx_cmd = out.vx_cmd;
-  in.vy_cmd = out.vy_cmd;
   for (int step = 0; step < config_.steps; ++step) {
     const sim::Measurements& s = sim_.Measure();
     controller_.Compute(s, torques_.data());
     const control::ControllerStatus& st = controller_.status();
+    // The command the controller follows (ramped toward the sampled one, see GaitSpec).
+    in.vx_cmd = controller_.command().vx;
+    in.vy_cmd = controller_.command().vy;
     MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading, &in);
     Termination cause = TerminationCause(d.termination, d.planar, in);
     if (cause == Termination::kNone && sim_.Unstable()) cause = Termination::kUnstable;
@@ -102,7 +103,7 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed) {
       out.total += weighted;
     }
     if (st.switched && s.time >= config_.tracking_after) {
-      error_sum += std::abs(st.velocity.last_x - out.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.last_y - out.vy_cmd));
+      error_sum += std::abs(st.velocity.last_x - in.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.last_y - in.vy_cmd));
       ++error_count;
     }
     sim_.Step();
