@@ -58,7 +58,7 @@ cascade_gtest(no_alloc_test control control/no_alloc_test.cc LIBS cascade_contro
 # CLI smoke tests: exit codes and output of the cascade binary (tests/cli/cli_test.sh).
 set(cli_script ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
 foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train_help train_bad_set
-             train_tiny_and_resume)
+             train_tiny_and_resume eval_help eval_list eval_bad_scenario eval_short)
   add_test(NAME cli.${case} COMMAND bash ${cli_script} $<TARGET_FILE:cascade> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
@@ -66,3 +66,9 @@ endforeach()
 
 # The shipped, trained policies walk (a short real simulation each).
 cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_control)
+
+# Evaluation: scenario files (every key, every rejection, the built-ins = scenarios/*.toml)
+# and real runs of the shipped Cassie policy writing an evaluation folder.
+cascade_gtest(scenario_test eval eval/scenario_test.cc LIBS cascade_eval)
+target_compile_definitions(scenario_test PRIVATE CASCADE_TEST_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+cascade_gtest(evaluation_test eval eval/evaluation_test.cc TIMEOUT 300 LIBS cascade_eval fmt::fmt)

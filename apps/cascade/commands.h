@@ -22,6 +22,7 @@ void RegisterBench(CLI::App& app, int* exit_code);
 void RegisterRun(CLI::App& app, int* exit_code);
 void RegisterPolicy(CLI::App& app, int* exit_code);
 void RegisterTrain(CLI::App& app, int* exit_code);
+void RegisterEval(CLI::App& app, int* exit_code);
 
 /// The process's own command line, kept so a subcommand can re-run itself under xvfb-run.
 void SetCommandLine(int argc, char** argv);
@@ -34,6 +35,9 @@ bool EnsureDisplayForVideo();
 /// returns null on failure.
 std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std::string& path,
                                                  const std::string& track_body);
+/// The same, with the one-line error returned instead of printed.
+std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std::string& path,
+                                                 const std::string& track_body, std::string* error);
 /// Finishes a recording (atomically in place) and prints its path; prints the error and
 /// returns false on failure.
 bool FinishVideo(render::VideoRecorder* video);

@@ -47,12 +47,17 @@ std::string CommandLineText() {
 bool EnsureDisplayForVideo() { return render::EnsureDisplay(g_argc, g_argv); }
 
 std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std::string& path,
-                                                 const std::string& track_body) {
+                                                 const std::string& track_body, std::string* error) {
   render::VideoOptions options;
   options.path = path;
   options.track_body = track_body;
+  return render::VideoRecorder::Open(model, options, error);
+}
+
+std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std::string& path,
+                                                 const std::string& track_body) {
   std::string error;
-  std::unique_ptr<render::VideoRecorder> video = render::VideoRecorder::Open(model, options, &error);
+  std::unique_ptr<render::VideoRecorder> video = OpenVideo(model, path, track_body, &error);
   if (!video) PrintError(error);
   return video;
 }

@@ -13,6 +13,7 @@
 #include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/motion_policy.h"
+#include "cascade/eval/evaluation.h"
 #include "cascade/io/files.h"
 #include "cascade/render/video_recorder.h"
 #include "cascade/robot/robot_model.h"
@@ -154,7 +155,6 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     std::vector<double> torques(sim.model()->nu);
     const double dt = sim.model()->opt.timestep;
     const long ticks = std::lround(a->seconds / dt);
-    const double min_height = asset.description.termination.min_height * 0.75;
     bool fell = false;
     double fell_at = 0;
     // Speed tracking after the first 2 s: per-step averages at each switch.
@@ -168,8 +168,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     const auto wall0 = std::chrono::steady_clock::now();
     for (long i = 0; i < ticks; ++i) {
       const sim::Measurements& m = sim.Measure();
-      if (sim.Unstable() || m.base_position[2] - sim.world().height()(m.base_position[0], m.base_position[1]) < min_height ||
-          std::abs(m.rpy[0]) > 1.0 || std::abs(m.rpy[1]) > 1.0) {
+      if (eval::HasFallen(sim, m.base_position, m.rpy)) {
         fell = true;
         fell_at = m.time;
         break;

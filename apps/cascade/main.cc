@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   cascade::app::RegisterRun(app, &exit_code);
   cascade::app::RegisterPolicy(app, &exit_code);
   cascade::app::RegisterTrain(app, &exit_code);
+  cascade::app::RegisterEval(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

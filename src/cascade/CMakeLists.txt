@@ -1,6 +1,6 @@
 # One library per part; each links only what it needs, so the dependency graph is the
-# architecture: mj <- robot <- sim <- control; render depends on mj only.
-add_library(cascade_io io/files.cc)
+# architecture: mj <- robot <- sim <- control <- train, eval; render depends on mj only.
+add_library(cascade_io io/files.cc io/plot.cc)
 target_include_directories(cascade_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_io PRIVATE cascade_warnings)
 
@@ -27,3 +27,22 @@ add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc
 target_link_libraries(cascade_train PUBLIC cascade_control cascade_es
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt Threads::Threads cascade_warnings)
 add_subdirectory(es)
+
+# Evaluation: scenarios (data) and running them. The built-in scenarios are the shipped
+# scenarios/*.toml files, compiled in: adding a file there adds a built-in.
+file(GLOB cascade_scenario_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
+set(CASCADE_BUILTIN_SCENARIOS "")
+foreach(file ${cascade_scenario_files})
+  get_filename_component(stem ${file} NAME_WLE)
+  file(READ ${file} text)
+  string(FIND "${text}" ")cascade_scenario\"" clash)
+  if(NOT clash EQUAL -1)
+    message(FATAL_ERROR "${file}: contains the raw string delimiter )cascade_scenario\"")
+  endif()
+  string(APPEND CASCADE_BUILTIN_SCENARIOS "      {\"${stem}\", R\"cascade_scenario(${text})cascade_scenario\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${file})
+endforeach()
+configure_file(eval/builtin_scenarios.cc.in ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc @ONLY)
+
+add_library(cascade_eval eval/scenario.cc eval/evaluation.cc ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc)
+target_link_libraries(cascade_eval PUBLIC cascade_control PRIVATE tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)

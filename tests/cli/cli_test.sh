@@ -6,6 +6,7 @@ cascade="$1"
 case_name="$2"
 out="$(mktemp)"
 scratch="$(mktemp -d)"
+policies="$(cd "$(dirname "$0")/../../policies" && pwd)"
 trap 'rm -rf "$out" "$scratch"' EXIT
 
 run() {  # run <args...>: runs cascade, stdout and stderr into $out, sets $code.
@@ -83,6 +84,51 @@ case "$case_name" in
     run train --resume "$scratch/run"
     expect_code 0
     expect_output 'the run is complete'
+    ;;
+  eval_help)
+    run eval --help
+    expect_code 0
+    expect_output '--scenario'
+    expect_output '--video'
+    expect_output 'summary.json'
+    expect_output '^  forward +constant'
+    ;;
+  eval_list)
+    run eval --list
+    expect_code 0
+    expect_output '^  forward +constant v_x = 0.3 m/s'
+    expect_output '^  speed_profile +Fig. 7'
+    run eval --show forward
+    expect_code 0
+    expect_output '^duration = 20.0$'
+    ;;
+  eval_bad_scenario)
+    printf '[[push]]\nstart = 1\nforce = [1, 2, 3]\nframe = "body"\n' >"$scratch/bad.toml"
+    run eval --policy "$policies/cassie_step_in_place.json" --scenario "$scratch/bad.toml" --out "$scratch/out"
+    expect_code 1
+    expect_output "^cascade: error: $scratch/bad.toml: push\\[0\\]\\.frame: expected \"world\" or \"heading\"$"
+    [ "$(wc -l <"$out")" -eq 1 ] || fail "expected a one-line error"
+    [ ! -e "$scratch/out" ] || fail "a rejected scenario must not create the output folder"
+    run eval --policy "$policies/cassie_step_in_place.json" --scenario no_such --out "$scratch/out"
+    expect_code 1
+    expect_output "no built-in scenario of that name.*speed_profile"
+    run eval --scenario forward --out "$scratch/out"
+    expect_code 1
+    expect_output 'needs --policy'
+    ;;
+  eval_short)
+    printf 'name = "short"\nduration = 3.0\n[[push]]\nstart = 2.5\nduration = 0.1\nforce = [0, 40, 0]\nframe = "heading"\n' \
+      >"$scratch/short.toml"
+    run eval --policy "$policies/cassie_step_in_place.json" --scenario "$scratch/short.toml" --out "$scratch/out"
+    expect_code 0
+    expect_output '^walked 3\.0 s'
+    expect_output 'rmse vx [0-9.]+ m/s'
+    for f in summary.json timeseries.csv steps.csv velocity.png joints.png base.png plots.gp; do
+      [ -s "$scratch/out/$f" ] || fail "no $f"
+    done
+    grep -q '"fell": false' "$scratch/out/summary.json" || fail "summary.json: fell is not false"
+    grep -q '"robot": "cassie"' "$scratch/out/summary.json" || fail "summary.json: robot is not cassie"
+    grep -q '"pushes": 1' "$scratch/out/summary.json" || fail "summary.json: pushes is not 1"
     ;;
   *)
     echo "unknown case '$case_name'"

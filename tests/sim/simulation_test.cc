@@ -366,6 +366,63 @@ TEST(PushTest, EndsAfterItsDuration) {
   EXPECT_EQ(sim.data()->xfrc_applied[6 * base], 0);
 }
 
+// A push can act on any body: the force lands on that body only, and a push on another
+// body afterwards leaves nothing behind on the first.
+TEST(PushTest, ActsOnTheGivenBody) {
+  const World& world = SharedWorld("cassie");
+  Simulation sim(world);
+  const int foot = mj_name2id(sim.model(), mjOBJ_BODY, "left_foot");
+  const int base = sim.index().base_body;
+  ASSERT_GE(foot, 0);
+  EXPECT_EQ(sim.push_body(), base);
+  sim.Push({0, 40, 0}, 0.01, {0, 0, 0}, foot);
+  EXPECT_EQ(sim.push_body(), foot);
+  EXPECT_EQ(sim.push_force()[1], 40);
+  sim.Step();
+  for (int b = 0; b < sim.model()->nbody; ++b) {
+    EXPECT_EQ(sim.data()->xfrc_applied[6 * b + 1], b == foot ? 40 : 0) << "body " << b;
+  }
+  sim.Push({-25, 0, 0}, 0.01);  // Default: the base.
+  sim.Step();
+  EXPECT_EQ(sim.data()->xfrc_applied[6 * foot + 1], 0);
+  EXPECT_EQ(sim.data()->xfrc_applied[6 * base], -25);
+  for (int i = 0; i < 40; ++i) sim.Step();
+  EXPECT_EQ(sim.push_force()[0], 0);
+  EXPECT_EQ(sim.data()->xfrc_applied[6 * base], 0);
+}
+
+// A fixed model mismatch scales masses, inertias, COM offsets and friction exactly, on
+// the simulation's own model; randomization then draws around the mismatched model.
+TEST(SimulationTest, MismatchScalesTheModelDeterministically) {
+  const World& world = SharedWorld("cassie");
+  const mjModel* nominal = world.model();
+  SimOptions options;
+  options.mass_scale = 1.2;
+  options.com_scale = 0.9;
+  options.friction_scale = 0.5;
+  Simulation sim(world, options);
+  ASSERT_NE(sim.model(), nominal);
+  EXPECT_EQ(sim.options().mass_scale, 1.2);
+  for (int b = 1; b < nominal->nbody; ++b) {
+    EXPECT_DOUBLE_EQ(sim.model()->body_mass[b], 1.2 * nominal->body_mass[b]) << b;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_DOUBLE_EQ(sim.model()->body_inertia[3 * b + k], 1.2 * nominal->body_inertia[3 * b + k]) << b;
+      EXPECT_DOUBLE_EQ(sim.model()->body_ipos[3 * b + k], 0.9 * nominal->body_ipos[3 * b + k]) << b;
+    }
+  }
+  for (int g = 0; g < nominal->ngeom; ++g) {
+    EXPECT_DOUBLE_EQ(sim.model()->geom_friction[3 * g], 0.5 * nominal->geom_friction[3 * g]) << g;
+    EXPECT_EQ(sim.model()->geom_friction[3 * g + 1], nominal->geom_friction[3 * g + 1]) << g;
+  }
+  EXPECT_NEAR(mj_getTotalmass(sim.model()), 1.2 * mj_getTotalmass(nominal), 1e-9);
+  // The world's model is untouched, and RestoreNominal keeps the mismatch.
+  EXPECT_EQ(world.model()->body_mass[1], nominal->body_mass[1]);
+  sim.RestoreNominal();
+  EXPECT_DOUBLE_EQ(sim.model()->body_mass[1], 1.2 * nominal->body_mass[1]);
+  Simulation again(world, options);
+  EXPECT_EQ(std::memcmp(again.model()->body_mass, sim.model()->body_mass, sizeof(double) * nominal->nbody), 0);
+}
+
 double Momentum(Simulation& sim, int axis) {
   return sim.index().total_mass * sim.Measure().com_velocity[axis];
 }

@@ -66,13 +66,26 @@ Simulation::Simulation(const World& world, const SimOptions& options)
     : world_(world), options_(options), noise_rng_(options.noise_seed) {
   const bool randomized = options.mass_scale_min != 1 || options.mass_scale_max != 1 ||
                           options.com_scale_min != 1 || options.com_scale_max != 1;
-  if (randomized) {
+  const bool mismatched = options.mass_scale != 1 || options.com_scale != 1 || options.friction_scale != 1;
+  if (randomized || mismatched) {
     own_model_.reset(mj_copyModel(nullptr, world.model()));
     model_ = own_model_.get();
   } else {
     model_ = const_cast<mjModel*>(world.model());  // Never written unless own_model_ is set.
   }
+  if (mismatched) {
+    mjModel* m = own_model_.get();
+    for (int b = 1; b < m->nbody; ++b) {
+      m->body_mass[b] *= options.mass_scale;
+      for (int i = 0; i < 3; ++i) m->body_inertia[3 * b + i] *= options.mass_scale;
+      for (int i = 0; i < 3; ++i) m->body_ipos[3 * b + i] *= options.com_scale;
+    }
+    for (int g = 0; g < m->ngeom; ++g) m->geom_friction[3 * g] *= options.friction_scale;
+  }
+  push_body_ = world.index().base_body;
   data_ = mj::MakeData(model_);
+  // The nominal model of this simulation is the mismatched one: randomization and
+  // RestoreNominal work around it.
   const int nb = model_->nbody;
   nominal_mass_.assign(model_->body_mass, model_->body_mass + nb);
   nominal_inertia_.assign(model_->body_inertia, model_->body_inertia + 3 * nb);
@@ -179,15 +192,22 @@ void Simulation::SetTorques(const double* torques) {
   delay_head_ = oldest;
 }
 
-void Simulation::Push(const Vec3& force, double duration, const Vec3& torque) {
+void Simulation::Push(const Vec3& force, double duration, const Vec3& torque, int body) {
+  // The previous push's body keeps no force when the new one acts elsewhere.
+  for (int i = 0; i < 6; ++i) data_->xfrc_applied[6 * push_body_ + i] = 0;
+  push_body_ = body >= 0 ? body : index().base_body;
   push_force_ = force;
   push_torque_ = torque;
   push_until_ = data_->time + duration;
 }
 
+Vec3 Simulation::push_force() const {
+  return data_->time < push_until_ - 1e-12 ? push_force_ : Vec3{0, 0, 0};
+}
+
 void Simulation::Step() {
   mjData* d = data_.get();
-  double* f = d->xfrc_applied + 6 * index().base_body;
+  double* f = d->xfrc_applied + 6 * push_body_;
   if (d->time < push_until_ - 1e-12) {
     for (int i = 0; i < 3; ++i) {
       f[i] = push_force_[i];

@@ -46,6 +46,11 @@ class World {
 struct SimOptions {
   double mass_scale_min = 1, mass_scale_max = 1;  ///< Link mass factor range.
   double com_scale_min = 1, com_scale_max = 1;    ///< Link COM offset factor range.
+  /// Fixed model mismatch, applied once at construction (deterministic, no draws): every
+  /// link's mass and inertia x mass_scale, every link's COM offset x com_scale, every
+  /// geom's sliding friction x friction_scale (MuJoCo takes the larger friction of a
+  /// contact pair, so scaling all geoms scales every contact). Randomize draws around it.
+  double mass_scale = 1, com_scale = 1, friction_scale = 1;
   int torque_delay_steps = 0;   ///< Commanded torques reach the joints this many steps late.
   double noise_joint_pos = 0;   ///< Std-dev of joint position noise (rad).
   double noise_joint_vel = 0;   ///< Std-dev of joint velocity noise (rad/s).
@@ -110,17 +115,23 @@ class Simulation {
   /// Saves the current state.
   State Save() const;
 
-  /// Draws new link masses and COMs from the option ranges (Table 5), from `seed`.
+  /// Draws new link masses and COMs from the option ranges (Table 5), from `seed`, as
+  /// factors of the (mismatched) nominal model.
   void Randomize(uint64_t seed);
-  /// Returns to the nominal model.
+  /// Returns to the nominal model (with the options' fixed mismatch).
   void RestoreNominal();
 
   /// Sets joint-side torques, one per actuator in MuJoCo order; clipped to the limits and
   /// delayed by `torque_delay_steps`. Allocation-free.
   void SetTorques(const double* torques);
 
-  /// Pushes the base body with a world-frame force (N) at its COM for `duration` s.
-  void Push(const Vec3& force, double duration, const Vec3& torque = {0, 0, 0});
+  /// Pushes a body (a body id of model(); -1: the base) with a world-frame force (N) and
+  /// torque (N m) at its COM for `duration` s from now. A new push replaces a running one.
+  void Push(const Vec3& force, double duration, const Vec3& torque = {0, 0, 0}, int body = -1);
+  /// The push force that the next Step applies (zero when no push is running).
+  Vec3 push_force() const;
+  /// The body the last push acts on.
+  int push_body() const { return push_body_; }
 
   /// Advances one time step.
   void Step();
@@ -135,6 +146,7 @@ class Simulation {
   mjData* data() { return data_.get(); }
   const mjData* data() const { return data_.get(); }
   const World& world() const { return world_; }
+  const SimOptions& options() const { return options_; }
   const robot::RobotIndex& index() const { return world_.index(); }
   const robot::RobotDescription& description() const { return world_.description(); }
   double time() const { return data_->time; }
@@ -150,6 +162,7 @@ class Simulation {
   int delay_head_ = 0;
   Vec3 push_force_{}, push_torque_{};
   double push_until_ = -1;
+  int push_body_ = -1;
   Measurements meas_;
   std::mt19937_64 noise_rng_;
   std::normal_distribution<double> normal_{0, 1};

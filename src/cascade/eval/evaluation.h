@@ -1,0 +1,142 @@
+// Running a scenario with the cascade controller and measuring it (SPEC section 4): one
+// call from a robot, a policy and a Scenario to an EvalResult (summary, a time series and
+// one sample per walking step), and writers for the evaluation folder (summary.json,
+// timeseries.csv, steps.csv, PNG plots). No CLI or rendering types: a video recorder, a
+// report over many scenarios or a push sweep watch or call a run through this header.
+#pragma once
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <string>
+#include <vector>
+
+#include "cascade/control/cascade_controller.h"
+#include "cascade/eval/scenario.h"
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/simulation.h"
+
+namespace cascade::eval {
+
+/// One row of the time series. The robot's state is the true one (the controller reads
+/// it with the scenario's sensor noise); velocities are in the heading frame of the true yaw.
+struct Sample {
+  double t = 0;                  ///< s.
+  sim::Vec3 position{};          ///< Base body, world (m).
+  sim::Vec3 rpy{};               ///< Base roll, pitch, yaw (rad).
+  sim::Vec3 velocity{};          ///< Base velocity, heading frame (m/s).
+  double vbar_x = 0, vbar_y = 0;    ///< The controller's running average velocity (m/s).
+  double step_vx = 0, step_vy = 0;  ///< Per-step average at the last step switch (m/s).
+  control::VelocityCommand command;  ///< The command at t.
+  robot::Side stance = robot::kRight;
+  double phase = 0;              ///< tau of the current step.
+  long steps = 0;                ///< Steps completed (stance switches) so far.
+  sim::Vec3 push_force{};        ///< Push force applied now, world (N).
+  std::vector<double> q;         ///< Per actuator (MuJoCo order): joint angle (rad).
+  std::vector<double> q_ref;     ///< Regulated reference (rad); NaN where torque-regulated.
+  std::vector<double> torque;    ///< Commanded joint-side torque (N m).
+};
+
+/// One stance switch: the per-step average velocity against the command at that moment.
+struct StepSample {
+  double t = 0;                     ///< s.
+  long step = 0;                    ///< 1 for the first switch.
+  double vx = 0, vy = 0;            ///< Per-step average velocity, heading frame (m/s).
+  control::VelocityCommand command;
+  double yaw = 0;                   ///< True base yaw (rad).
+  double yaw_error = 0;             ///< yaw - commanded heading, wrapped to [-pi, pi] (rad).
+  bool tracked = false;             ///< After the tracking start: counts in the errors.
+};
+
+/// The numbers an evaluation is judged by. Errors are NaN when no step switched after the
+/// tracking start (e.g. a fall in the first 2 s).
+struct Summary {
+  std::string robot;
+  std::string scenario;
+  std::string scenario_source;
+  std::string policy;              ///< EvalOptions::policy_path.
+  double duration_s = 0;           ///< The scenario's duration.
+  bool fell = false;
+  double time_survived_s = 0;      ///< The fall time, or the duration (to 1 us).
+  long steps = 0;                  ///< Walking steps completed (stance switches).
+  long policy_queries = 0;
+  long tracked_steps = 0;          ///< Step samples after the tracking start.
+  double tracking_start_s = 0;
+  double vx_rmse = 0, vy_rmse = 0, yaw_rmse = 0;  ///< m/s, m/s, rad.
+  double vx_max_error = 0, vy_max_error = 0, yaw_max_error = 0;
+  double mean_step_duration_s = 0;  ///< Over the completed steps.
+  sim::Vec3 final_position{};       ///< Base, world (m).
+  double distance_m = 0;            ///< Horizontal distance of the base from its start.
+  int pushes = 0;                   ///< Pushes that started.
+  std::string terrain;              ///< sim::DescribeTerrain of the compiled terrain.
+};
+
+/// Everything one run produced.
+struct EvalResult {
+  Summary summary;
+  Scenario scenario;                ///< As run (terrain with its resolved size).
+  std::vector<std::string> joints;  ///< Actuator names, the order of Sample's vectors.
+  std::vector<Sample> samples;      ///< Every sample_period, and the final (or fall) state.
+  std::vector<StepSample> step_samples;
+};
+
+/// Watches a run, e.g. to record a video. Called on the thread that runs the scenario.
+class EvalObserver {
+ public:
+  virtual ~EvalObserver() = default;
+  /// Once, before the first tick; returning false stops the run with `*error`.
+  virtual bool Begin(const sim::Simulation& sim, std::string* error) = 0;
+  /// After every simulation step.
+  virtual void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) = 0;
+};
+
+struct EvalOptions {
+  double sample_period = 0.01;   ///< Time series spacing (s).
+  double tracking_start = 2.0;   ///< Step samples before this time (s) do not count in the errors.
+  std::string policy_path;       ///< Recorded in the summary.
+  EvalObserver* observer = nullptr;  ///< Not owned; may be null.
+};
+
+/// True when the robot fell as `cascade run` judges it: the state is unstable, the base is
+/// lower than 0.75 x termination.min_height above the ground under it, or |roll| or
+/// |pitch| exceeds 1 rad.
+bool HasFallen(const sim::Simulation& sim, const sim::Vec3& base_position, const sim::Vec3& rpy);
+
+/// Runs `scenario` with the cascade controller from the robot's standing keyframe (facing
+/// the initial commanded heading) until the duration ends or the robot falls. `policy`
+/// must fit the robot (control::LoadPolicyForRobot). Fails, with one line, only when the
+/// scenario cannot be set up (terrain, a push body the robot lacks, the observer).
+/// Deterministic: the same inputs give the same result.
+bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, const Scenario& scenario,
+                 const EvalOptions& options, EvalResult* result, std::string* error);
+
+/// summary.json's content: the Summary's fields, in declaration order, plus the scenario as run.
+nlohmann::ordered_json SummaryJson(const EvalResult& result);
+/// timeseries.csv: a header row, then one row per Sample. Columns: t, x, y, z, roll,
+/// pitch, yaw, vx, vy, vz, vbar_x, vbar_y, step_vx, step_vy, vx_cmd, vy_cmd, heading_cmd,
+/// stance (L/R), phase, steps, push_fx, push_fy, push_fz, then per actuator q_NAME,
+/// qref_NAME, u_NAME.
+std::string TimeseriesCsv(const EvalResult& result);
+/// steps.csv: one row per StepSample. Columns: t, step, vx, vy, vx_cmd, vy_cmd,
+/// heading_cmd, yaw, yaw_error, tracked (0/1).
+std::string StepsCsv(const EvalResult& result);
+
+/// The files an evaluation folder holds.
+inline constexpr const char* kSummaryFile = "summary.json";
+inline constexpr const char* kTimeseriesFile = "timeseries.csv";
+inline constexpr const char* kStepsFile = "steps.csv";
+inline constexpr const char* kPlotScriptFile = "plots.gp";
+inline constexpr const char* kVelocityPlot = "velocity.png";
+inline constexpr const char* kJointsPlot = "joints.png";
+inline constexpr const char* kBasePlot = "base.png";
+
+/// Writes summary.json, timeseries.csv and steps.csv into `folder` (created if missing),
+/// each atomically.
+bool WriteEvaluation(const EvalResult& result, const std::string& folder, std::string* error);
+
+/// Writes plots.gp into `folder` (next to the CSVs WriteEvaluation wrote) and draws
+/// velocity.png (commanded vs per-step average v_x, v_y: Fig. 7), joints.png (every
+/// actuated joint's angle and reference) and base.png (height, roll, pitch, yaw against
+/// the commanded heading) with gnuplot.
+bool WritePlots(const EvalResult& result, const std::string& folder, std::string* error);
+
+}  // namespace cascade::eval
