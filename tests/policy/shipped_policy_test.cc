@@ -2,6 +2,7 @@
 // `cascade run` drives it, at the commands its robot was trained for.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -14,13 +15,19 @@
 namespace cascade::control {
 namespace {
 
+// Per-step speed RMS error bounds for the shipped Cassie policy (m/s). Walking backward it
+// still surges and slows with a ~2 s period (0.2-0.26 m/s RMS), hence the wider bound.
+constexpr double kCassieRmseBound = 0.1;
+constexpr double kCassieBackwardRmseBound = 0.3;
+
 struct WalkResult {
   bool fell = false;
   double seconds = 0;
   double max_velocity_error = 0;  // Per-step average against the command, after 2 s.
+  double vx_rmse = 0, vy_rmse = 0;  // The same, RMS over the steps.
 };
 
-WalkResult Walk(const std::string& robot, const std::string& policy_file, double vx, double seconds) {
+WalkResult Walk(const std::string& robot, const std::string& policy_file, double vx, double vy, double seconds) {
   robot::RobotAsset asset = test::LoadAsset(robot);
   std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
   sim::Simulation sim(*world);
@@ -31,10 +38,12 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
                                  &error))
       << error;
   CascadeController controller(sim, p);
-  controller.SetCommand({vx, 0, 0});
+  controller.SetCommand({vx, vy, 0});
   controller.Reset(sim.Measure());
   std::vector<double> torques(sim.model()->nu);
   WalkResult r;
+  double sum_x2 = 0, sum_y2 = 0;
+  long samples = 0;
   const long ticks = std::lround(seconds / sim.model()->opt.timestep);
   for (long i = 0; i < ticks; ++i) {
     const sim::Measurements& m = sim.Measure();
@@ -44,20 +53,41 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
     }
     controller.Compute(m, torques.data());
     if (controller.status().switched && m.time >= 2.0) {
-      r.max_velocity_error = std::max(r.max_velocity_error, std::abs(controller.status().velocity.last_x - vx));
+      const double ex = controller.status().velocity.last_x - vx, ey = controller.status().velocity.last_y - vy;
+      r.max_velocity_error = std::max({r.max_velocity_error, std::abs(ex), std::abs(ey)});
+      sum_x2 += ex * ex;
+      sum_y2 += ey * ey;
+      ++samples;
     }
     sim.SetTorques(torques.data());
     sim.Step();
     r.seconds = sim.time();
+  }
+  if (samples > 0) {
+    r.vx_rmse = std::sqrt(sum_x2 / static_cast<double>(samples));
+    r.vy_rmse = std::sqrt(sum_y2 / static_cast<double>(samples));
   }
   return r;
 }
 
 TEST(ShippedPolicyTest, RabbitWalks) {
   for (double vx : {0.5, 0.8}) {
-    const WalkResult r = Walk("rabbit", "rabbit.json", vx, 10.0);
+    const WalkResult r = Walk("rabbit", "rabbit.json", vx, 0, 10.0);
     EXPECT_FALSE(r.fell) << "vx " << vx << ": fell after " << r.seconds << " s";
     EXPECT_LT(r.max_velocity_error, 0.2) << "vx " << vx;
+  }
+}
+
+// The command matrix of the training issue, 10 s each (the closing note quotes 20 s runs).
+TEST(ShippedPolicyTest, CassieWalksAndTracksEveryCommand) {
+  for (double vx : {-0.3, 0.0, 0.3, 0.6}) {
+    for (double vy : {-0.2, 0.0, 0.2}) {
+      const WalkResult r = Walk("cassie", "cassie.json", vx, vy, 10.0);
+      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
+      const double bound = vx < 0 ? kCassieBackwardRmseBound : kCassieRmseBound;
+      EXPECT_LT(r.vx_rmse, bound) << "vx " << vx << " vy " << vy;
+      EXPECT_LT(r.vy_rmse, bound) << "vx " << vx << " vy " << vy;
+    }
   }
 }
 
