@@ -45,6 +45,7 @@ add_test(NAME policy.inference_standalone
          COMMAND inference_standalone ${PROJECT_SOURCE_DIR}/policies/cassie_step_in_place.json)
 set_tests_properties(policy.inference_standalone PROPERTIES LABELS policy TIMEOUT 60)
 cascade_gtest(files_test io io/files_test.cc LIBS cascade_io)
+cascade_gtest(html_test io io/html_test.cc LIBS cascade_io)
 cascade_gtest(evolution_strategy_test es es/evolution_strategy_test.cc LIBS cascade_es)
 cascade_gtest(trainer_test train train/trainer_test.cc LIBS cascade_train cascade_io)
 cascade_gtest(reward_test train train/reward_test.cc LIBS cascade_train)
@@ -63,6 +64,16 @@ foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 endforeach()
+foreach(case report_help report_bad_args)
+  add_test(NAME cli.${case} COMMAND bash ${cli_script} $<TARGET_FILE:cascade> ${case})
+  set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
+                       ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
+endforeach()
+# `cascade report --quick` end to end, video included: about 25 s on 2 busy cores; not
+# labelled slow, so CI and `ctest -LE slow` run it. The timeout leaves room for a loaded machine.
+add_test(NAME cli.report_quick COMMAND bash ${cli_script} $<TARGET_FILE:cascade> report_quick)
+set_tests_properties(cli.report_quick PROPERTIES LABELS cli TIMEOUT 180
+                     ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 
 # The shipped, trained policies walk (a short real simulation each).
 cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_control)
@@ -72,3 +83,7 @@ cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS casc
 cascade_gtest(scenario_test eval eval/scenario_test.cc LIBS cascade_eval)
 target_compile_definitions(scenario_test PRIVATE CASCADE_TEST_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 cascade_gtest(evaluation_test eval eval/evaluation_test.cc TIMEOUT 300 LIBS cascade_eval fmt::fmt)
+# The Section VI suites (batch runner, push sweep, slopes, rough, limit cycles, learning
+# curve) and the report folder (self-contained HTML, report.json): tiny real runs.
+cascade_gtest(suites_test eval eval/suites_test.cc TIMEOUT 300 LIBS cascade_eval fmt::fmt)
+cascade_gtest(report_test eval eval/report_test.cc TIMEOUT 300 LIBS cascade_eval cascade_io)

@@ -23,6 +23,7 @@ void RegisterRun(CLI::App& app, int* exit_code);
 void RegisterPolicy(CLI::App& app, int* exit_code);
 void RegisterTrain(CLI::App& app, int* exit_code);
 void RegisterEval(CLI::App& app, int* exit_code);
+void RegisterReport(CLI::App& app, int* exit_code);
 
 /// The process's own command line, kept so a subcommand can re-run itself under xvfb-run.
 void SetCommandLine(int argc, char** argv);

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   cascade::app::RegisterPolicy(app, &exit_code);
   cascade::app::RegisterTrain(app, &exit_code);
   cascade::app::RegisterEval(app, &exit_code);
+  cascade::app::RegisterReport(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,6 @@
 # One library per part; each links only what it needs, so the dependency graph is the
 # architecture: mj <- robot <- sim <- control <- train, eval; render depends on mj only.
-add_library(cascade_io io/files.cc io/plot.cc)
+add_library(cascade_io io/files.cc io/plot.cc io/html.cc)
 target_include_directories(cascade_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_io PRIVATE cascade_warnings)
 
@@ -44,5 +44,8 @@ foreach(file ${cascade_scenario_files})
 endforeach()
 configure_file(eval/builtin_scenarios.cc.in ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc @ONLY)
 
-add_library(cascade_eval eval/scenario.cc eval/evaluation.cc ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc)
-target_link_libraries(cascade_eval PUBLIC cascade_control PRIVATE tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)
+# The suites of Section VI run their sweeps on a thread pool; the report writes them out.
+add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/suites.cc eval/report.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc)
+target_link_libraries(cascade_eval PUBLIC cascade_control
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt Threads::Threads cascade_warnings)

@@ -130,6 +130,55 @@ case "$case_name" in
     grep -q '"robot": "cassie"' "$scratch/out/summary.json" || fail "summary.json: robot is not cassie"
     grep -q '"pushes": 1' "$scratch/out/summary.json" || fail "summary.json: pushes is not 1"
     ;;
+  report_help)
+    run report --help
+    expect_code 0
+    expect_output '--quick'
+    expect_output '--threads'
+    expect_output '--progress'
+    expect_output 'report.html'
+    ;;
+  report_bad_args)
+    run report --out "$scratch/r"
+    expect_code 1
+    expect_output '^cascade: error: report needs --policy and --out'
+    run report --policy "$policies/cassie_step_in_place.json" --out "$scratch/r" --progress "$scratch/none.csv"
+    expect_code 1
+    expect_output "^cascade: error: --progress $scratch/none.csv: no such file$"
+    [ "$(wc -l <"$out")" -eq 1 ] || fail "expected a one-line error"
+    printf 'update,episodes\n1,2\n' >"$scratch/bad.csv"
+    run report --policy "$policies/cassie_step_in_place.json" --out "$scratch/r" --progress "$scratch/bad.csv" --no-video
+    expect_code 1
+    expect_output "^cascade: error: $scratch/bad.csv:1: no column 'sim_steps'"
+    run report --policy "$scratch/none.json" --out "$scratch/r" --no-video
+    expect_code 1
+    expect_output 'none.json'
+    ;;
+  report_quick)
+    # The whole report, shrunk: every section, its plots and the walk video in one page.
+    run report --policy "$policies/cassie_step_in_place.json" --out "$scratch/r" --quick --threads 2
+    expect_code 0
+    expect_output '^push recovery +[0-9]+/24 survived'
+    expect_output '^slopes +[0-9]/5 walked'
+    expect_output '^speed tracking +speed_profile: vx rmse [0-9.]+ m/s'
+    expect_output '^learning curve +skipped: no training progress.csv'
+    expect_output '^report +.*/r/report.html'
+    html="$scratch/r/report.html"
+    for id in glance contents video speed cycle push slopes rough curve files; do
+      grep -q "id=\"$id\"" "$html" || fail "report.html has no section $id"
+    done
+    images=$(grep -o 'src="data:image/png;base64,iVBORw0KGgo' "$html" | wc -l)
+    [ "$images" -eq 5 ] || fail "report.html embeds $images PNG plots, expected 5"
+    grep -q 'src="data:video/mp4;base64,' "$html" || fail "report.html embeds no video"
+    [ -s "$scratch/r/walk.mp4" ] || fail "no walk.mp4"
+    for f in report.json push_recovery/push_grid.csv push_recovery/push_recovery.png slopes/slopes.csv \
+             slopes/slopes.png rough_terrain/rough_terrain.png limit_cycle/phase_portraits.png \
+             speed_tracking/velocity.png speed_tracking/summary.json; do
+      [ -s "$scratch/r/$f" ] || fail "no $f"
+    done
+    grep -q '"format": "cascade-report"' "$scratch/r/report.json" || fail "report.json: no format"
+    grep -q '"quick": true' "$scratch/r/report.json" || fail "report.json: quick is not true"
+    ;;
   *)
     echo "unknown case '$case_name'"
     exit 2

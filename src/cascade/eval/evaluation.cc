@@ -59,7 +59,11 @@ Sample MakeSample(const sim::Simulation& sim, const Truth& truth, const control:
   out.push_force = sim.push_force();
   const std::vector<robot::ActuatorIndex>& actuators = sim.index().actuators;
   out.q.resize(actuators.size());
-  for (size_t a = 0; a < actuators.size(); ++a) out.q[a] = sim.data()->qpos[actuators[a].qpos];
+  out.qd.resize(actuators.size());
+  for (size_t a = 0; a < actuators.size(); ++a) {
+    out.q[a] = sim.data()->qpos[actuators[a].qpos];
+    out.qd[a] = sim.data()->qvel[actuators[a].dof];
+  }
   out.q_ref = controller.reference();
   out.torque = torques;
   return out;

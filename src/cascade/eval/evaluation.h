@@ -32,6 +32,7 @@ struct Sample {
   long steps = 0;                ///< Steps completed (stance switches) so far.
   sim::Vec3 push_force{};        ///< Push force applied now, world (N).
   std::vector<double> q;         ///< Per actuator (MuJoCo order): joint angle (rad).
+  std::vector<double> qd;        ///< Joint velocity (rad/s), for phase portraits; not in timeseries.csv.
   std::vector<double> q_ref;     ///< Regulated reference (rad); NaN where torque-regulated.
   std::vector<double> torque;    ///< Commanded joint-side torque (N m).
 };

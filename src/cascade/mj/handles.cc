@@ -3,6 +3,7 @@
 #include <array>
 #include <cstring>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 namespace cascade::mj {
@@ -37,6 +38,11 @@ LoadResult LoadXmlString(const std::string& xml, const std::string& name) {
   const int index = mj_findFileVFS(vfs.get(), kVirtualName);
   std::memcpy(vfs->filedata[index], xml.data(), xml.size());
   std::array<char, 1024> error{};
+  // One compile at a time: MuJoCo 2.2.2's XML loader keeps process-wide state (the last
+  // parsed model, kept for mj_saveLastXML), and evaluation sweeps compile a world per run
+  // on several threads. Compiling is a small part of any run, so nothing is lost.
+  static std::mutex compile_mutex;
+  const std::lock_guard<std::mutex> lock(compile_mutex);
   ModelPtr model(mj_loadXML(kVirtualName, vfs.get(), error.data(), static_cast<int>(error.size())));
   if (!model) return {nullptr, name + ": " + FirstLine(error.data())};
   if (error[0] != '\0') return {nullptr, name + ": MuJoCo warning: " + FirstLine(error.data())};

@@ -1,0 +1,262 @@
+// Subcommand report: every experiment of the paper's Section VI on one policy (speed
+// tracking, limit cycles, push recovery, slopes, rough terrain, the learning curve), as
+// one self-contained HTML page with report.json and a folder per suite.
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "cascade/control/motion_policy.h"
+#include "cascade/eval/report.h"
+#include "cascade/render/video_recorder.h"
+#include "cascade/robot/robot_model.h"
+#include "commands.h"
+
+namespace cascade::app {
+namespace {
+
+struct ReportArgs {
+  std::string policy;
+  std::string out;
+  std::string robot;
+  std::string progress;
+  int threads = 0;
+  double vx = 0.3;
+  bool quick = false;
+  bool no_video = false;
+};
+
+std::string Duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
+  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
+  return fmt::format("{}s", s);
+}
+
+// Records the limit-cycle walk for the report, from a camera that follows the base.
+class WalkVideo : public eval::EvalObserver {
+ public:
+  WalkVideo(std::string path, bool small) : path_(std::move(path)), small_(small) {}
+
+  bool Begin(const sim::Simulation& sim, std::string* error) override {
+    render::VideoOptions options;
+    options.path = path_;
+    options.track_body = sim.description().base_body;
+    if (small_) {  // --quick: a quarter of the pixels and half the frames render ~8x faster.
+      options.width = 640;
+      options.height = 360;
+      options.fps = 15;
+    }
+    video_ = render::VideoRecorder::Open(sim.model(), options, error);
+    if (!video_) *error += " (pass --no-video to report without the video)";
+    return video_ != nullptr;
+  }
+
+  void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) override {
+    if (!video_->FrameDue(sim.time())) return;
+    const control::ControllerStatus& s = controller.status();
+    const control::VelocityCommand& c = controller.command();
+    video_->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s  step {}", sim.description().name, sim.time(), s.steps),
+                                  fmt::format("cmd vx {:+.2f} vy {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx,
+                                              c.vy, s.velocity.last_x, s.velocity.last_y)});
+  }
+
+  render::VideoRecorder* video() { return video_.get(); }
+
+ private:
+  std::string path_;
+  bool small_;
+  std::unique_ptr<render::VideoRecorder> video_;
+};
+
+// "[#####.....] 12/97 runs, 1m05s, ETA 2m10s": one updating line on a terminal, else a
+// line at every tenth of the batch (logs, CI).
+class BatchPrinter {
+ public:
+  explicit BatchPrinter(bool tty) : tty_(tty) {}
+
+  void operator()(const eval::BatchProgress& p) {
+    const std::string text = fmt::format("{}/{} runs, {} elapsed, ETA {} (last: {})", p.done, p.total,
+                                         Duration(p.elapsed_s), Duration(p.eta_s), p.label);
+    if (tty_) {
+      constexpr int kWidth = 20;
+      const int filled = p.total > 0 ? kWidth * p.done / p.total : kWidth;
+      fmt::print(stderr, "\r[{}{}] {}\x1b[K", std::string(static_cast<size_t>(filled), '#'),
+                 std::string(static_cast<size_t>(kWidth - filled), '.'), text);
+      if (p.done == p.total) fmt::print(stderr, "\n");
+    } else {
+      const int tenth = std::max(1, p.total / 10);
+      if (p.done % tenth == 0 || p.done == p.total) fmt::print(stderr, "  {}\n", text);
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  bool tty_;
+};
+
+std::string Number(double x, int digits) { return std::isfinite(x) ? fmt::format("{:.{}f}", x, digits) : "n/a"; }
+
+void PrintHeadlines(const eval::ReportResults& r) {
+  const eval::Summary& sp = r.speed.run.summary;
+  fmt::print("speed tracking   {}: vx rmse {} m/s, vy rmse {} m/s{}\n", sp.scenario, Number(r.speed.vx_rmse, 3),
+             Number(r.speed.vy_rmse, 3), sp.fell ? fmt::format(" (FELL at {:.2f} s)", sp.time_survived_s) : "");
+  const eval::Summary& cy = r.cycle.run.summary;
+  double spread = NAN;
+  for (const eval::JointCycle& j : r.cycle.joints) {
+    if (std::isfinite(j.section_q_std) && !(j.section_q_std <= spread)) spread = j.section_q_std;
+  }
+  fmt::print("limit cycle      {:.1f} s of {:g} s at vx {:g}; largest Poincare spread of q {} rad\n",
+             cy.time_survived_s, cy.duration_s, r.config.cycle.vx, Number(spread, 4));
+  std::string limits;
+  for (size_t d = 0; d < r.push.directions_deg.size(); ++d) {
+    limits += fmt::format("{}{} {:g}", d ? ", " : "", eval::DirectionName(r.push.directions_deg[d]),
+                          r.push.max_survived_impulse_ns[d]);
+  }
+  fmt::print("push recovery    {}/{} survived{}; largest survived impulse (N s): {}\n", r.push.survived,
+             r.push.cells_total, r.push.baseline.fell ? " (the walk without a push FELL)" : "", limits);
+  fmt::print("slopes           {}/{} walked; every angle up to {:g} deg up and {:g} deg down\n", r.slopes.survived,
+             r.slopes.runs.size(), r.slopes.max_up_deg, r.slopes.max_down_deg);
+  std::string rough;
+  for (const eval::TerrainRun& t : r.rough.runs) {
+    rough += fmt::format("{}{}: {}", rough.empty() ? "" : ", ", t.label,
+                         t.survived ? "vx rmse " + Number(t.summary.vx_rmse, 3) : std::string("fell"));
+  }
+  fmt::print("rough terrain    {}/{} walked; {}\n", r.rough.survived, r.rough.runs.size(), rough);
+  if (r.have_curve) {
+    const eval::LearningCurveSummary s = eval::SummarizeLearningCurve(r.curve);
+    fmt::print("learning curve   {} updates; best eval return {} at update {:g}\n", s.updates,
+               Number(s.best_eval_return, 1), s.best_eval_update);
+  } else {
+    fmt::print("learning curve   skipped: {}\n", r.curve_note);
+  }
+}
+
+}  // namespace
+
+void RegisterReport(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("report", "Run every Section VI experiment on a policy and write one self-contained "
+                                           "HTML report (plots, tables, video) plus report.json");
+  auto a = std::make_shared<ReportArgs>();
+  cmd->add_option("--policy", a->policy, "Policy file (JSON)");
+  cmd->add_option("--out", a->out, "Folder to write the report into (created; files in it are replaced)");
+  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  cmd->add_option("--threads", a->threads, "Simulation threads (default: one per hardware thread); results do not "
+                                           "depend on it")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--vx", a->vx, "Constant forward command (m/s) of the limit cycle, push and terrain walks")
+      ->capture_default_str();
+  cmd->add_option("--progress", a->progress, "Training progress.csv for the learning curve (default: the policy "
+                                             "metadata's \"progress\", <stem>_progress.csv next to the policy, or a "
+                                             "run folder's progress.csv)");
+  cmd->add_flag("--quick", a->quick, "Shrunk sweeps and short runs (3 forces, slopes 0/5/10 deg, 2 rough terrains, "
+                                     "3-12 s runs; for tests and CI)");
+  cmd->add_flag("--no-video", a->no_video, "Do not record walk.mp4 (no display or xvfb-run needed)");
+  cmd->footer(
+      "Writes into OUT: report.html (self-contained: PNG plots and the walk video embedded), report.json (every "
+      "number), walk.mp4, and one folder per experiment with its CSVs, gnuplot scripts and PNGs: speed_tracking/ "
+      "(Fig. 7: the speed_profile scenario), limit_cycle/ (Fig. 8: phase portraits of every actuated joint at a "
+      "constant command), push_recovery/ (Figs. 11-12: 8 directions x forces of 0.1 s on the pelvis, survival "
+      "grid and largest survived impulse), slopes/ (VI-B-3: 0-11 deg up and down), rough_terrain/ (Fig. 14: speed "
+      "tracking on rough ground), learning_curve/ (Fig. 6, when the policy's training progress.csv is found).\n"
+      "A full report of Cassie takes a few minutes on 2 cores; --quick well under a minute.\n"
+      "Exit code: 0 report written (whatever the robot did), 1 bad input or a file that cannot be written.");
+  cmd->callback([a, exit_code] {
+    *exit_code = kError;
+    std::string error;
+    if (a->policy.empty() || a->out.empty()) {
+      PrintError("report needs --policy and --out (see 'cascade report --help')");
+      return;
+    }
+    if (!std::isfinite(a->vx)) {
+      PrintError(fmt::format("--vx {}: must be a finite speed in m/s", a->vx));
+      return;
+    }
+    if (!a->progress.empty() && !std::filesystem::is_regular_file(a->progress)) {
+      PrintError("--progress " + a->progress + ": no such file");
+      return;
+    }
+    // Before any work: without a display this re-runs the whole command under xvfb-run.
+    if (!a->no_video && !EnsureDisplayForVideo()) return;
+    std::string robot_name = a->robot;
+    if (robot_name.empty()) {
+      policy::Policy peek;
+      if (!policy::LoadPolicyFile(a->policy, &peek, &error)) {
+        PrintError(error);
+        return;
+      }
+      robot_name = peek.robot;
+    }
+    robot::RobotAsset asset;
+    policy::Policy policy;
+    if (!robot::LoadRobot(robot_name, &asset, &error) ||
+        !control::LoadPolicyForRobot(a->policy, asset.description, &policy, &error)) {
+      PrintError(error);
+      return;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(a->out, ec);
+    if (ec || !std::filesystem::is_directory(a->out, ec)) {
+      PrintError(a->out + ": cannot create the folder" + (ec ? " (" + ec.message() + ")" : std::string()));
+      return;
+    }
+
+    eval::ReportConfig config = a->quick ? eval::QuickReportConfig(a->vx) : eval::FullReportConfig(a->vx);
+    config.policy_path = a->policy;
+    config.progress_csv = a->progress;
+    const std::string video_path = a->out + "/" + eval::kWalkVideo;
+    std::unique_ptr<WalkVideo> video;
+    if (!a->no_video) video = std::make_unique<WalkVideo>(video_path, a->quick);
+    BatchPrinter printer(::isatty(STDERR_FILENO) != 0);
+    eval::ReportHooks hooks;
+    hooks.log = [](const std::string& line) {
+      fmt::print(stderr, "{}\n", line);
+      std::fflush(stderr);
+    };
+    hooks.progress = std::ref(printer);
+    hooks.walk_observer = video.get();
+    fmt::print(stderr, "{} report of {} ({}) into {}\n", a->quick ? "quick" : "full", asset.description.name,
+               a->policy, a->out);
+
+    const auto wall0 = std::chrono::steady_clock::now();
+    eval::ReportResults results;
+    if (!eval::RunReport(asset, policy, config, a->threads, hooks, &results, &error)) {
+      PrintError(error);
+      return;
+    }
+    eval::ReportExtras extras;
+    extras.generator = std::string("cascade ") + CASCADE_VERSION;
+    if (video) {
+      // A video that cannot be encoded leaves the report without it, not without the numbers.
+      if (video->video()->Finish(&error)) {
+        extras.video_path = video_path;
+      } else {
+        fmt::print(stderr, "cascade: warning: no video: {}\n", error);
+        extras.video_note = error;
+      }
+    } else {
+      extras.video_note = "not recorded (--no-video)";
+    }
+    fmt::print(stderr, "writing {}/{} and the suite folders...\n", a->out, eval::kReportHtml);
+    std::vector<std::string> warnings;
+    if (!eval::WriteReport(results, a->out, extras, &warnings, &error)) {
+      PrintError(error);
+      return;
+    }
+    for (const std::string& w : warnings) fmt::print(stderr, "cascade: warning: {}\n", w);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+    PrintHeadlines(results);
+    const std::string html = a->out + "/" + eval::kReportHtml;
+    const auto bytes = std::filesystem::file_size(html, ec);
+    fmt::print("report           {} ({:.1f} MB), {}/{}{} ({} wall)\n", html, static_cast<double>(ec ? 0 : bytes) / 1e6,
+               a->out, eval::kReportJson, extras.video_path.empty() ? "" : ", " + extras.video_path, Duration(wall));
+    *exit_code = kOk;
+  });
+}
+
+}  // namespace cascade::app

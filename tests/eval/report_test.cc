@@ -1,0 +1,273 @@
+// Tests for the evaluation report: a tiny but real report of the shipped Cassie policy
+// has every section with its numbers and embedded plots, report.json has every number,
+// every file the page lists exists, the learning curve comes from the file given, and the
+// content does not depend on the thread count. The CLI's `cascade report --quick` with
+// its video is tests/cli/cli_test.sh's report_quick.
+#include "cascade/eval/report.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cascade/control/motion_policy.h"
+#include "cascade/io/html.h"
+#include "support/robots.h"
+
+namespace cascade::eval {
+namespace {
+
+const robot::RobotAsset& Cassie() {
+  static const robot::RobotAsset asset = test::LoadAsset("cassie");
+  return asset;
+}
+
+const std::string kPoliciesDir = CASCADE_TEST_POLICIES_DIR;
+const std::string kPolicyPath = kPoliciesDir + "/cassie_step_in_place.json";
+
+const policy::Policy& StepInPlace() {
+  static const policy::Policy policy = [] {
+    policy::Policy p;
+    std::string error;
+    EXPECT_TRUE(control::LoadPolicyForRobot(kPolicyPath, Cassie().description, &p, &error)) << error;
+    return p;
+  }();
+  return policy;
+}
+
+// A report with every suite, each as small as still means something: a few seconds of
+// simulation in all.
+ReportConfig TinyConfig() {
+  ReportConfig c = QuickReportConfig(0.1);
+  c.policy_path = kPolicyPath;
+  c.speed.max_duration = 2.5;
+  c.cycle.duration = 2.5;
+  c.cycle.skip = 1;
+  c.push.settle = 1;
+  c.push.observe = 0.5;
+  c.push.directions = 2;
+  c.push.magnitudes = {20, 4000};
+  c.slopes.degrees = {0, 3};
+  c.slopes.duration = 1;
+  c.rough.amplitudes = {0.02};
+  c.rough.duration = 1;
+  return c;
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
+TEST(ReportConfigTest, QuickShrinksTheSweeps) {
+  const ReportConfig full = FullReportConfig(0.4), quick = QuickReportConfig(0.4);
+  EXPECT_FALSE(full.quick);
+  EXPECT_TRUE(quick.quick);
+  for (const ReportConfig* c : {&full, &quick}) {
+    EXPECT_EQ(c->cycle.vx, 0.4);
+    EXPECT_EQ(c->push.vx, 0.4);
+    EXPECT_EQ(c->slopes.vx, 0.4);
+    EXPECT_EQ(c->rough.vx, 0.4);
+    EXPECT_EQ(c->push.directions, 8);
+    EXPECT_EQ(c->push.push_duration, 0.1);
+    EXPECT_EQ(c->speed.scenario, "speed_profile");
+  }
+  EXPECT_EQ(full.push.magnitudes.size(), 10u);
+  EXPECT_EQ(full.slopes.degrees.size(), 23u);  // 0 and 1..11 up and down.
+  EXPECT_EQ(full.cycle.duration, 20);
+  EXPECT_EQ(quick.push.magnitudes.size(), 3u);
+  EXPECT_EQ(quick.slopes.degrees, (std::vector<double>{0, 5, 10, -5, -10}));
+  EXPECT_LT(quick.cycle.duration, full.cycle.duration);
+  EXPECT_LT(quick.slopes.duration, full.slopes.duration);
+}
+
+class ReportTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ReportConfig config = TinyConfig();
+    config.progress_csv = kPoliciesDir + "/rabbit_progress.csv";  // Any progress.csv will do.
+    std::vector<std::string> lines;
+    ReportHooks hooks;
+    hooks.log = [&](const std::string& line) { lines.push_back(line); };
+    std::string error;
+    results_ = new ReportResults;
+    ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), config, 2, hooks, results_, &error)) << error;
+    ASSERT_GE(lines.size(), 3u) << "the report says what it is doing";
+  }
+  static void TearDownTestSuite() {
+    delete results_;
+    results_ = nullptr;
+  }
+  static ReportResults* results_;
+};
+ReportResults* ReportTest::results_ = nullptr;
+
+TEST_F(ReportTest, RunsEverySuite) {
+  const ReportResults& r = *results_;
+  EXPECT_EQ(r.robot, "cassie");
+  EXPECT_EQ(r.speed.run.summary.scenario, "speed_profile");
+  EXPECT_EQ(r.speed.run.summary.duration_s, 2.5);
+  EXPECT_FALSE(r.speed.run.samples.empty()) << "the Fig. 7 plot needs the time series";
+  EXPECT_EQ(r.cycle.joints.size(), 10u);
+  ASSERT_EQ(r.push.cells.size(), 2u);
+  EXPECT_EQ(r.push.cells[0].size(), 2u);
+  EXPECT_TRUE(r.push.cells[0][0].survived);
+  EXPECT_FALSE(r.push.cells[0][1].survived);
+  EXPECT_EQ(r.slopes.runs.size(), 2u);
+  EXPECT_EQ(r.rough.runs.size(), 1u);
+  ASSERT_TRUE(r.have_curve);
+  EXPECT_EQ(r.curve.update.size(), 1813u);
+}
+
+// The page is one file with everything in it: every section, the numbers, the plots as
+// data URIs, and no reference to a file it would need to display.
+TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
+  test::TempDir dir;
+  const std::string out = dir / "report";
+  // Any bytes stand in for the video here; the CLI test records a real one.
+  const std::string video = dir / "walk.mp4";
+  test::WriteText(video, std::string("\0\0\0\x18" "ftypmp42 fake video", 23));
+  ReportExtras extras;
+  extras.video_path = video;
+  extras.generator = "cascade test";
+  std::vector<std::string> warnings;
+  std::string error;
+  ASSERT_TRUE(WriteReport(*results_, out, extras, &warnings, &error)) << error;
+  EXPECT_TRUE(warnings.empty()) << warnings.front();
+
+  const std::string html = test::ReadText(out + "/" + kReportHtml);
+  for (const char* id :
+       {"glance", "contents", "video", "speed", "cycle", "push", "slopes", "rough", "curve", "files"}) {
+    EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
+    if (std::string(id) != "glance" && std::string(id) != "contents") {
+      EXPECT_NE(html.find(std::string("href=\"#") + id + "\""), std::string::npos) << "contents links " << id;
+    }
+  }
+  for (const char* title : {"Speed tracking (Fig. 7)", "Limit cycles (Fig. 8)", "Push recovery (Figs. 11-12)",
+                            "Slopes (VI-B-3)", "Rough terrain (Fig. 14)", "Learning curve (Fig. 6)"}) {
+    EXPECT_NE(html.find(title), std::string::npos) << title;
+  }
+  EXPECT_NE(html.find("<h1>Evaluation report: cassie</h1>"), std::string::npos);
+  EXPECT_NE(html.find(io::HtmlEscape(kPolicyPath)), std::string::npos);
+  // Six plots: velocity (Fig. 7), phase portraits, push grid, slopes, rough, learning curve.
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 6u);
+  EXPECT_NE(html.find("src=\"data:video/mp4;base64," + io::Base64Encode(test::ReadText(video)) + "\""),
+            std::string::npos);
+  EXPECT_EQ(Count(html, "<table>"), 8u);  // At a glance, speed, limit cycle (2), push, slopes, rough, curve.
+  // Nothing is loaded from elsewhere: every src is a data URI. (Found by hand: std::regex
+  // recurses per character and overflows the stack on a megabyte of base64.)
+  for (size_t at = html.find("src=\""); at != std::string::npos; at = html.find("src=\"", at + 1)) {
+    EXPECT_EQ(html.compare(at + 5, 5, "data:"), 0) << html.substr(at, 60);
+  }
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  // The push table shows each cell.
+  EXPECT_NE(html.find("<td class=\"ok\">ok</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td class=\"fell\">fell "), std::string::npos);
+
+  const nlohmann::json j = nlohmann::json::parse(test::ReadText(out + "/" + kReportJson));
+  EXPECT_EQ(j["format"], "cascade-report");
+  EXPECT_EQ(j["robot"], "cassie");
+  EXPECT_EQ(j["policy"], kPolicyPath);
+  for (const char* key : {"speed_tracking", "limit_cycle", "push_recovery", "slopes", "rough_terrain",
+                          "learning_curve", "video"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["speed_tracking"]["summary"]["scenario"], "speed_profile");
+  EXPECT_EQ(j["limit_cycle"]["joints"].size(), 10u);
+  EXPECT_EQ(j["push_recovery"]["directions"].size(), 2u);
+  EXPECT_EQ(j["push_recovery"]["directions"][0]["cells"].size(), 2u);
+  EXPECT_EQ(j["push_recovery"]["directions"][1]["direction"], "backward");
+  EXPECT_EQ(j["push_recovery"]["body"], "pelvis");
+  EXPECT_EQ(j["push_recovery"]["directions"][0]["max_survived_impulse_ns"], 2.0);
+  EXPECT_EQ(j["slopes"]["runs"].size(), 2u);
+  EXPECT_EQ(j["slopes"]["runs"][1]["degrees"], 3.0);
+  EXPECT_EQ(j["rough_terrain"]["runs"][0]["amplitude_m"], 0.02);
+  EXPECT_EQ(j["learning_curve"]["updates"], 1813);
+  EXPECT_EQ(j["video"]["file"], kWalkVideo);
+
+  // Every file the page lists is there.
+  const std::string files = html.substr(html.find("<h2 id=\"files\">"));
+  const std::regex item("<li><code>([a-z_]+/)</code>: ([^<]*)</li>");
+  int folders = 0;
+  for (auto it = std::sregex_iterator(files.begin(), files.end(), item); it != std::sregex_iterator(); ++it) {
+    ++folders;
+    std::stringstream names((*it)[2].str());
+    for (std::string name; std::getline(names, name, ',');) {
+      if (name.front() == ' ') name.erase(0, 1);
+      EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + (*it)[1].str() + name)) << (*it)[1].str() + name;
+    }
+  }
+  EXPECT_EQ(folders, 6);
+  for (const char* file : {"push_recovery/push_grid.csv", "push_recovery/push_limits.csv", "slopes/slopes.csv",
+                           "rough_terrain/rough_terrain.csv", "limit_cycle/limit_cycle.csv",
+                           "learning_curve/learning_curve.csv", "speed_tracking/summary.json"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + file)) << file;
+  }
+  // No leftovers of the atomic writes.
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+    EXPECT_EQ(name.find(".part"), std::string::npos) << name;
+  }
+}
+
+TEST_F(ReportTest, SaysWhatIsMissing) {
+  ReportResults r = *results_;
+  r.have_curve = false;
+  r.curve_note = "no training progress.csv found for this policy";
+  test::TempDir dir;
+  ReportExtras extras;
+  extras.video_note = "not recorded (--no-video)";
+  std::vector<std::string> warnings;
+  std::string error;
+  ASSERT_TRUE(WriteReport(r, dir / "r", extras, &warnings, &error)) << error;
+  const std::string html = test::ReadText(dir / "r/report.html");
+  EXPECT_NE(html.find("no video: not recorded (--no-video)"), std::string::npos);
+  EXPECT_NE(html.find("skipped: no training progress.csv found for this policy"), std::string::npos);
+  EXPECT_EQ(Count(html, "data:image/png;base64,"), 5u);
+  EXPECT_EQ(html.find("data:video/mp4"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "r/learning_curve"));
+  const nlohmann::json j = nlohmann::json::parse(test::ReadText(dir / "r/report.json"));
+  EXPECT_EQ(j["learning_curve"]["skipped"], true);
+  EXPECT_EQ(j["video"]["skipped"], true);
+}
+
+// Reproducible: the same inputs give the same report, whatever the thread count.
+TEST_F(ReportTest, DoesNotDependOnTheThreadCount) {
+  ReportConfig config = TinyConfig();
+  config.progress_csv = kPoliciesDir + "/rabbit_progress.csv";
+  ReportResults one;
+  std::string error;
+  ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), config, 1, {}, &one, &error)) << error;
+  EXPECT_EQ(ReportJson(one, {}).dump(), ReportJson(*results_, {}).dump());
+}
+
+TEST(ReportErrorsTest, RejectsBadInputBeforeRunning) {
+  ReportConfig config = TinyConfig();
+  ReportResults r;
+  std::string error;
+  int logged = 0;
+  ReportHooks hooks;
+  hooks.log = [&](const std::string&) { ++logged; };
+  config.push.magnitudes = {};
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  EXPECT_EQ(error, "push sweep: no force magnitudes");
+  EXPECT_EQ(logged, 0) << "nothing ran";
+
+  // An explicit progress file must be readable; the error names it.
+  config = TinyConfig();
+  test::TempDir dir;
+  test::WriteText(dir / "bad.csv", "update,episodes\n1,2\n");
+  config.progress_csv = dir / "bad.csv";
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  EXPECT_EQ(error, (dir / "bad.csv") + ":1: no column 'sim_steps' (not a cascade train progress.csv?)");
+}
+
+}  // namespace
+}  // namespace cascade::eval
