@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "cascade/eval/evaluation.h"
 #include "cascade/render/video_recorder.h"
 
 namespace cascade::app {
@@ -24,6 +25,8 @@ void RegisterPolicy(CLI::App& app, int* exit_code);
 void RegisterTrain(CLI::App& app, int* exit_code);
 void RegisterEval(CLI::App& app, int* exit_code);
 void RegisterReport(CLI::App& app, int* exit_code);
+void RegisterRender(CLI::App& app, int* exit_code);
+void RegisterPlay(CLI::App& app, int* exit_code);
 
 /// The process's own command line, kept so a subcommand can re-run itself under xvfb-run.
 void SetCommandLine(int argc, char** argv);
@@ -42,6 +45,23 @@ std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std
 /// Finishes a recording (atomically in place) and prints its path; prints the error and
 /// returns false on failure.
 bool FinishVideo(render::VideoRecorder* video);
+
+/// Records a scenario run (eval::RunScenario's observer) from a camera that follows the
+/// base, with the command, the measured per-step velocity and any push overlaid: the one
+/// recording path behind `cascade eval --video` and `cascade render`. An empty
+/// options.track_body means the robot's base body.
+class VideoObserver : public eval::EvalObserver {
+ public:
+  explicit VideoObserver(render::VideoOptions options);
+  bool Begin(const sim::Simulation& sim, std::string* error) override;
+  void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) override;
+  /// Null until Begin() succeeded.
+  render::VideoRecorder* video() { return video_.get(); }
+
+ private:
+  render::VideoOptions options_;
+  std::unique_ptr<render::VideoRecorder> video_;
+};
 
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);

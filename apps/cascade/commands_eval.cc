@@ -28,41 +28,6 @@ struct EvalArgs {
   bool list = false;
 };
 
-// Records the run from a camera that follows the base, with the command and the measured
-// per-step velocity overlaid.
-class VideoObserver : public eval::EvalObserver {
- public:
-  explicit VideoObserver(std::string path) : path_(std::move(path)) {}
-
-  bool Begin(const sim::Simulation& sim, std::string* error) override {
-    video_ = OpenVideo(sim.model(), path_, sim.description().base_body, error);
-    return video_ != nullptr;
-  }
-
-  void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) override {
-    if (!video_->FrameDue(sim.time())) return;
-    const control::ControllerStatus& s = controller.status();
-    const control::VelocityCommand& c = controller.command();
-    const sim::Vec3 f = sim.push_force();
-    std::vector<std::string> lines = {
-        fmt::format("{}  t = {:.2f} s  step {}  {} stance", sim.description().name, sim.time(), s.steps,
-                    s.stance == robot::kRight ? "right" : "left"),
-        fmt::format("cmd vx {:+.2f} vy {:+.2f} heading {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx, c.vy,
-                    c.heading, s.velocity.last_x, s.velocity.last_y)};
-    if (f[0] != 0 || f[1] != 0 || f[2] != 0) {
-      lines.push_back(fmt::format("PUSH {:.0f} N  ({:+.0f}, {:+.0f}, {:+.0f})", std::hypot(f[0], f[1], f[2]), f[0],
-                                  f[1], f[2]));
-    }
-    video_->AddFrame(sim.data(), lines);
-  }
-
-  render::VideoRecorder* video() { return video_.get(); }
-
- private:
-  std::string path_;
-  std::unique_ptr<render::VideoRecorder> video_;
-};
-
 std::string BuiltinList() {
   std::string text;
   for (const eval::BuiltinScenario& b : eval::BuiltinScenarios()) {
@@ -81,6 +46,31 @@ std::string Number(double x, const char* unit) {
 }
 
 }  // namespace
+
+VideoObserver::VideoObserver(render::VideoOptions options) : options_(std::move(options)) {}
+
+bool VideoObserver::Begin(const sim::Simulation& sim, std::string* error) {
+  if (options_.track_body.empty()) options_.track_body = sim.description().base_body;
+  video_ = render::VideoRecorder::Open(sim.model(), options_, error);
+  return video_ != nullptr;
+}
+
+void VideoObserver::AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) {
+  if (!video_->FrameDue(sim.time())) return;
+  const control::ControllerStatus& s = controller.status();
+  const control::VelocityCommand& c = controller.command();
+  const sim::Vec3 f = sim.push_force();
+  std::vector<std::string> lines = {
+      fmt::format("{}  t = {:.2f} s  step {}  {} stance", sim.description().name, sim.time(), s.steps,
+                  s.stance == robot::kRight ? "right" : "left"),
+      fmt::format("cmd vx {:+.2f} vy {:+.2f} heading {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx, c.vy,
+                  c.heading, s.velocity.last_x, s.velocity.last_y)};
+  if (f[0] != 0 || f[1] != 0 || f[2] != 0) {
+    lines.push_back(fmt::format("PUSH {:.0f} N  ({:+.0f}, {:+.0f}, {:+.0f})", std::hypot(f[0], f[1], f[2]), f[0],
+                                f[1], f[2]));
+  }
+  video_->AddFrame(sim.data(), lines);
+}
 
 void RegisterEval(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("eval", "Evaluate a policy on a scenario: summary.json, time series, plots, video");
@@ -156,7 +146,9 @@ void RegisterEval(CLI::App& app, int* exit_code) {
     eval::EvalOptions options;
     options.policy_path = a->policy;
     if (a->video) {
-      video = std::make_unique<VideoObserver>(a->out + "/video.mp4");
+      render::VideoOptions video_options;
+      video_options.path = a->out + "/video.mp4";
+      video = std::make_unique<VideoObserver>(video_options);
       options.observer = video.get();
     }
     const auto wall0 = std::chrono::steady_clock::now();

@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   cascade::app::RegisterTrain(app, &exit_code);
   cascade::app::RegisterEval(app, &exit_code);
   cascade::app::RegisterReport(app, &exit_code);
+  cascade::app::RegisterRender(app, &exit_code);
+  cascade::app::RegisterPlay(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -179,6 +179,40 @@ case "$case_name" in
     grep -q '"format": "cascade-report"' "$scratch/r/report.json" || fail "report.json: no format"
     grep -q '"quick": true' "$scratch/r/report.json" || fail "report.json: quick is not true"
     ;;
+  render_short)
+    # 1 s at 640x360, 30 fps: ffprobe must see that size and about 1 s of frames.
+    run render --policy "$policies/cassie_step_in_place.json" --seconds 1 --width 640 --height 360 \
+      --out "$scratch/walk.mp4"
+    expect_code 0
+    expect_output '^video: .*/walk\.mp4 \([0-9]+ frames\)$'
+    expect_output '^walked 1\.0 s'
+    [ -s "$scratch/walk.mp4" ] || fail "no walk.mp4, or it is empty"
+    [ ! -e "$scratch/walk.mp4.part" ] || fail "the temporary walk.mp4.part was left behind"
+    probe="$(ffprobe -v error -select_streams v:0 -show_entries stream=width,height,duration -of csv=p=0 \
+      "$scratch/walk.mp4")" || fail "ffprobe cannot read walk.mp4"
+    IFS=, read -r width height duration <<<"$probe"
+    [ "$width" = 640 ] && [ "$height" = 360 ] || fail "frame size ${width}x${height}, expected 640x360"
+    awk -v d="$duration" 'BEGIN { exit !(d >= 0.9 && d <= 1.15) }' || fail "duration $duration s, expected about 1 s"
+    ;;
+  render_bad_policy)
+    run render --policy "$scratch/missing.json" --seconds 1 --out "$scratch/walk.mp4"
+    expect_code 1
+    expect_output "^cascade: error: .*$scratch/missing.json"
+    [ ! -e "$scratch/walk.mp4" ] || fail "a failed render must not leave a video"
+    run render --policy "$policies/cassie_step_in_place.json" --scenario forward --vx 0.3 --out "$scratch/walk.mp4"
+    expect_code 1
+    expect_output 'with --scenario'
+    ;;
+  play_no_display)
+    # No xvfb-run fallback for an interactive window: one clear line instead.
+    saved_display="${DISPLAY-}"
+    unset DISPLAY
+    run play --policy "$policies/cassie_step_in_place.json"
+    [ -n "$saved_display" ] && export DISPLAY="$saved_display"
+    expect_code 1
+    expect_output '^cascade: error: cascade play needs a display; use cascade render for a video$'
+    [ "$(wc -l <"$out")" -eq 1 ] || fail "expected a one-line error"
+    ;;
   *)
     echo "unknown case '$case_name'"
     exit 2
