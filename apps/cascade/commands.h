@@ -66,4 +66,9 @@ class VideoObserver : public eval::EvalObserver {
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);
 
+/// Loads the robot (`robot_arg`, or the policy file's own robot when empty) and the policy,
+/// checked against it. Errors name the file.
+bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
+                        policy::Policy* policy, std::string* error);
+
 }  // namespace cascade::app

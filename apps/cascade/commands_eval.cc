@@ -120,19 +120,9 @@ void RegisterEval(CLI::App& app, int* exit_code) {
       PrintError(error);
       return;
     }
-    std::string robot_name = a->robot;
-    if (robot_name.empty()) {
-      policy::Policy peek;
-      if (!policy::LoadPolicyFile(a->policy, &peek, &error)) {
-        PrintError(error);
-        return;
-      }
-      robot_name = peek.robot;
-    }
     robot::RobotAsset asset;
     policy::Policy policy;
-    if (!robot::LoadRobot(robot_name, &asset, &error) ||
-        !control::LoadPolicyForRobot(a->policy, asset.description, &policy, &error)) {
+    if (!LoadRobotAndPolicy(a->robot, a->policy, &asset, &policy, &error)) {
       PrintError(error);
       return;
     }

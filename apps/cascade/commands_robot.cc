@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cascade/control/balance.h"
+#include "cascade/control/motion_policy.h"
 #include "cascade/control/pool.h"
 #include "cascade/control/regulator.h"
 #include "cascade/io/files.h"
@@ -20,6 +21,18 @@
 namespace cascade::app {
 
 void PrintError(const std::string& message) { fmt::print(stderr, "cascade: error: {}\n", message); }
+
+bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
+                        policy::Policy* policy, std::string* error) {
+  std::string robot_name = robot_arg;
+  if (robot_name.empty()) {
+    policy::Policy peek;
+    if (!policy::LoadPolicyFile(policy_path, &peek, error)) return false;
+    robot_name = peek.robot;
+  }
+  return robot::LoadRobot(robot_name, asset, error) &&
+         control::LoadPolicyForRobot(policy_path, asset->description, policy, error);
+}
 
 namespace {
 int g_argc = 0;

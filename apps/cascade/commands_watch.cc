@@ -23,19 +23,6 @@
 namespace cascade::app {
 namespace {
 
-// Loads the robot (the policy's own unless --robot names one) and the policy for it.
-bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
-                        policy::Policy* policy, std::string* error) {
-  std::string robot_name = robot_arg;
-  if (robot_name.empty()) {
-    policy::Policy peek;
-    if (!policy::LoadPolicyFile(policy_path, &peek, error)) return false;
-    robot_name = peek.robot;
-  }
-  return robot::LoadRobot(robot_name, asset, error) &&
-         control::LoadPolicyForRobot(policy_path, asset->description, policy, error);
-}
-
 struct RenderArgs {
   std::string robot;
   std::string policy;
