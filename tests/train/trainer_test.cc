@@ -123,6 +123,7 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   c.checkpoint_every = 7;
   c.eval_every = 3;
   c.eval_episodes = 5;
+  c.eval_commands = "stratified";
   c.es.population = 30;
   c.es.sigma = 1.0 / 3.0;
   c.es.sigma_min = 1e-300;
@@ -152,6 +153,7 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   EXPECT_FALSE(parsed.es.antithetic);
   EXPECT_EQ(parsed.episode.steps, 4321);
   EXPECT_EQ(parsed.pool.seed, 77u);
+  EXPECT_EQ(parsed.eval_commands, "stratified");
   // Every key goes through the same visitor, so equal text means every field is equal.
   EXPECT_EQ(WriteConfig(parsed), text);
   // And the defaults survive too.
@@ -227,6 +229,10 @@ TEST(TrainConfigTest, RejectsOutOfRangeValuesNamingFileKeyAndValue) {
   bad.episodes_per_candidate = 0;
   EXPECT_FALSE(ValidateConfig(bad, &error));
   EXPECT_EQ(error, "episodes_per_candidate must be >= 1 (got 0)");
+  bad = SmallConfig();
+  bad.eval_commands = "grid";
+  EXPECT_FALSE(ValidateConfig(bad, &error));
+  EXPECT_EQ(error, "eval_commands must be \"random\" or \"stratified\" (got \"grid\")");
   EXPECT_TRUE(ValidateConfig(SmallConfig(), &error)) << error;
 }
 
@@ -266,6 +272,65 @@ TEST(TrainConfigTest, RejectsBadOverridesWithOneLine) {
   c.robot = "rabbit";
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_EQ(error, "es.population must be even when antithetic sampling is on (got 5)");
+}
+
+// --- Stratified evaluation commands ----------------------------------------------------
+
+// Each axis visits every one of the n bin centres exactly once, and the pairing is not the
+// diagonal (so backward walking is not only ever tried straight ahead).
+TEST(StratifiedCommandTest, EveryBinOfBothAxesOnce) {
+  EpisodeConfig e;
+  e.vx_min = -0.35;
+  e.vx_max = 0.65;
+  e.vy_min = -0.25;
+  e.vy_max = 0.25;
+  for (int n : {1, 2, 3, 4, 6, 8, 10}) {
+    std::set<int> x_bins, y_bins;
+    int diagonal = 0;
+    for (int k = 0; k < n; ++k) {
+      const CommandOverride c = StratifiedCommand(e, k, n);
+      const double bx = (c.vx - e.vx_min) / (e.vx_max - e.vx_min) * n - 0.5;
+      const double by = (c.vy - e.vy_min) / (e.vy_max - e.vy_min) * n - 0.5;
+      EXPECT_NEAR(bx, std::round(bx), 1e-9) << "n " << n << " k " << k;
+      EXPECT_NEAR(by, std::round(by), 1e-9) << "n " << n << " k " << k;
+      x_bins.insert(static_cast<int>(std::lround(bx)));
+      y_bins.insert(static_cast<int>(std::lround(by)));
+      if (std::lround(bx) == std::lround(by)) ++diagonal;
+    }
+    EXPECT_EQ(static_cast<int>(x_bins.size()), n) << "n " << n;
+    EXPECT_EQ(static_cast<int>(y_bins.size()), n) << "n " << n;
+    if (n >= 4) {
+      EXPECT_LT(diagonal, n) << "n " << n;
+    }
+  }
+  const CommandOverride first = StratifiedCommand(e, 0, 8);
+  EXPECT_DOUBLE_EQ(first.vx, -0.35 + 1.0 / 16);
+  EXPECT_DOUBLE_EQ(first.vy, -0.25 + 0.5 / 16);
+  const CommandOverride only = StratifiedCommand(e, 0, 1);
+  EXPECT_DOUBLE_EQ(only.vx, 0.15);
+  EXPECT_DOUBLE_EQ(only.vy, 0.0);
+}
+
+// The evaluation episodes follow the stratified commands (and so score differently from
+// random ones), training episodes are unchanged, and 1 and 2 threads still agree.
+TEST(StratifiedCommandTest, EvaluationUsesThemAndStaysDeterministic) {
+  test::TempDir dir;
+  TrainConfig config = SmallConfig();
+  config.updates = 2;
+  config.episode.vx_min = 0.1;
+  config.episode.vx_max = 0.9;
+  std::unique_ptr<Trainer> random = CreateRun(dir / "random", config);
+  config.eval_commands = "stratified";
+  std::unique_ptr<Trainer> one = CreateRun(dir / "one", config);
+  config.threads = 2;
+  std::unique_ptr<Trainer> two = CreateRun(dir / "two", config);
+  ASSERT_TRUE(random && one && two);
+  std::string error;
+  for (Trainer* t : {random.get(), one.get(), two.get()}) ASSERT_TRUE(t->RunUpdates(2, nullptr, nullptr, &error)) << error;
+  EXPECT_TRUE(BitEqual(random->theta(), one->theta())) << "training episodes must not change";
+  EXPECT_NE(random->best_eval_return(), one->best_eval_return());
+  EXPECT_EQ(one->best_eval_return(), two->best_eval_return());
+  EXPECT_EQ(RowsWithoutWallTime(dir / "one"), RowsWithoutWallTime(dir / "two"));
 }
 
 // --- Episode seeds ---------------------------------------------------------------------

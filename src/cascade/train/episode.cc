@@ -1,6 +1,8 @@
 #include "cascade/train/episode.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 
 namespace cascade::train {
@@ -50,13 +52,25 @@ EpisodeRunner::EpisodeRunner(const sim::World& world, const control::StatePool& 
       controller_(sim_, structure),
       torques_(world.model()->nu) {}
 
-EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed) {
+CommandOverride StratifiedCommand(const EpisodeConfig& config, int k, int n) {
+  int stride = std::max(1, static_cast<int>(std::lround(0.618 * n)));
+  while (std::gcd(stride, n) != 1) ++stride;
+  const int j = static_cast<int>((static_cast<long>(k) * stride) % n);
+  const auto centre = [n](double lo, double hi, int bin) { return lo + (hi - lo) * (bin + 0.5) / n; };
+  return {centre(config.vx_min, config.vx_max, k), centre(config.vy_min, config.vy_max, j)};
+}
+
+EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command) {
   std::mt19937_64 rng(seed);
   EpisodeResult out;
   const robot::RobotDescription& d = world_.description();
   const size_t start = static_cast<size_t>(rng() % pool_.states.size());
   out.vx_cmd = Uniform(rng, config_.vx_min, config_.vx_max);
   out.vy_cmd = d.planar ? 0 : Uniform(rng, config_.vy_min, config_.vy_max);
+  if (command) {
+    out.vx_cmd = command->vx;
+    out.vy_cmd = d.planar ? 0 : command->vy;
+  }
   const uint64_t randomization_seed = rng();
   if (config_.randomize) {
     sim_.Randomize(randomization_seed);

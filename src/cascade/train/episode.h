@@ -35,6 +35,18 @@ struct EpisodeResult {
   double vx_cmd = 0, vy_cmd = 0;
 };
 
+/// A commanded velocity (m/s) that replaces an episode's random draw.
+struct CommandOverride {
+  double vx = 0, vy = 0;
+};
+
+/// Evaluation episode k of n under "stratified" evaluation commands: a Latin-hypercube
+/// design over the configured ranges, so that slow, fast, backward and both sideways
+/// directions are all among the episodes that choose the best policy. v_x^d takes the
+/// centres of n equal bins in order; v_y^d the same centres, visited in a stride order
+/// (stride near 0.618 n, coprime with n) so the two are not correlated. Needs 0 <= k < n.
+CommandOverride StratifiedCommand(const EpisodeConfig& config, int k, int n);
+
 /// The reward and termination inputs at one simulation step, from the measurements and the
 /// controller's status (everything except vx_cmd, vy_cmd and control_squared, which the
 /// caller sets). `heading` is the commanded yaw, `ground_height` the terrain under the pelvis.
@@ -49,8 +61,9 @@ class EpisodeRunner {
                 const EpisodeConfig& config);
 
   /// Runs one episode with `params` (the policy's flat parameters). Everything random in
-  /// the episode (start state, command, randomization) comes from `seed`.
-  EpisodeResult Run(const double* params, uint64_t seed);
+  /// the episode (start state, command, randomization) comes from `seed`; `command`, when
+  /// given, replaces the drawn command (the other draws stay as they are).
+  EpisodeResult Run(const double* params, uint64_t seed, const CommandOverride* command = nullptr);
 
  private:
   const sim::World& world_;

@@ -32,6 +32,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("checkpoint_every", c.checkpoint_every);
   v("eval_every", c.eval_every);
   v("eval_episodes", c.eval_episodes);
+  v("eval_commands", c.eval_commands);
   v("init", c.init);
   v("init_output_scale", c.init_output_scale);
   v("init_gait", c.init_gait);
@@ -181,6 +182,10 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (c.checkpoint_every < 1) return Bad(error, "checkpoint_every", "must be >= 1", c.checkpoint_every);
   if (c.eval_every < 1) return Bad(error, "eval_every", "must be >= 1", c.eval_every);
   if (c.eval_episodes < 1) return Bad(error, "eval_episodes", "must be >= 1", c.eval_episodes);
+  if (c.eval_commands != "random" && c.eval_commands != "stratified") {
+    *error = "eval_commands must be \"random\" or \"stratified\" (got \"" + c.eval_commands + "\")";
+    return false;
+  }
   if (c.init != "random" && c.init != "zeros") {
     *error = "init must be \"random\" or \"zeros\" (got \"" + c.init + "\")";
     return false;

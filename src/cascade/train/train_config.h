@@ -7,6 +7,7 @@
 //
 //   robot = "rabbit"            seed = 1              updates = 300        threads = 0
 //   episodes_per_candidate = 1  checkpoint_every = 10 eval_every = 1       eval_episodes = 4
+//   eval_commands = "random" | "stratified"
 //   [es]       population sigma sigma_decay sigma_min learning_rate learning_rate_decay
 //              learning_rate_min antithetic centered_rank optimizer ("adam" | "sgd")
 //              momentum adam_beta1 adam_beta2 adam_epsilon weight_decay
@@ -42,6 +43,10 @@ struct TrainConfig {
   /// eval_episodes fixed episodes (>= 1), the same ones every time so the numbers compare.
   int eval_every = 1;
   int eval_episodes = 4;
+  /// The evaluation episodes' commands: "random" (drawn from the episode ranges like a
+  /// training episode's) or "stratified" (StratifiedCommand: spread over the ranges, so the
+  /// best policy is chosen on backward and sideways walking too).
+  std::string eval_commands = "random";
   /// Initial policy parameters: "random" (control::RandomParameters from the run seed) or
   /// "zeros" (every output mid-range, features ignored until the weights grow).
   std::string init = "random";

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -26,11 +27,12 @@ extern char** environ;
 
 namespace cascade::train {
 
-/// One episode to run: the policy parameters (dimension doubles, alive until Run returns)
-/// and the episode's seed.
+/// One episode to run: the policy parameters (dimension doubles, alive until Run returns),
+/// the episode's seed and, optionally, its command instead of a drawn one.
 struct RolloutJob {
   const double* params = nullptr;
   uint64_t seed = 0;
+  std::optional<CommandOverride> command;
 };
 
 /// A fixed set of threads, each owning one EpisodeRunner (so one mjData and model copy per
@@ -87,7 +89,8 @@ class RolloutWorkers {
       lock.unlock();
       const size_t n = jobs_.size();
       for (size_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) {
-        results_[i] = runner.Run(jobs_[i].params, jobs_[i].seed);
+        const RolloutJob& job = jobs_[i];
+        results_[i] = runner.Run(job.params, job.seed, job.command ? &*job.command : nullptr);
       }
       lock.lock();
       if (--busy_ == 0) done_.notify_all();
@@ -500,7 +503,7 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
   for (int i = 0; i < population; ++i) {
     const int pair = CandidatePair(config_.es, i);
     for (int e = 0; e < per; ++e) {
-      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e)});
+      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), std::nullopt});
     }
   }
   workers_->Run();
@@ -547,7 +550,12 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
     // The new mean, on the same fixed episodes every time.
     std::copy(es_->theta().begin(), es_->theta().end(), eval_theta_.begin());
     jobs.clear();
-    for (int k = 0; k < config_.eval_episodes; ++k) jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k)});
+    const bool stratified = config_.eval_commands == "stratified";
+    for (int k = 0; k < config_.eval_episodes; ++k) {
+      std::optional<CommandOverride> command;
+      if (stratified) command = StratifiedCommand(config_.episode, k, config_.eval_episodes);
+      jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k), command});
+    }
     workers_->Run();
     double sum = 0;
     for (const EpisodeResult& r : workers_->results()) {
