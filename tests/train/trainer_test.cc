@@ -676,8 +676,9 @@ TEST(TrainerFolderTest, MissingGnuplotWarnsAndTrainingGoesOn) {
   ::setenv("PATH", saved.c_str(), 1);
   ASSERT_TRUE(ok) << error;
   EXPECT_FALSE(fs::exists(folder + "/" + kPlotFile));
-  EXPECT_NE(test::ReadText(folder + "/" + kLogFile).find("warning: learning curve not drawn: gnuplot not found"),
-            std::string::npos);
+  const std::string log = test::ReadText(folder + "/" + kLogFile);
+  EXPECT_NE(log.find("warning: learning curve not drawn: "), std::string::npos) << log;
+  EXPECT_NE(log.find("learning_curve.gp: gnuplot not found on PATH (install gnuplot-nox)"), std::string::npos) << log;
   EXPECT_TRUE(fs::exists(folder + "/" + kCheckpointFile));
 }
 

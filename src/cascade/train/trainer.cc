@@ -1,16 +1,10 @@
 #include "cascade/train/trainer.h"
 
-#include <fcntl.h>
 #include <fmt/core.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <condition_variable>
-#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -22,8 +16,7 @@
 #include <thread>
 
 #include "cascade/io/files.h"
-
-extern char** environ;
+#include "cascade/io/plot.h"
 
 namespace cascade::train {
 
@@ -158,12 +151,6 @@ bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string
   return true;
 }
 
-// Single quotes for a gnuplot string: no escapes inside, '' stands for one quote.
-std::string GnuplotQuote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
 
 }  // namespace
 
@@ -681,7 +668,7 @@ void Trainer::WriteLearningCurve() {
       "     '' skip 1 using {}:{} with lines lw 2 lc rgb '#2171b5' title 'candidates: mean', \\\n"
       "     '' skip 1 using {}:{} with linespoints pt 7 ps 0.6 lw 2 lc rgb '#d94801' title 'theta: evaluation "
       "({} fixed episodes)'\n",
-      GnuplotQuote(fmt::format("{}: seed {}, population {}, sigma {}, learning rate {}, {} steps per episode",
+      io::GnuplotQuote(fmt::format("{}: seed {}, population {}, sigma {}, learning rate {}, {} steps per episode",
                                asset_.description.name, config_.seed, config_.es.population, config_.es.sigma,
                                config_.es.learning_rate, config_.episode.steps)),
       column("update"), column("return_min"), column("return_max"), column("update"), column("return_mean"),
@@ -691,48 +678,9 @@ void Trainer::WriteLearningCurve() {
     Log("warning: " + error);
     return;
   }
-  std::error_code ec;
-  const std::string folder = fs::absolute(folder_, ec).string();
-  const std::string cd = "cd " + GnuplotQuote(folder);
-  const std::string script_path = folder + "/" + kPlotScriptFile;
-  const std::string err_path = folder + "/.gnuplot.err";
-  const std::string part = folder + "/" + kPlotFile + ".part";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> args = {"gnuplot", "-e", cd, script_path};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int spawn = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  std::string problem;
-  if (spawn != 0) {
-    problem = spawn == ENOENT ? "gnuplot not found on PATH (install gnuplot-nox)" : std::strerror(spawn);
-  } else {
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-    }
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      std::string messages;
-      io::ReadFile(err_path, &messages, &error);
-      const size_t first = messages.find_first_not_of("\n ");
-      messages = first == std::string::npos ? "" : messages.substr(first);
-      problem = WIFEXITED(status) && WEXITSTATUS(status) == 127
-                    ? "gnuplot not found on PATH (install gnuplot-nox)"
-                    : "gnuplot failed: " + messages.substr(0, messages.find('\n'));
-    } else if (std::rename(part.c_str(), (folder + "/" + kPlotFile).c_str()) != 0) {
-      problem = std::string("cannot rename ") + part + ": " + std::strerror(errno);
-    }
-  }
-  fs::remove(err_path, ec);
-  if (!problem.empty()) {
-    fs::remove(part, ec);
+  if (!io::RunGnuplot(folder_, kPlotScriptFile, {kPlotFile}, &error)) {
     // Once per session: a missing gnuplot must not fill the log or stop training.
-    if (!plot_warned_) Log("warning: learning curve not drawn: " + problem);
+    if (!plot_warned_) Log("warning: learning curve not drawn: " + error);
     plot_warned_ = true;
   }
 }
