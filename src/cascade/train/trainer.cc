@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <ctime>
 #include <filesystem>
@@ -588,11 +589,13 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
         return false;
       }
     }
-    Log(fmt::format("update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {:.2f}, sigma {:.6g}, "
-                    "learning rate {:.6g}, {} sim steps; training episodes: {}; evaluation: {}",
-                    row.update, row.return_mean, row.return_max, row.return_min, row.eval_return, row.sigma,
-                    row.learning_rate, row.sim_steps, DescribeEndings(row.endings),
-                    DescribeEndings(row.eval_endings)));
+    const bool evaluated = !std::isnan(row.eval_return);
+    Log(fmt::format("update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {}, sigma {:.6g}, "
+                    "learning rate {:.6g}, {} sim steps; training episodes: {}{}",
+                    row.update, row.return_mean, row.return_max, row.return_min,
+                    evaluated ? fmt::format("{:.2f}", row.eval_return) : "-", row.sigma, row.learning_rate,
+                    row.sim_steps, DescribeEndings(row.endings),
+                    evaluated ? "; evaluation: " + DescribeEndings(row.eval_endings) : ""));
     if (progress) progress(row);
     if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0 && !WriteCheckpoint(error)) {
       return false;
