@@ -359,5 +359,43 @@ TEST(CascadeControllerTest, CommandRampsAtTheConfiguredAcceleration) {
   EXPECT_EQ(j.controller->command().vy, -0.1);
 }
 
+
+// The regulations compare the running average over regulator.velocity_window (one T_step
+// when 0), while the policy's features keep the T_step average.
+TEST(CascadeControllerTest, RegulationsAverageTheSpeedOverTheVelocityWindow) {
+  for (double window : {0.0, 0.1}) {
+    SCOPED_TRACE(window);
+    robot::RobotAsset asset = test::LoadAsset("cassie");
+    asset.description.regulator.velocity_window = window;
+    const double span = window > 0 ? window : asset.description.step_duration;
+    Walker w(asset);
+    w.controller->SetCommand({0.3, 0.1, 0});
+    w.controller->Reset(w.sim->Measure());
+    std::vector<double> vx, vy;
+    for (long i = 0; i < w.Ticks(1.0); ++i) {
+      const sim::Measurements& m = w.Tick();
+      vx.push_back(m.base_velocity_heading[0]);
+      vy.push_back(m.base_velocity_heading[1]);
+      w.Apply();
+    }
+    const long n = w.Ticks(span);
+    double sx = 0, sy = 0;
+    for (long i = static_cast<long>(vx.size()) - n; i < static_cast<long>(vx.size()); ++i) {
+      sx += vx[static_cast<size_t>(i)];
+      sy += vy[static_cast<size_t>(i)];
+    }
+    const VelocityState& v = w.controller->status().velocity;
+    EXPECT_NEAR(v.vbar_x, sx / static_cast<double>(n), 1e-9);
+    EXPECT_NEAR(v.vbar_y, sy / static_cast<double>(n), 1e-9);
+    // A shorter window must differ from the T_step one while the robot speeds up.
+    double tx = 0;
+    const long t = w.Ticks(asset.description.step_duration);
+    for (long i = static_cast<long>(vx.size()) - t; i < static_cast<long>(vx.size()); ++i) tx += vx[static_cast<size_t>(i)];
+    if (window > 0) {
+      EXPECT_GT(std::abs(v.vbar_x - tx / static_cast<double>(t)), 1e-4);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace cascade::control
