@@ -64,7 +64,7 @@ void VideoObserver::AfterStep(const sim::Simulation& sim, const control::Cascade
       fmt::format("{}  t = {:.2f} s  step {}  {} stance", sim.description().name, sim.time(), s.steps,
                   s.stance == robot::kRight ? "right" : "left"),
       fmt::format("cmd vx {:+.2f} vy {:+.2f} heading {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx, c.vy,
-                  c.heading, s.velocity.last_x, s.velocity.last_y)};
+                  c.heading, s.step_average_x, s.step_average_y)};
   if (f[0] != 0 || f[1] != 0 || f[2] != 0) {
     lines.push_back(fmt::format("PUSH {:.0f} N  ({:+.0f}, {:+.0f}, {:+.0f})", std::hypot(f[0], f[1], f[2]), f[0],
                                 f[1], f[2]));

@@ -63,7 +63,7 @@ class WalkVideo : public eval::EvalObserver {
     const control::VelocityCommand& c = controller.command();
     video_->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s  step {}", sim.description().name, sim.time(), s.steps),
                                   fmt::format("cmd vx {:+.2f} vy {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx,
-                                              c.vy, s.velocity.last_x, s.velocity.last_y)});
+                                              c.vy, s.step_average_x, s.step_average_y)});
   }
 
   render::VideoRecorder* video() { return video_.get(); }

@@ -184,10 +184,10 @@ void RegisterRun(CLI::App& app, int* exit_code) {
         terminated_at = m.time;
       }
       if (s.switched && m.time >= 2.0) {
-        sum_ex2 += std::pow(s.velocity.last_x - a->vx, 2);
-        sum_ey2 += std::pow(s.velocity.last_y - a->vy, 2);
-        max_ex = std::max(max_ex, std::abs(s.velocity.last_x - a->vx));
-        max_ey = std::max(max_ey, std::abs(s.velocity.last_y - a->vy));
+        sum_ex2 += std::pow(s.step_average_x - a->vx, 2);
+        sum_ey2 += std::pow(s.step_average_y - a->vy, 2);
+        max_ex = std::max(max_ex, std::abs(s.step_average_x - a->vx));
+        max_ey = std::max(max_ey, std::abs(s.step_average_y - a->vy));
         ++samples;
       }
       if (csv && i % 20 == 0) {

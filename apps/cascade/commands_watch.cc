@@ -340,7 +340,7 @@ void RegisterPlay(CLI::App& app, int* exit_code) {
           "{}  t = {:.2f} s  step {}\ncmd vx {:+.2f} vy {:+.2f} heading {:+.2f}\nper-step avg vx {:+.2f} vy {:+.2f}"
           "\nyaw {:+.2f} rad",
           asset.description.name, sim.time(), s.steps, p.command.vx, p.command.vy, p.command.heading,
-          s.velocity.last_x, s.velocity.last_y, m.rpy[2]);
+          s.step_average_x, s.step_average_y, m.rpy[2]);
       if (f[0] != 0 || f[1] != 0) status += fmt::format("\nPUSH {:.0f} N", std::hypot(f[0], f[1], f[2]));
       if (p.fell) status += "\nFELL: press R to reset";
       mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, status.c_str(), nullptr, &context);

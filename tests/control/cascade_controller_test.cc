@@ -360,6 +360,34 @@ TEST(CascadeControllerTest, CommandRampsAtTheConfiguredAcceleration) {
 }
 
 
+// At every switch, step_average is the mean measured heading-frame velocity over exactly
+// the ticks of the step that just ended (the switching tick included).
+TEST(CascadeControllerTest, StepAverageIsTheMeanOverTheWholeStep) {
+  Walker w(test::LoadAsset("cassie"));
+  w.controller->SetCommand({0.3, -0.1, 0});
+  w.controller->Reset(w.sim->Measure());
+  double sx = 0, sy = 0;
+  long n = 0;
+  int checked = 0;
+  for (long i = 0; i < w.Ticks(3.0); ++i) {
+    const sim::Measurements& m = w.Tick();
+    sx += m.base_velocity_heading[0];
+    sy += m.base_velocity_heading[1];
+    ++n;
+    const ControllerStatus& s = w.controller->status();
+    if (s.switched) {
+      EXPECT_NEAR(s.step_average_x, sx / static_cast<double>(n), 1e-12) << "step " << s.steps;
+      EXPECT_NEAR(s.step_average_y, sy / static_cast<double>(n), 1e-12) << "step " << s.steps;
+      EXPECT_NEAR(static_cast<double>(n) * kDt, s.last_step_duration, 1.5 * kDt) << "step " << s.steps;
+      sx = sy = 0;
+      n = 0;
+      ++checked;
+    }
+    w.Apply();
+  }
+  EXPECT_GE(checked, 6);
+}
+
 // The regulations compare the running average over regulator.velocity_window (one T_step
 // when 0), while the policy's features keep the T_step average.
 TEST(CascadeControllerTest, RegulationsAverageTheSpeedOverTheVelocityWindow) {

@@ -15,10 +15,12 @@
 namespace cascade::control {
 namespace {
 
-// Per-step speed RMS error bounds for the shipped Cassie policy (m/s). Walking backward it
-// still surges and slows with a ~2 s period (0.2-0.26 m/s RMS), hence the wider bound.
+// Per-step speed RMS error bounds for the shipped Cassie policy over the command matrix
+// (m/s), after the first 2 s. Backward, the start overshoots to about -0.57 m/s and
+// settles by 3 s; in these 10 s walks that start weighs twice what it does in the 20 s
+// walks of the README (0.105-0.109 here against 0.074-0.097 there), hence 0.15.
 constexpr double kCassieRmseBound = 0.1;
-constexpr double kCassieBackwardRmseBound = 0.3;
+constexpr double kCassieBackwardRmseBound = 0.15;
 
 struct WalkResult {
   bool fell = false;
@@ -53,7 +55,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
     }
     controller.Compute(m, torques.data());
     if (controller.status().switched && m.time >= 2.0) {
-      const double ex = controller.status().velocity.last_x - vx, ey = controller.status().velocity.last_y - vy;
+      const double ex = controller.status().step_average_x - vx, ey = controller.status().step_average_y - vy;
       r.max_velocity_error = std::max({r.max_velocity_error, std::abs(ex), std::abs(ey)});
       sum_x2 += ex * ex;
       sum_y2 += ey * ey;

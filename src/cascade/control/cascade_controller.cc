@@ -59,6 +59,10 @@ void CascadeController::Reset(const sim::Measurements& m) {
   status_.velocity.vbar_y = regulator_average_.mean_y();
   status_.velocity.last_x = status_.velocity.vbar_x;
   status_.velocity.last_y = status_.velocity.vbar_y;
+  status_.step_average_x = m.base_velocity_heading[0];
+  status_.step_average_y = m.base_velocity_heading[1];
+  step_sum_x_ = step_sum_y_ = 0;
+  step_ticks_ = 0;
   if (desc_.gait.command_acceleration > 0) {
     // The ramp starts from the velocity the robot has: zero from a standing state.
     command_ = {m.base_velocity_heading[0], m.base_velocity_heading[1], target_.heading};
@@ -103,6 +107,9 @@ void CascadeController::Compute(const sim::Measurements& m, double* torques) {
   VelocityState& v = status_.velocity;
   v.vbar_x = regulator_average_.mean_x();
   v.vbar_y = regulator_average_.mean_y();
+  step_sum_x_ += m.base_velocity_heading[0];
+  step_sum_y_ += m.base_velocity_heading[1];
+  ++step_ticks_;
 
   // Stance switching on the swing foot's ground reaction, guarded by a minimum phase.
   const double t_step = desc_.step_duration;
@@ -113,6 +120,11 @@ void CascadeController::Compute(const sim::Measurements& m, double* torques) {
     regulator_.EndStep(v, command_);
     v.last_x = v.vbar_x;
     v.last_y = v.vbar_y;
+    const double ticks = static_cast<double>(std::max(step_ticks_, 1L));
+    status_.step_average_x = step_sum_x_ / ticks;
+    status_.step_average_y = step_sum_y_ / ticks;
+    step_sum_x_ = step_sum_y_ = 0;
+    step_ticks_ = 0;
     StartStep(m, swing);
     tau = 0;
   }

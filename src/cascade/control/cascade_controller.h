@@ -27,6 +27,9 @@ struct ControllerStatus {
   VelocityState velocity;
   Regulation regulation;
   double last_step_duration = 0;  ///< Duration of the step that ended last (s).
+  /// Mean heading-frame velocity over the whole step that ended last (m/s): the paper's
+  /// "per-step average velocity", whatever window the regulations average over.
+  double step_average_x = 0, step_average_y = 0;
 };
 
 class CascadeController {
@@ -78,6 +81,8 @@ class CascadeController {
   ControllerStatus status_;
   double step_start_ = 0;
   double feature_vbar_x_ = 0, feature_vbar_y_ = 0;
+  double step_sum_x_ = 0, step_sum_y_ = 0;  // Heading-frame velocity summed over this step's ticks.
+  long step_ticks_ = 0;
   std::vector<double> features_, action_, scratch_;
   std::vector<double> posture_;       // Keyframe (or locked) angle per actuator.
   std::vector<double> q_ref_, qd_ref_;

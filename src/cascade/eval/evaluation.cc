@@ -50,8 +50,8 @@ Sample MakeSample(const sim::Simulation& sim, const Truth& truth, const control:
   out.velocity = truth.velocity_heading;
   out.vbar_x = s.velocity.vbar_x;
   out.vbar_y = s.velocity.vbar_y;
-  out.step_vx = s.velocity.last_x;
-  out.step_vy = s.velocity.last_y;
+  out.step_vx = s.step_average_x;
+  out.step_vy = s.step_average_y;
   out.command = command;
   out.stance = s.stance;
   out.phase = s.phase;
@@ -225,8 +225,8 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
       StepSample p;
       p.t = t;
       p.step = steps;
-      p.vx = s.velocity.last_x;
-      p.vy = s.velocity.last_y;
+      p.vx = s.step_average_x;
+      p.vy = s.step_average_y;
       p.command = command;
       p.yaw = truth.rpy[2];
       p.yaw_error = WrapAngle(truth.rpy[2] - command.heading);
