@@ -121,7 +121,7 @@ TEST_F(ReportTest, RunsEverySuite) {
   EXPECT_EQ(r.slopes.runs.size(), 2u);
   EXPECT_EQ(r.rough.runs.size(), 1u);
   ASSERT_TRUE(r.have_curve);
-  EXPECT_EQ(r.curve.update.size(), 1813u);
+  EXPECT_EQ(r.curve.update.size(), 934u);
 }
 
 // The page is one file with everything in it: every section, the numbers, the plots as
@@ -188,7 +188,7 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   EXPECT_EQ(j["slopes"]["runs"].size(), 2u);
   EXPECT_EQ(j["slopes"]["runs"][1]["degrees"], 3.0);
   EXPECT_EQ(j["rough_terrain"]["runs"][0]["amplitude_m"], 0.02);
-  EXPECT_EQ(j["learning_curve"]["updates"], 1813);
+  EXPECT_EQ(j["learning_curve"]["updates"], 934);
   EXPECT_EQ(j["video"]["file"], kWalkVideo);
 
   // Every file the page lists is there.

@@ -402,15 +402,15 @@ TEST(LearningCurveTest, ReadsTheShippedRabbitProgress) {
   std::string error;
   ASSERT_TRUE(ReadLearningCurve(kRabbitProgress, &c, &error)) << error;
   EXPECT_EQ(c.path, kRabbitProgress);
-  ASSERT_EQ(c.update.size(), 1813u);
+  ASSERT_EQ(c.update.size(), 934u);
   for (const std::vector<double>* column : {&c.episodes, &c.sim_steps, &c.wall_seconds, &c.return_mean,
                                             &c.return_max, &c.return_min, &c.eval_return}) {
     EXPECT_EQ(column->size(), c.update.size());
   }
   EXPECT_EQ(c.update.front(), 1);
-  EXPECT_EQ(c.update.back(), 1813);
+  EXPECT_EQ(c.update.back(), 934);
   EXPECT_EQ(c.episodes.front(), 24);
-  EXPECT_NEAR(c.wall_seconds.front(), 0.283250541, 1e-12);
+  EXPECT_NEAR(c.wall_seconds.front(), 0.399269397, 1e-12);
   EXPECT_TRUE(std::is_sorted(c.wall_seconds.begin(), c.wall_seconds.end()));
   for (size_t i = 0; i < c.update.size(); ++i) {
     EXPECT_LE(c.return_min[i], c.return_mean[i]);
@@ -419,7 +419,7 @@ TEST(LearningCurveTest, ReadsTheShippedRabbitProgress) {
   // The shipped policy's metadata names the update and return of the best evaluation.
   const nlohmann::json policy = nlohmann::json::parse(test::ReadText(kPoliciesDir + "/rabbit.json"));
   const LearningCurveSummary s = SummarizeLearningCurve(c);
-  EXPECT_EQ(s.updates, 1813);
+  EXPECT_EQ(s.updates, 934);
   EXPECT_EQ(s.best_eval_update, policy["metadata"]["update"].get<double>());
   EXPECT_DOUBLE_EQ(s.best_eval_return, policy["metadata"]["eval_return"].get<double>());
   EXPECT_EQ(s.wall_seconds, c.wall_seconds.back());

@@ -73,7 +73,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
 }
 
 TEST(ShippedPolicyTest, RabbitWalks) {
-  for (double vx : {0.5, 0.8}) {
+  for (double vx : {0.2, 0.5, 0.8}) {
     const WalkResult r = Walk("rabbit", "rabbit.json", vx, 0, 10.0);
     EXPECT_FALSE(r.fell) << "vx " << vx << ": fell after " << r.seconds << " s";
     EXPECT_LT(r.max_velocity_error, 0.2) << "vx " << vx;

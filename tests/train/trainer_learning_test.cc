@@ -1,8 +1,9 @@
 // Integration test of the whole training loop: a short Rabbit run with Table 3's ES
-// settings must raise the mean return clearly. Label `slow` (about 10 s on 2 cores).
+// settings must raise the mean return clearly. Label `slow` (under a minute on 2 cores).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <numeric>
 #include <string>
@@ -21,22 +22,21 @@ double Mean(const std::vector<double>& v, size_t begin, size_t end) {
 }
 
 TEST(TrainerLearningTest, RabbitMeanReturnRises) {
-  // Table 3 settings (population 24, sigma 0.1, learning rate 0.01, Adam, antithetic,
-  // centred ranks) on 4000-step (2 s) episodes, 30 updates, seed 1. Measured with this
-  // seed (the run is bitwise reproducible, whatever the thread count):
-  //   return_mean, mean of updates 1-3:   -432
-  //   return_mean, mean of updates 28-30:  -20   (+411)
-  //   eval_return of theta: -681 after update 1, -34 after update 30 (+647)
-  // (random initial weights, the default init).
-  // 30 updates take about 5-15 s of wall time on 2 cores.
+  // The first 90 updates of the shipped Rabbit recipe (policies/rabbit_train.toml: Table 3
+  // ES, seed 1, 10000-step episodes, v_x^d in [0.1, 0.9], 8 stratified evaluation episodes
+  // every 2nd update). Measured with this seed (the run is bitwise reproducible, whatever
+  // the thread count; these are the first rows of policies/rabbit_progress.csv):
+  //   return_mean, mean of updates 1-3:    -33
+  //   return_mean, mean of updates 88-90: 1072   (+1105)
+  //   eval_return of theta: 162 after update 2, 980 after update 90 (+818)
+  // About 45 s of wall time on 2 idle cores.
   TrainConfig config;
-  config.robot = test::RobotDir("rabbit");
-  config.updates = 30;
-  config.threads = 2;
-  config.episode.steps = 4000;
-  config.pool.count = 4;
-  test::TempDir dir;
   std::string error;
+  ASSERT_TRUE(ReadConfigFile(std::string(CASCADE_TEST_POLICIES_DIR) + "/rabbit_train.toml", &config, &error)) << error;
+  config.robot = test::RobotDir("rabbit");
+  config.updates = 90;
+  config.threads = 2;
+  test::TempDir dir;
   std::unique_ptr<Trainer> t =
       Trainer::Create(dir / "run", config, test::LoadAsset("rabbit"), "cascade train (learning test)", &error);
   ASSERT_NE(t, nullptr) << error;
@@ -44,11 +44,12 @@ TEST(TrainerLearningTest, RabbitMeanReturnRises) {
   ASSERT_TRUE(t->RunUpdates(t->remaining_updates(),
                             [&](const UpdateRow& r) {
                               mean.push_back(r.return_mean);
-                              eval.push_back(r.eval_return);
+                              if (!std::isnan(r.eval_return)) eval.push_back(r.eval_return);
                             },
                             nullptr, &error))
       << error;
-  ASSERT_EQ(mean.size(), 30u);
+  ASSERT_EQ(mean.size(), 90u);
+  ASSERT_EQ(eval.size(), 45u);
   const double first = Mean(mean, 0, 3);
   const double last = Mean(mean, mean.size() - 3, mean.size());
   RecordProperty("first3_return_mean", std::to_string(first));
@@ -56,8 +57,8 @@ TEST(TrainerLearningTest, RabbitMeanReturnRises) {
   RecordProperty("eval_first", std::to_string(eval.front()));
   RecordProperty("eval_last", std::to_string(eval.back()));
   // Half the observed gain: robust to small numeric differences between machines.
-  EXPECT_GT(last, first + 200) << "first 3 updates " << first << ", last 3 " << last;
-  EXPECT_GT(eval.back(), eval.front() + 400) << "eval after update 1 " << eval.front() << ", after 30 " << eval.back();
+  EXPECT_GT(last, first + 550) << "first 3 updates " << first << ", last 3 " << last;
+  EXPECT_GT(eval.back(), eval.front() + 400) << "eval after update 2 " << eval.front() << ", after 90 " << eval.back();
   EXPECT_EQ(t->best_eval_return(), *std::max_element(eval.begin(), eval.end()));
   EXPECT_GT(t->wall_seconds(), 0);
 }
