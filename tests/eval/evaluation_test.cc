@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "cascade/control/motion_policy.h"
+#include "support/policies.h"
 #include "support/robots.h"
 
 namespace cascade::eval {
@@ -28,22 +29,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-const robot::RobotAsset& Cassie() {
-  static const robot::RobotAsset asset = test::LoadAsset("cassie");
-  return asset;
-}
-
-const std::string kPolicyPath = std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json";
-
-const policy::Policy& StepInPlace() {
-  static const policy::Policy policy = [] {
-    policy::Policy p;
-    std::string error;
-    EXPECT_TRUE(control::LoadPolicyForRobot(kPolicyPath, Cassie().description, &p, &error)) << error;
-    return p;
-  }();
-  return policy;
-}
+using test::Cassie;
+using test::StepInPlace;
+const std::string kPolicyPath = test::StepInPlacePath();
 
 Scenario Parse(const std::string& text) {
   Scenario s;

@@ -17,29 +17,17 @@
 #include <vector>
 
 #include "cascade/control/motion_policy.h"
+#include "support/policies.h"
 #include "support/robots.h"
 
 namespace cascade::eval {
 namespace {
 
-const robot::RobotAsset& Cassie() {
-  static const robot::RobotAsset asset = test::LoadAsset("cassie");
-  return asset;
-}
-
-const std::string kPoliciesDir = CASCADE_TEST_POLICIES_DIR;
-const std::string kPolicyPath = kPoliciesDir + "/cassie_step_in_place.json";
+using test::Cassie;
+using test::StepInPlace;
+const std::string kPoliciesDir = test::PoliciesDir();
+const std::string kPolicyPath = test::StepInPlacePath();
 const std::string kRabbitProgress = kPoliciesDir + "/rabbit_progress.csv";
-
-const policy::Policy& StepInPlace() {
-  static const policy::Policy policy = [] {
-    policy::Policy p;
-    std::string error;
-    EXPECT_TRUE(control::LoadPolicyForRobot(kPolicyPath, Cassie().description, &p, &error)) << error;
-    return p;
-  }();
-  return policy;
-}
 
 Scenario Walk(const std::string& name, double duration, double vx) {
   Scenario s;
