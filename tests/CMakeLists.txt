@@ -86,4 +86,4 @@ cascade_gtest(evaluation_test eval eval/evaluation_test.cc TIMEOUT 300 LIBS casc
 # The Section VI suites (batch runner, push sweep, slopes, rough, limit cycles, learning
 # curve) and the report folder (self-contained HTML, report.json): tiny real runs.
 cascade_gtest(suites_test eval eval/suites_test.cc TIMEOUT 300 LIBS cascade_eval fmt::fmt)
-cascade_gtest(report_test eval eval/report_test.cc TIMEOUT 300 LIBS cascade_eval cascade_io)
+cascade_gtest(report_test eval eval/report_test.cc TIMEOUT 300 LIBS cascade_eval cascade_io fmt::fmt)

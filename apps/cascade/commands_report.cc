@@ -1,14 +1,19 @@
 // Subcommand report: every experiment of the paper's Section VI on one policy (speed
-// tracking, limit cycles, push recovery, slopes, rough terrain, the learning curve), as
+// tracking, limit cycles, push recovery, slopes, rough terrain, the command grid, the
+// learning curve), as
 // one self-contained HTML page with report.json and a folder per suite.
 #include <fmt/core.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "cascade/control/motion_policy.h"
 #include "cascade/eval/report.h"
@@ -28,7 +33,28 @@ struct ReportArgs {
   double vx = 0.3;
   bool quick = false;
   bool no_video = false;
+  std::vector<std::string> grid_vx, grid_vy;  // As typed; empty: the robot's default grid.
+  double grid_seconds = 0;                     // Used when given.
+  double grid_tolerance = 0;                   // Used when given.
 };
+
+// The speeds of a comma-separated list option (CLI11 splits at the commas).
+bool ParseSpeeds(const char* flag, const std::vector<std::string>& fields, std::vector<double>* out,
+                 std::string* error) {
+  std::vector<double> speeds;
+  for (const std::string& field : fields) {
+    char* end = nullptr;
+    const double v = std::strtod(field.c_str(), &end);
+    if (field.empty() || end != field.c_str() + field.size() || !std::isfinite(v)) {
+      *error = fmt::format("{} {}: '{}' is not a speed in m/s (expected e.g. -0.3,0,0.3)", flag,
+                           fmt::join(fields, ","), field);
+      return false;
+    }
+    speeds.push_back(v);
+  }
+  *out = std::move(speeds);
+  return true;
+}
 
 std::string Duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
@@ -128,6 +154,10 @@ void PrintHeadlines(const eval::ReportResults& r) {
                          t.survived ? "vx rmse " + Number(t.summary.vx_rmse, 3) : std::string("fell"));
   }
   fmt::print("rough terrain    {}/{} walked; {}\n", r.rough.survived, r.rough.runs.size(), rough);
+  const eval::CommandGridResult& g = r.grid;
+  fmt::print("command grid     {}/{} walked, {}/{} within {:g} m/s at every step; worst rms {} m/s{}\n", g.walked,
+             g.cells_total, g.within_tolerance, g.cells_total, g.options.tolerance, Number(g.worst_rmse, 3),
+             std::isfinite(g.worst_rmse) ? fmt::format(" at vx {:g} vy {:g}", g.worst_vx, g.worst_vy) : "");
   if (r.have_curve) {
     const eval::LearningCurveSummary s = eval::SummarizeLearningCurve(r.curve);
     fmt::print("learning curve   {} updates; best eval return {} at update {:g}\n", s.updates,
@@ -153,8 +183,19 @@ void RegisterReport(CLI::App& app, int* exit_code) {
   cmd->add_option("--progress", a->progress, "Training progress.csv for the learning curve (default: the policy "
                                              "metadata's \"progress\", <stem>_progress.csv next to the policy, or a "
                                              "run folder's progress.csv)");
+  cmd->add_option("--grid-vx", a->grid_vx, "Forward commands of the command grid (m/s, comma-separated, increasing; "
+                                           "default -0.3,0,0.3,0.5, for a planar robot 0.2,0.5,0.8)")
+      ->delimiter(',');
+  cmd->add_option("--grid-vy", a->grid_vy, "Lateral commands of the command grid (m/s, left positive, comma-separated, "
+                                           "increasing; default -0.2,0,0.2, for a planar robot 0)")
+      ->delimiter(',');
+  cmd->add_option("--grid-seconds", a->grid_seconds, "Seconds walked at each command of the grid (default 20; "
+                                                     "--quick 6)");
+  cmd->add_option("--grid-tolerance", a->grid_tolerance, "A grid cell is within tolerance when every per-step "
+                                                         "average after 2 s is within this of the command on both "
+                                                         "axes (m/s; default 0.1)");
   cmd->add_flag("--quick", a->quick, "Shrunk sweeps and short runs (3 forces, slopes 0/5/10 deg, 2 rough terrains, "
-                                     "3-12 s runs; for tests and CI)");
+                                     "a 2 x 2 command grid, 3-12 s runs; for tests and CI)");
   cmd->add_flag("--no-video", a->no_video, "Do not record walk.mp4 (no display or xvfb-run needed)");
   cmd->footer(
       "Writes into OUT: report.html (self-contained: PNG plots and the walk video embedded), report.json (every "
@@ -162,10 +203,12 @@ void RegisterReport(CLI::App& app, int* exit_code) {
       "(Fig. 7: the speed_profile scenario), limit_cycle/ (Fig. 8: phase portraits of every actuated joint at a "
       "constant command), push_recovery/ (Figs. 11-12: 8 directions x forces of 0.1 s on the pelvis, survival "
       "grid and largest survived impulse), slopes/ (VI-B-3: 0-11 deg up and down), rough_terrain/ (Fig. 14: speed "
-      "tracking on rough ground), learning_curve/ (Fig. 6, when the policy's training progress.csv is found).\n"
+      "tracking on rough ground), command_grid/ (every command of --grid-vx x --grid-vy held for --grid-seconds on "
+      "flat ground: walked or fell, rms and largest error of the per-step v_x and v_y after 2 s, cells within "
+      "--grid-tolerance), learning_curve/ (Fig. 6, when the policy's training progress.csv is found).\n"
       "A full report of Cassie takes a few minutes on 2 cores; --quick well under a minute.\n"
       "Exit code: 0 report written (whatever the robot did), 1 bad input or a file that cannot be written.");
-  cmd->callback([a, exit_code] {
+  cmd->callback([a, cmd, exit_code] {
     *exit_code = kError;
     std::string error;
     if (a->policy.empty() || a->out.empty()) {
@@ -174,6 +217,17 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     }
     if (!std::isfinite(a->vx)) {
       PrintError(fmt::format("--vx {}: must be a finite speed in m/s", a->vx));
+      return;
+    }
+    // The grid as given, checked before any work (the robot's default fills what is not given).
+    const bool has_seconds = cmd->count("--grid-seconds") > 0, has_tolerance = cmd->count("--grid-tolerance") > 0;
+    eval::CommandGridOptions grid;
+    if (has_seconds) grid.duration = a->grid_seconds;
+    if (has_tolerance) grid.tolerance = a->grid_tolerance;
+    if ((!a->grid_vx.empty() && !ParseSpeeds("--grid-vx", a->grid_vx, &grid.vx, &error)) ||
+        (!a->grid_vy.empty() && !ParseSpeeds("--grid-vy", a->grid_vy, &grid.vy, &error)) ||
+        !eval::ValidateCommandGrid(grid, &error)) {
+      PrintError(error);
       return;
     }
     if (!a->progress.empty() && !std::filesystem::is_regular_file(a->progress)) {
@@ -198,6 +252,21 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     eval::ReportConfig config = a->quick ? eval::QuickReportConfig(a->vx) : eval::FullReportConfig(a->vx);
     config.policy_path = a->policy;
     config.progress_csv = a->progress;
+    eval::CompleteReportConfig(asset.description, &config);
+    if (!a->grid_vx.empty()) config.grid.vx = grid.vx;
+    if (!a->grid_vy.empty()) config.grid.vy = grid.vy;
+    if (!a->grid_vx.empty() || !a->grid_vy.empty()) {
+      // Part of a planar robot's grid may still be its default: say which part.
+      config.grid_note = !asset.description.planar
+                             ? ""
+                             : fmt::format("{} is planar; the grid: v_x = {} m/s ({}), v_y = {} m/s ({})",
+                                           asset.description.name, fmt::join(config.grid.vx, ", "),
+                                           a->grid_vx.empty() ? "the default for a planar robot" : "--grid-vx",
+                                           fmt::join(config.grid.vy, ", "),
+                                           a->grid_vy.empty() ? "the default for a planar robot" : "--grid-vy");
+    }
+    if (has_seconds) config.grid.duration = a->grid_seconds;
+    if (has_tolerance) config.grid.tolerance = a->grid_tolerance;
     const std::string video_path = a->out + "/" + eval::kWalkVideo;
     std::unique_ptr<WalkVideo> video;
     if (!a->no_video) video = std::make_unique<WalkVideo>(video_path, a->quick);

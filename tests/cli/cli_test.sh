@@ -136,6 +136,8 @@ case "$case_name" in
     expect_output '--quick'
     expect_output '--threads'
     expect_output '--progress'
+    expect_output '--grid-vx'
+    expect_output '--grid-seconds'
     expect_output 'report.html'
     ;;
   report_bad_args)
@@ -153,6 +155,17 @@ case "$case_name" in
     run report --policy "$scratch/none.json" --out "$scratch/r" --no-video
     expect_code 1
     expect_output 'none.json'
+    run report --policy "$policies/cassie_step_in_place.json" --out "$scratch/r" --no-video --grid-vx -0.3,x,0.3
+    expect_code 1
+    expect_output "^cascade: error: --grid-vx -0.3,x,0.3: 'x' is not a speed in m/s"
+    [ "$(wc -l <"$out")" -eq 1 ] || fail "expected a one-line error"
+    run report --policy "$policies/cassie_step_in_place.json" --out "$scratch/r" --no-video --grid-vy 0.2,0
+    expect_code 1
+    expect_output '^cascade: error: command grid: vy commands must be finite and increasing \(got 0 m/s at index 1\)$'
+    run report --policy "$policies/cassie_step_in_place.json" --out "$scratch/r" --no-video --grid-seconds 0
+    expect_code 1
+    expect_output '^cascade: error: command grid: duration must be in \(0, 3600\] s \(got 0\)$'
+    [ "$(wc -l <"$out")" -eq 1 ] || fail "expected a one-line error"
     ;;
   report_quick)
     # The whole report, shrunk: every section, its plots and the walk video in one page.
@@ -160,24 +173,27 @@ case "$case_name" in
     expect_code 0
     expect_output '^push recovery +[0-9]+/24 survived'
     expect_output '^slopes +[0-9]/5 walked'
+    expect_output '^command grid +[0-9]/4 walked, [0-9]/4 within 0.1 m/s'
     expect_output '^speed tracking +speed_profile: vx rmse [0-9.]+ m/s'
     expect_output '^learning curve +skipped: no training progress.csv'
     expect_output '^report +.*/r/report.html'
     html="$scratch/r/report.html"
-    for id in glance contents video speed cycle push slopes rough curve files; do
+    for id in glance contents video speed cycle push slopes rough grid curve files; do
       grep -q "id=\"$id\"" "$html" || fail "report.html has no section $id"
     done
     images=$(grep -o 'src="data:image/png;base64,iVBORw0KGgo' "$html" | wc -l)
-    [ "$images" -eq 5 ] || fail "report.html embeds $images PNG plots, expected 5"
+    [ "$images" -eq 6 ] || fail "report.html embeds $images PNG plots, expected 6"
     grep -q 'src="data:video/mp4;base64,' "$html" || fail "report.html embeds no video"
     [ -s "$scratch/r/walk.mp4" ] || fail "no walk.mp4"
     for f in report.json push_recovery/push_grid.csv push_recovery/push_recovery.png slopes/slopes.csv \
              slopes/slopes.png rough_terrain/rough_terrain.png limit_cycle/phase_portraits.png \
-             speed_tracking/velocity.png speed_tracking/summary.json; do
+             speed_tracking/velocity.png speed_tracking/summary.json command_grid/command_grid.csv \
+             command_grid/command_grid.png; do
       [ -s "$scratch/r/$f" ] || fail "no $f"
     done
     grep -q '"format": "cascade-report"' "$scratch/r/report.json" || fail "report.json: no format"
     grep -q '"quick": true' "$scratch/r/report.json" || fail "report.json: quick is not true"
+    grep -q '"command_grid": {' "$scratch/r/report.json" || fail "report.json: no command_grid"
     ;;
   render_short)
     # 1 s at 640x360, 30 fps: ffprobe must see that size and about 1 s of frames.

@@ -5,6 +5,7 @@
 // its video is tests/cli/cli_test.sh's report_quick.
 #include "cascade/eval/report.h"
 
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -43,6 +44,9 @@ ReportConfig TinyConfig() {
   c.slopes.duration = 1;
   c.rough.amplitudes = {0.02};
   c.rough.duration = 1;
+  c.grid.vx = {0, 0.1};
+  c.grid.vy = {0, 0.05};
+  c.grid.duration = 2.5;
   return c;
 }
 
@@ -72,6 +76,40 @@ TEST(ReportConfigTest, QuickShrinksTheSweeps) {
   EXPECT_EQ(quick.slopes.degrees, (std::vector<double>{0, 5, 10, -5, -10}));
   EXPECT_LT(quick.cycle.duration, full.cycle.duration);
   EXPECT_LT(quick.slopes.duration, full.slopes.duration);
+  // The command grid: the suite's default, and 2 x 2 short cells when quick.
+  EXPECT_EQ(full.grid.vx, CommandGridOptions().vx);
+  EXPECT_EQ(full.grid.vy, CommandGridOptions().vy);
+  EXPECT_EQ(full.grid.duration, 20);
+  EXPECT_EQ(full.grid.tolerance, 0.1);
+  EXPECT_EQ(quick.grid.vx.size() * quick.grid.vy.size(), 4u);
+  EXPECT_LE(quick.grid.duration, 6);
+  EXPECT_GT(quick.grid.duration, 2) << "longer than the 2 s before tracking counts";
+  EXPECT_TRUE(full.grid_note.empty());
+}
+
+// A planar robot (Rabbit walks forward only) gets the forward-only grid, and the report
+// says why; a 3D robot keeps the default.
+TEST(ReportConfigTest, PlanarRobotGetsAForwardGrid) {
+  const robot::RobotAsset rabbit = test::LoadAsset("rabbit");
+  ASSERT_TRUE(rabbit.description.planar);
+  ReportConfig full = FullReportConfig();
+  CompleteReportConfig(rabbit.description, &full);
+  EXPECT_EQ(full.grid.vx, (std::vector<double>{0.2, 0.5, 0.8}));
+  EXPECT_EQ(full.grid.vy, (std::vector<double>{0}));
+  EXPECT_EQ(full.grid.duration, 20);
+  EXPECT_EQ(full.grid_note, "rabbit is planar: the grid commands v_x = 0.2, 0.5, 0.8 m/s with v_y = 0 (the default "
+                            "grid for a planar robot)");
+  ReportConfig quick = QuickReportConfig();
+  CompleteReportConfig(rabbit.description, &quick);
+  EXPECT_EQ(quick.grid.vx, (std::vector<double>{0.2, 0.8}));
+  EXPECT_EQ(quick.grid.vy, (std::vector<double>{0}));
+  EXPECT_EQ(quick.grid.duration, QuickReportConfig().grid.duration);
+
+  ReportConfig cassie = FullReportConfig();
+  CompleteReportConfig(Cassie().description, &cassie);
+  EXPECT_EQ(cassie.grid.vx, CommandGridOptions().vx);
+  EXPECT_EQ(cassie.grid.vy, CommandGridOptions().vy);
+  EXPECT_TRUE(cassie.grid_note.empty());
 }
 
 class ReportTest : public ::testing::Test {
@@ -108,6 +146,17 @@ TEST_F(ReportTest, RunsEverySuite) {
   EXPECT_FALSE(r.push.cells[0][1].survived);
   EXPECT_EQ(r.slopes.runs.size(), 2u);
   EXPECT_EQ(r.rough.runs.size(), 1u);
+  ASSERT_EQ(r.grid.cells.size(), 2u);
+  ASSERT_EQ(r.grid.cells[1].size(), 2u);
+  EXPECT_EQ(r.grid.cells_total, 4);
+  EXPECT_EQ(r.grid.cells[1][0].vx, 0.1);
+  EXPECT_EQ(r.grid.cells[1][1].vy, 0.05);
+  for (const std::vector<CommandCell>& row : r.grid.cells) {
+    for (const CommandCell& c : row) {
+      EXPECT_GT(c.steps, 0);
+      EXPECT_LE(c.time_survived_s, 2.5 + 1e-9);
+    }
+  }
   ASSERT_TRUE(r.have_curve);
   EXPECT_EQ(r.curve.update.size(), 934u);
 }
@@ -130,23 +179,23 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
 
   const std::string html = test::ReadText(out + "/" + kReportHtml);
   for (const char* id :
-       {"glance", "contents", "video", "speed", "cycle", "push", "slopes", "rough", "curve", "files"}) {
+       {"glance", "contents", "video", "speed", "cycle", "push", "slopes", "rough", "grid", "curve", "files"}) {
     EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
     if (std::string(id) != "glance" && std::string(id) != "contents") {
       EXPECT_NE(html.find(std::string("href=\"#") + id + "\""), std::string::npos) << "contents links " << id;
     }
   }
   for (const char* title : {"Speed tracking (Fig. 7)", "Limit cycles (Fig. 8)", "Push recovery (Figs. 11-12)",
-                            "Slopes (VI-B-3)", "Rough terrain (Fig. 14)", "Learning curve (Fig. 6)"}) {
+                            "Slopes (VI-B-3)", "Rough terrain (Fig. 14)", "Command grid", "Learning curve (Fig. 6)"}) {
     EXPECT_NE(html.find(title), std::string::npos) << title;
   }
   EXPECT_NE(html.find("<h1>Evaluation report: cassie</h1>"), std::string::npos);
   EXPECT_NE(html.find(io::HtmlEscape(kPolicyPath)), std::string::npos);
-  // Six plots: velocity (Fig. 7), phase portraits, push grid, slopes, rough, learning curve.
-  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 6u);
+  // Seven plots: velocity (Fig. 7), phase portraits, push grid, slopes, rough, command grid, learning curve.
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 7u);
   EXPECT_NE(html.find("src=\"data:video/mp4;base64," + io::Base64Encode(test::ReadText(video)) + "\""),
             std::string::npos);
-  EXPECT_EQ(Count(html, "<table>"), 8u);  // At a glance, speed, limit cycle (2), push, slopes, rough, curve.
+  EXPECT_EQ(Count(html, "<table>"), 9u);  // At a glance, speed, limit cycle (2), push, slopes, rough, grid, curve.
   // Nothing is loaded from elsewhere: every src is a data URI. (Found by hand: std::regex
   // recurses per character and overflows the stack on a megabyte of base64.)
   for (size_t at = html.find("src=\""); at != std::string::npos; at = html.find("src=\"", at + 1)) {
@@ -157,6 +206,30 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   // The push table shows each cell.
   EXPECT_NE(html.find("<td class=\"ok\">ok</td>"), std::string::npos);
   EXPECT_NE(html.find("<td class=\"fell\">fell "), std::string::npos);
+  // The command grid: a line at a glance, and a table of v_x rows by v_y columns whose
+  // cells say walked or fell and mark those within tolerance.
+  const CommandGridResult& g = results_->grid;
+  EXPECT_NE(html.find(fmt::format("<td>Command grid</td><td>{}/4 commands walked 2.5 s, {}/4 within 0.1 m/s at every "
+                                  "step; worst rms ",
+                                  g.walked, g.within_tolerance)),
+            std::string::npos);
+  const size_t grid_at = html.find("<h2 id=\"grid\">");
+  ASSERT_NE(grid_at, std::string::npos);
+  const std::string grid = html.substr(grid_at, html.find("<h2 id=\"curve\">") - grid_at);
+  EXPECT_NE(grid.find("<tr><th>v_x \\ v_y</th><th>v_y = 0 m/s</th><th>v_y = 0.05 m/s</th></tr>"),
+            std::string::npos);
+  EXPECT_NE(grid.find("<tr><td>v_x = 0 m/s</td>"), std::string::npos);
+  EXPECT_NE(grid.find("<tr><td>v_x = 0.1 m/s</td>"), std::string::npos);
+  EXPECT_EQ(Count(grid, "<td class=\"ok\">walked, within tolerance<br>rms "), static_cast<size_t>(g.within_tolerance));
+  EXPECT_EQ(Count(grid, "<td class=\"off\">walked<br>rms "), static_cast<size_t>(g.walked - g.within_tolerance));
+  EXPECT_EQ(Count(grid, "<td class=\"fell\">fell at "), static_cast<size_t>(g.cells_total - g.walked));
+  const CommandCell& c00 = g.cells[0][0];
+  if (c00.survived) {
+    EXPECT_NE(grid.find(fmt::format("rms {:.3f} / {:.3f}<br>max {:.3f} / {:.3f}</td>", c00.vx_rmse, c00.vy_rmse,
+                                    c00.vx_max_error, c00.vy_max_error)),
+              std::string::npos);
+  }
+  EXPECT_NE(grid.find("data:image/png;base64,"), std::string::npos) << "the heat map";
 
   const nlohmann::json j = nlohmann::json::parse(test::ReadText(out + "/" + kReportJson));
   EXPECT_EQ(j["format"], "cascade-report");
@@ -177,6 +250,36 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   EXPECT_EQ(j["slopes"]["runs"][1]["degrees"], 3.0);
   EXPECT_EQ(j["rough_terrain"]["runs"][0]["amplitude_m"], 0.02);
   EXPECT_EQ(j["learning_curve"]["updates"], 934);
+  const nlohmann::json& jg = j["command_grid"];
+  EXPECT_EQ(jg["folder"], "command_grid");
+  EXPECT_EQ(jg["vx"], (std::vector<double>{0, 0.1}));
+  EXPECT_EQ(jg["vy"], (std::vector<double>{0, 0.05}));
+  EXPECT_EQ(jg["duration_s"], 2.5);
+  EXPECT_EQ(jg["tolerance_m_s"], 0.1);
+  EXPECT_EQ(jg["note"], "");
+  EXPECT_EQ(jg["cells_total"], 4);
+  EXPECT_EQ(jg["walked"], g.walked);
+  EXPECT_EQ(jg["within_tolerance"], g.within_tolerance);
+  ASSERT_EQ(jg["cells"].size(), 4u);
+  EXPECT_EQ(jg["cells"][1]["vx"], 0.0);
+  EXPECT_EQ(jg["cells"][1]["vy"], 0.05);
+  EXPECT_EQ(jg["cells"][2]["vx"], 0.1);
+  for (const char* key : {"survived", "time_survived_s", "steps", "tracked_steps", "vx_rmse", "vy_rmse",
+                          "vx_max_error", "vy_max_error", "within_tolerance"}) {
+    EXPECT_TRUE(jg["cells"][3].contains(key)) << key;
+  }
+  EXPECT_EQ(jg["cells"][3]["steps"], g.cells[1][1].steps);
+  EXPECT_EQ(jg["cells"][3]["within_tolerance"], g.cells[1][1].within_tolerance);
+  // command_grid.csv: a header and one row per cell, vx-major.
+  const std::string csv = test::ReadText(out + "/command_grid/command_grid.csv");
+  std::vector<std::string> lines;
+  std::stringstream csv_lines(csv);
+  for (std::string line; std::getline(csv_lines, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 5u) << csv;
+  EXPECT_EQ(lines[0], "vx_index,vy_index,vx,vy,survived,time_survived_s,steps,tracked_steps,vx_rmse,vy_rmse,"
+                      "vx_max_error,vy_max_error,within_tolerance");
+  EXPECT_EQ(lines[2].rfind("0,1,0,0.05,", 0), 0u) << lines[2];
+  EXPECT_EQ(lines[3].rfind("1,0,0.1,0,", 0), 0u) << lines[3];
   EXPECT_EQ(j["video"]["file"], kWalkVideo);
 
   // Every file the page lists is there.
@@ -191,10 +294,12 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
       EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + (*it)[1].str() + name)) << (*it)[1].str() + name;
     }
   }
-  EXPECT_EQ(folders, 6);
+  EXPECT_EQ(folders, 7);
   for (const char* file : {"push_recovery/push_grid.csv", "push_recovery/push_limits.csv", "slopes/slopes.csv",
                            "rough_terrain/rough_terrain.csv", "limit_cycle/limit_cycle.csv",
-                           "learning_curve/learning_curve.csv", "speed_tracking/summary.json"}) {
+                           "learning_curve/learning_curve.csv", "speed_tracking/summary.json",
+                           "command_grid/command_grid.csv", "command_grid/command_grid.png",
+                           "command_grid/plots.gp"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + file)) << file;
   }
   // No leftovers of the atomic writes.
@@ -218,12 +323,30 @@ TEST_F(ReportTest, SaysWhatIsMissing) {
   const std::string html = test::ReadText(dir / "r/report.html");
   EXPECT_NE(html.find("no video: not recorded (--no-video)"), std::string::npos);
   EXPECT_NE(html.find("skipped: no training progress.csv found for this policy"), std::string::npos);
-  EXPECT_EQ(Count(html, "data:image/png;base64,"), 5u);
+  EXPECT_EQ(Count(html, "data:image/png;base64,"), 6u);
   EXPECT_EQ(html.find("data:video/mp4"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "r/learning_curve"));
   const nlohmann::json j = nlohmann::json::parse(test::ReadText(dir / "r/report.json"));
   EXPECT_EQ(j["learning_curve"]["skipped"], true);
   EXPECT_EQ(j["video"]["skipped"], true);
+}
+
+// How the grid was chosen (e.g. a planar robot's default) is on the page and in report.json.
+TEST_F(ReportTest, ShowsHowTheGridWasChosen) {
+  ReportResults r = *results_;
+  r.config.grid_note = "testbot is planar: the grid commands v_x = 0, 0.1 m/s with v_y = 0";
+  test::TempDir dir;
+  std::vector<std::string> warnings;
+  std::string error;
+  ASSERT_TRUE(WriteReport(r, dir / "r", {}, &warnings, &error)) << error;
+  const std::string html = test::ReadText(dir / "r/report.html");
+  const size_t grid_at = html.find("<h2 id=\"grid\">");
+  ASSERT_NE(grid_at, std::string::npos);
+  EXPECT_NE(html.find("<p class=\"warn\">testbot is planar: the grid commands v_x = 0, 0.1 m/s with v_y = 0.</p>",
+                      grid_at),
+            std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(test::ReadText(dir / "r/report.json"));
+  EXPECT_EQ(j["command_grid"]["note"], r.config.grid_note);
 }
 
 // Reproducible: the same inputs give the same report, whatever the thread count.
@@ -246,6 +369,15 @@ TEST(ReportErrorsTest, RejectsBadInputBeforeRunning) {
   config.push.magnitudes = {};
   EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
   EXPECT_EQ(error, "push sweep: no force magnitudes");
+  EXPECT_EQ(logged, 0) << "nothing ran";
+  config = TinyConfig();
+  config.grid.vy = {};
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  EXPECT_EQ(error, "command grid: no vy commands");
+  config.grid.vy = {0};
+  config.grid.tolerance = -1;
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  EXPECT_EQ(error, "command grid: tolerance must be >= 0 m/s (got -1)");
   EXPECT_EQ(logged, 0) << "nothing ran";
 
   // An explicit progress file must be readable; the error names it.

@@ -302,6 +302,196 @@ TEST(RoughSuiteTest, RunsEveryAmplitude) {
   EXPECT_EQ(error, "rough terrain: amplitudes must be in [0, 0.5] m (got 0.7)");
 }
 
+// ---- Command grid ------------------------------------------------------------------------
+
+TEST(CommandGridTest, OneConstantCommandPerCell) {
+  CommandGridOptions o;
+  o.vx = {-0.3, 0.5};
+  o.vy = {-0.2, 0, 0.2};
+  o.duration = 7;
+  const std::vector<Scenario> s = CommandGridScenarios(o);
+  ASSERT_EQ(s.size(), 6u);
+  for (size_t i = 0; i < 2; ++i) {
+    for (size_t k = 0; k < 3; ++k) {
+      const Scenario& run = s[i * 3 + k];
+      EXPECT_EQ(run.duration, 7) << run.name;
+      EXPECT_EQ(run.source, "suite:command_grid");
+      EXPECT_EQ(run.terrain.kind, sim::TerrainSpec::Kind::kFlat) << run.name;
+      EXPECT_TRUE(run.pushes.empty()) << run.name;
+      ASSERT_EQ(run.command.size(), 1u) << run.name;
+      for (const double t : {0.0, 3.0, 7.0}) {
+        EXPECT_EQ(CommandAt(run, t).vx, o.vx[i]) << run.name << " at " << t;
+        EXPECT_EQ(CommandAt(run, t).vy, o.vy[k]) << run.name << " at " << t;
+        EXPECT_EQ(CommandAt(run, t).heading, 0) << run.name;
+      }
+    }
+  }
+  EXPECT_EQ(s[0].name, "grid_vx-0.3_vy-0.2");
+  EXPECT_EQ(s[4].name, "grid_vx0.5_vy0");
+  // The defaults: 4 x 3 cells of 20 s, 0.1 m/s; a planar robot's grid is forward only.
+  const CommandGridOptions d;
+  EXPECT_EQ(d.vx, (std::vector<double>{-0.3, 0, 0.3, 0.5}));
+  EXPECT_EQ(d.vy, (std::vector<double>{-0.2, 0, 0.2}));
+  EXPECT_EQ(d.duration, 20);
+  EXPECT_EQ(d.tolerance, 0.1);
+  EXPECT_EQ(CommandGridScenarios(d).size(), 12u);
+  const CommandGridOptions planar = PlanarCommandGrid();
+  EXPECT_EQ(planar.vx, (std::vector<double>{0.2, 0.5, 0.8}));
+  EXPECT_EQ(planar.vy, (std::vector<double>{0}));
+  EXPECT_EQ(planar.duration, 20);
+}
+
+// A run's result from step samples made by hand, summarized as RunScenario does: the
+// per-step average against the command, only the samples after the tracking start.
+EvalResult GridRun(double vx, double vy, const std::vector<std::pair<double, double>>& errors, bool fell = false) {
+  EvalResult r;
+  r.summary.fell = fell;
+  r.summary.time_survived_s = fell ? 3.5 : 10;
+  // Before the tracking start: a large error that must not count.
+  StepSample early;
+  early.t = 1;
+  early.vx = vx + 0.9;
+  early.vy = vy - 0.9;
+  early.command = {.vx = vx, .vy = vy};
+  r.step_samples.push_back(early);
+  for (size_t i = 0; i < errors.size(); ++i) {
+    StepSample p;
+    p.t = 2.5 + 0.4 * static_cast<double>(i);
+    p.vx = vx + errors[i].first;
+    p.vy = vy + errors[i].second;
+    p.command = {.vx = vx, .vy = vy};
+    p.tracked = true;
+    r.step_samples.push_back(p);
+  }
+  for (size_t i = 0; i < r.step_samples.size(); ++i) r.step_samples[i].step = static_cast<long>(i + 1);
+  r.summary.steps = static_cast<long>(r.step_samples.size());
+  SummarizeTracking(r.step_samples, &r.summary);
+  return r;
+}
+
+TEST(CommandGridTest, CollectsErrorsAndToleranceFromTheStepSamples) {
+  CommandGridOptions o;
+  o.vx = {0, 0.3};
+  o.vy = {-0.2, 0.2};
+  o.tolerance = 0.1;
+  const std::vector<EvalResult> runs = {
+      GridRun(0, -0.2, {{0.03, -0.04}, {-0.03, 0.04}, {0.03, 0.04}, {-0.03, -0.04}}),  // Within.
+      GridRun(0, 0.2, {{0.02, 0.0}, {0.02, 0.0}, {0.02, 0.15}}),  // Small rms, one v_y sample outside.
+      GridRun(0.3, -0.2, {{0.01, 0.01}}, true),                   // Fell at 3.5 s.
+      GridRun(0.3, 0.2, {}),                                      // Walked, but no step after 2 s.
+  };
+  const CommandGridResult r = CollectCommandGrid(o, runs);
+  ASSERT_EQ(r.cells.size(), 2u);
+  ASSERT_EQ(r.cells[0].size(), 2u);
+  EXPECT_EQ(r.cells_total, 4);
+  EXPECT_EQ(r.walked, 3);
+  EXPECT_EQ(r.within_tolerance, 1);
+
+  const CommandCell& within = r.cells[0][0];
+  EXPECT_EQ(within.vx, 0);
+  EXPECT_EQ(within.vy, -0.2);
+  EXPECT_TRUE(within.survived);
+  EXPECT_EQ(within.steps, 5);
+  EXPECT_EQ(within.tracked_steps, 4);
+  EXPECT_EQ(within.time_survived_s, 10);
+  EXPECT_NEAR(within.vx_rmse, 0.03, 1e-12);
+  EXPECT_NEAR(within.vy_rmse, 0.04, 1e-12);
+  EXPECT_NEAR(within.vx_max_error, 0.03, 1e-12);
+  EXPECT_NEAR(within.vy_max_error, 0.04, 1e-12);
+  EXPECT_TRUE(within.within_tolerance);
+
+  const CommandCell& outside = r.cells[0][1];
+  EXPECT_NEAR(outside.vx_rmse, 0.02, 1e-12);
+  EXPECT_NEAR(outside.vy_rmse, std::sqrt(0.15 * 0.15 / 3), 1e-12);
+  EXPECT_LT(outside.vy_rmse, o.tolerance) << "the rms alone would pass";
+  EXPECT_NEAR(outside.vy_max_error, 0.15, 1e-12);
+  EXPECT_FALSE(outside.within_tolerance);
+
+  const CommandCell& fell = r.cells[1][0];
+  EXPECT_EQ(fell.vx, 0.3);
+  EXPECT_FALSE(fell.survived);
+  EXPECT_EQ(fell.time_survived_s, 3.5);
+  EXPECT_NEAR(fell.vx_max_error, 0.01, 1e-12);
+  EXPECT_FALSE(fell.within_tolerance) << "small errors until a fall are not within tolerance";
+
+  const CommandCell& untracked = r.cells[1][1];
+  EXPECT_TRUE(untracked.survived);
+  EXPECT_EQ(untracked.tracked_steps, 0);
+  EXPECT_TRUE(std::isnan(untracked.vx_rmse));
+  EXPECT_TRUE(std::isnan(untracked.vy_max_error));
+  EXPECT_FALSE(untracked.within_tolerance);
+
+  // The worst rms of the walked cells: v_y of (0, 0.2); the fallen cell does not count.
+  EXPECT_NEAR(r.worst_rmse, std::sqrt(0.15 * 0.15 / 3), 1e-12);
+  EXPECT_EQ(r.worst_vx, 0);
+  EXPECT_EQ(r.worst_vy, 0.2);
+  // A tolerance of 0.2 m/s takes the second cell in too.
+  o.tolerance = 0.2;
+  EXPECT_EQ(CollectCommandGrid(o, runs).within_tolerance, 2);
+}
+
+TEST(CommandGridTest, NoWalkedCellHasNoWorstRms) {
+  CommandGridOptions o;
+  o.vx = {0};
+  o.vy = {0};
+  const CommandGridResult r = CollectCommandGrid(o, {GridRun(0, 0, {{0.5, 0.5}}, true)});
+  EXPECT_EQ(r.walked, 0);
+  EXPECT_TRUE(std::isnan(r.worst_rmse));
+  EXPECT_TRUE(std::isnan(r.worst_vx));
+}
+
+TEST(CommandGridTest, RejectsBadOptions) {
+  std::string error;
+  EXPECT_TRUE(ValidateCommandGrid({}, &error)) << error;
+  EXPECT_TRUE(ValidateCommandGrid(PlanarCommandGrid(), &error)) << error;
+  const std::vector<std::pair<CommandGridOptions, std::string>> bad = {
+      {{.vx = {}}, "command grid: no vx commands"},
+      {{.vy = {}}, "command grid: no vy commands"},
+      {{.vx = {0, 0.3, 0.3}}, "command grid: vx commands must be finite and increasing (got 0.3 m/s at index 2)"},
+      {{.vy = {0.2, -0.2}}, "command grid: vy commands must be finite and increasing (got -0.2 m/s at index 1)"},
+      {{.vx = {0, NAN}}, "command grid: vx commands must be finite and increasing (got nan m/s at index 1)"},
+      {{.duration = 0}, "command grid: duration must be in (0, 3600] s (got 0)"},
+      {{.duration = -5}, "command grid: duration must be in (0, 3600] s (got -5)"},
+      {{.tolerance = -0.1}, "command grid: tolerance must be >= 0 m/s (got -0.1)"},
+      {{.tolerance = NAN}, "command grid: tolerance must be >= 0 m/s (got nan)"},
+  };
+  for (const auto& [options, message] : bad) {
+    EXPECT_FALSE(ValidateCommandGrid(options, &error)) << message;
+    EXPECT_EQ(error, message);
+  }
+  CommandGridResult ignored;
+  EXPECT_FALSE(RunCommandGrid(Cassie(), StepInPlace(), {.vx = {}}, {}, &ignored, &error));
+  EXPECT_EQ(error, "command grid: no vx commands");
+}
+
+// Real runs: each cell walks its own command, and the cell's numbers are its run's.
+TEST(CommandGridTest, RunsEveryCell) {
+  CommandGridOptions o;
+  o.vx = {0, 0.1};
+  o.vy = {0};
+  o.duration = 2.6;
+  BatchOptions batch;
+  batch.threads = 2;
+  CommandGridResult r;
+  std::string error;
+  ASSERT_TRUE(RunCommandGrid(Cassie(), StepInPlace(), o, batch, &r, &error)) << error;
+  ASSERT_EQ(r.cells.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    ASSERT_EQ(r.cells[i].size(), 1u);
+    const CommandCell& c = r.cells[i][0];
+    EXPECT_EQ(c.vx, o.vx[i]);
+    EXPECT_TRUE(c.survived) << c.vx;
+    EXPECT_NEAR(c.time_survived_s, 2.6, 1e-9);
+    EXPECT_GT(c.steps, c.tracked_steps);
+    EXPECT_GT(c.tracked_steps, 0) << c.vx;
+    EXPECT_TRUE(std::isfinite(c.vx_rmse)) << c.vx;
+    EXPECT_LE(c.vx_rmse, c.vx_max_error + 1e-12);
+    EXPECT_LE(c.vy_rmse, c.vy_max_error + 1e-12);
+    EXPECT_EQ(c.within_tolerance, c.vx_max_error <= o.tolerance && c.vy_max_error <= o.tolerance);
+  }
+  EXPECT_EQ(r.walked, 2);
+}
+
 // ---- Speed tracking and limit cycles -----------------------------------------------------
 
 TEST(SpeedTrackingTest, CutsTheProfile) {

@@ -75,25 +75,7 @@ void Summarize(const sim::Simulation& sim, const sim::Vec3& start, const control
   s.steps = static_cast<long>(r->step_samples.size());
   s.policy_queries = controller.status().policy_queries;
   s.tracking_start_s = tracking_start;
-  double ex2 = 0, ey2 = 0, eyaw2 = 0;
-  long n = 0;
-  for (const StepSample& p : r->step_samples) {
-    if (!p.tracked) continue;
-    const double ex = p.vx - p.command.vx, ey = p.vy - p.command.vy;
-    ex2 += ex * ex;
-    ey2 += ey * ey;
-    eyaw2 += p.yaw_error * p.yaw_error;
-    s.vx_max_error = std::max(s.vx_max_error, std::abs(ex));
-    s.vy_max_error = std::max(s.vy_max_error, std::abs(ey));
-    s.yaw_max_error = std::max(s.yaw_max_error, std::abs(p.yaw_error));
-    ++n;
-  }
-  s.tracked_steps = n;
-  const double count = static_cast<double>(n);
-  s.vx_rmse = n > 0 ? std::sqrt(ex2 / count) : NAN;
-  s.vy_rmse = n > 0 ? std::sqrt(ey2 / count) : NAN;
-  s.yaw_rmse = n > 0 ? std::sqrt(eyaw2 / count) : NAN;
-  if (n == 0) s.vx_max_error = s.vy_max_error = s.yaw_max_error = NAN;
+  SummarizeTracking(r->step_samples, &s);
   s.mean_step_duration_s = s.steps > 0 ? r->step_samples.back().t / static_cast<double>(s.steps) : NAN;
   const Truth end = TrueState(sim);
   s.final_position = end.position;
@@ -140,6 +122,30 @@ size_t Column(const std::vector<std::string>& columns, const std::string& name) 
 }
 
 }  // namespace
+
+void SummarizeTracking(const std::vector<StepSample>& steps, Summary* summary) {
+  Summary& s = *summary;
+  s.vx_max_error = s.vy_max_error = s.yaw_max_error = 0;
+  double ex2 = 0, ey2 = 0, eyaw2 = 0;
+  long n = 0;
+  for (const StepSample& p : steps) {
+    if (!p.tracked) continue;
+    const double ex = p.vx - p.command.vx, ey = p.vy - p.command.vy;
+    ex2 += ex * ex;
+    ey2 += ey * ey;
+    eyaw2 += p.yaw_error * p.yaw_error;
+    s.vx_max_error = std::max(s.vx_max_error, std::abs(ex));
+    s.vy_max_error = std::max(s.vy_max_error, std::abs(ey));
+    s.yaw_max_error = std::max(s.yaw_max_error, std::abs(p.yaw_error));
+    ++n;
+  }
+  s.tracked_steps = n;
+  const double count = static_cast<double>(n);
+  s.vx_rmse = n > 0 ? std::sqrt(ex2 / count) : NAN;
+  s.vy_rmse = n > 0 ? std::sqrt(ey2 / count) : NAN;
+  s.yaw_rmse = n > 0 ? std::sqrt(eyaw2 / count) : NAN;
+  if (n == 0) s.vx_max_error = s.vy_max_error = s.yaw_max_error = NAN;
+}
 
 bool HasFallen(const sim::Simulation& sim, const sim::Vec3& base_position, const sim::Vec3& rpy) {
   const double min_height = sim.description().termination.min_height * 0.75;

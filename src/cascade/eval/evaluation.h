@@ -71,6 +71,12 @@ struct Summary {
   std::string terrain;              ///< sim::DescribeTerrain of the compiled terrain.
 };
 
+/// The tracking numbers of `*summary` from a run's step samples: tracked_steps, and the
+/// RMS and largest errors of v_x, v_y (against the command) and yaw (yaw_error) over the
+/// samples marked tracked; the errors are NaN when none is. RunScenario fills a Summary
+/// with this; the suites read those fields rather than computing their own.
+void SummarizeTracking(const std::vector<StepSample>& steps, Summary* summary);
+
 /// Everything one run produced.
 struct EvalResult {
   Summary summary;

@@ -27,6 +27,7 @@ constexpr const char* kCycleFolder = "limit_cycle";
 constexpr const char* kPushFolder = "push_recovery";
 constexpr const char* kSlopesFolder = "slopes";
 constexpr const char* kRoughFolder = "rough_terrain";
+constexpr const char* kGridFolder = "command_grid";
 constexpr const char* kCurveFolder = "learning_curve";
 
 // Colours shared by the plots and the page.
@@ -384,6 +385,77 @@ bool WriteRoughFolder(const Writer& w, const ReportResults& r, SuiteFiles* f) {
   return w.Plot(kRoughFolder, "plots.gp", gp, {"rough_terrain.png"}, f);
 }
 
+std::string GridCsv(const CommandGridResult& g) {
+  std::string out = "vx_index,vy_index,vx,vy,survived,time_survived_s,steps,tracked_steps,vx_rmse,vy_rmse,"
+                    "vx_max_error,vy_max_error,within_tolerance\n";
+  auto it = std::back_inserter(out);
+  for (size_t i = 0; i < g.cells.size(); ++i) {
+    for (size_t k = 0; k < g.cells[i].size(); ++k) {
+      const CommandCell& c = g.cells[i][k];
+      fmt::format_to(it, "{},{},{:g},{:g},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{}\n", i, k, c.vx, c.vy,
+                     c.survived ? 1 : 0, c.time_survived_s, c.steps, c.tracked_steps, c.vx_rmse, c.vy_rmse,
+                     c.vx_max_error, c.vy_max_error, c.within_tolerance ? 1 : 0);
+    }
+  }
+  return out;
+}
+
+bool WriteGridFolder(const Writer& w, const ReportResults& r, SuiteFiles* f) {
+  const CommandGridResult& g = r.grid;
+  const CommandGridOptions& o = g.options;
+  if (!w.Text(kGridFolder, "command_grid.csv", GridCsv(g), f)) return false;
+  // A heat map per axis: cells coloured by the RMS error (green to red, yellow at the
+  // tolerance), labelled with the RMS and the largest error, a thick border when within
+  // the tolerance, grey when the run fell. A planar robot has no v_y panel.
+  const int panels = r.planar ? 1 : 2;
+  const size_t nx = o.vx.size(), ny = o.vy.size();
+  double top = 0;
+  for (const std::vector<CommandCell>& row : g.cells) {
+    for (const CommandCell& c : row) {
+      for (double e : {c.vx_rmse, c.vy_rmse}) {
+        if (std::isfinite(e)) top = std::max(top, e);
+      }
+    }
+  }
+  const double cbmax = o.tolerance > 0 ? 2 * o.tolerance : (top > 0 ? 1.1 * top : 0.1);
+  std::string gp = PlotHeader("the command grid from command_grid.csv");
+  gp += io::GnuplotPngTerminal(std::max(480, 80 + panels * static_cast<int>(std::max<size_t>(3, ny) * 150 + 170)),
+                               static_cast<int>(200 + 90 * std::max<size_t>(2, nx)));
+  gp += "set output 'command_grid.png.part'\n";
+  gp += fmt::format("set multiplot layout 1,{} title {} noenhanced\n", panels,
+                    io::GnuplotQuote(fmt::format("{}: every command for {:g} s on flat ground: {}/{} walked, {}/{} "
+                                                 "within +-{:g} m/s at every step",
+                                                 r.robot, o.duration, g.walked, g.cells_total, g.within_tolerance,
+                                                 g.cells_total, o.tolerance)));
+  std::string xtics, ytics;
+  for (size_t k = 0; k < ny; ++k) xtics += fmt::format("{}'{:g}' {}", k ? ", " : "", o.vy[k], k);
+  for (size_t i = 0; i < nx; ++i) ytics += fmt::format("{}'{:g}' {}", i ? ", " : "", o.vx[i], i);
+  gp += fmt::format("set xrange [-0.5:{}]\nset yrange [-0.5:{}]\nset xtics ({})\nset ytics ({})\nunset grid\n",
+                    static_cast<double>(ny) - 0.5, static_cast<double>(nx) - 0.5, xtics, ytics);
+  gp += "set xlabel 'commanded v_y (m/s, left positive)' noenhanced\nset ylabel 'commanded v_x (m/s)' noenhanced\n";
+  gp += fmt::format("set cbrange [0:{}]\nset palette defined (0 '{}', 0.5 '#fee08b', 1 '{}')\n", cbmax, kGreen, kRed);
+  gp += "set cblabel 'rms error (m/s)'\nset bmargin 7\nset key outside bottom center horizontal\n";
+  // command_grid.csv's columns: 1 vx_index, 2 vy_index, 5 survived, 6 time, 9-10 rmse,
+  // 11-12 max error, 13 within tolerance. An rmse of nan (no tracked step) is x != x.
+  for (int p = 0; p < panels; ++p) {
+    const int rmse = 9 + p, max = 11 + p;
+    const char* axis = p == 0 ? "v_x" : "v_y";
+    gp += fmt::format("set title '{} rms error of the per-step average (largest error below)' noenhanced\n", axis);
+    gp += fmt::format(
+        "plot 'command_grid.csv' skip 1 using 2:1:(0.48):(0.48):($5 == 1 ? ${0} : NaN) with boxxyerror fs solid 1.0 "
+        "noborder lc palette notitle, \\\n"
+        "     '' skip 1 using 2:1:($5 == 0 ? 0.48 : NaN):(0.48) with boxxyerror fs solid 1.0 noborder lc rgb '{2}' "
+        "title 'fell', \\\n"
+        "     '' skip 1 using 2:1:($13 == 1 ? 0.45 : NaN):(0.45) with boxxyerror lw 3 lc rgb '#000000' fs empty "
+        "title 'within +-{3:g} m/s at every step', \\\n"
+        "     '' skip 1 using 2:1:($5 == 0 ? sprintf('fell at %.1f s', $6) : ${0} == ${0} ? "
+        "sprintf(\"%.3f\\nmax %.3f\", ${0}, ${1}) : 'no step after 2 s') with labels font ',11' notitle\n",
+        rmse, max, kGrey, o.tolerance);
+  }
+  gp += "unset multiplot\n";
+  return w.Plot(kGridFolder, "plots.gp", gp, {"command_grid.png"}, f);
+}
+
 std::string CurveCsv(const LearningCurve& c) {
   std::string out = "update,wall_minutes,episodes,return_mean,return_max,return_min,eval_return\n";
   auto it = std::back_inserter(out);
@@ -464,6 +536,7 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; }
 td.ok { background: #c7e9c0; text-align: center; }
 td.fell { background: #fcbba1; text-align: center; }
 td.na { background: #e0e0e0; text-align: center; }
+td.off { background: #fdd49e; text-align: center; }
 .note { background: #f7f9fc; border-left: 4px solid #6baed6; padding: 0.5em 0.9em; margin: 0.8em 0; }
 .warn { background: #fff5eb; border-left: 4px solid #fd8d3c; padding: 0.5em 0.9em; }
 figure { margin: 1em 0; }
@@ -556,7 +629,7 @@ double WorstSectionSpread(const LimitCycleResult& c) {
 }
 
 struct AllFiles {
-  SuiteFiles speed, cycle, push, slopes, rough, curve;
+  SuiteFiles speed, cycle, push, slopes, rough, grid, curve;
 };
 
 std::string ReportHtml(const ReportResults& r, const ReportExtras& extras, const AllFiles& files,
@@ -599,6 +672,15 @@ std::string ReportHtml(const ReportResults& r, const ReportExtras& extras, const
   }
   glance.push_back(Td("Rough terrain (Fig. 14)") +
                    Td(fmt::format("{}/{} walked: {}", r.rough.survived, r.rough.runs.size(), rough)));
+  const CommandGridResult& g = r.grid;
+  glance.push_back(Td("Command grid") +
+                   Td(fmt::format("{}/{} commands walked {:g} s, {}/{} within {:g} m/s at every step; worst rms {} "
+                                  "m/s{}",
+                                  g.walked, g.cells_total, g.options.duration, g.within_tolerance, g.cells_total,
+                                  g.options.tolerance, Fixed(g.worst_rmse, 3),
+                                  std::isfinite(g.worst_rmse)
+                                      ? " (at " + CommandText(g.worst_vx, g.worst_vy, {}) + ")"
+                                      : std::string())));
   if (r.have_curve) {
     const LearningCurveSummary s = SummarizeLearningCurve(r.curve);
     glance.push_back(Td("Learning curve (Fig. 6)") +
@@ -620,6 +702,7 @@ std::string ReportHtml(const ReportResults& r, const ReportExtras& extras, const
            {"push", "Push recovery (Figs. 11-12)"},
            {"slopes", "Slopes (VI-B-3)"},
            {"rough", "Rough terrain (Fig. 14)"},
+           {"grid", "Command grid"},
            {"curve", "Learning curve (Fig. 6)"},
            {"files", "Files"}}) {
     h.Add(fmt::format("<li><a href=\"#{}\">{}</a></li>\n", id, name));
@@ -772,6 +855,50 @@ std::string ReportHtml(const ReportResults& r, const ReportExtras& extras, const
     h.Figures(files.rough, {"commanded and per-step average v_x on each terrain"});
   }
 
+  // Command grid.
+  {
+    const CommandGridOptions& o = g.options;
+    h.Add("<h2 id=\"grid\">Command grid</h2>\n");
+    h.Note(fmt::format("The robot walks each command (v<sub>x</sub>, v<sub>y</sub>) of the grid, held constant for "
+                       "{:g} s on flat ground, each a fresh run from standing. Per cell: the RMS and the largest "
+                       "error of the per-step average v<sub>x</sub> and v<sub>y</sub> against the command after 2 s "
+                       "(as everywhere in this report); a cell is <b>within tolerance</b> when it was walked and "
+                       "every per-step sample lies within &plusmn;{:g} m/s of the command on both axes. {}/{} walked, "
+                       "{}/{} within tolerance; the worst RMS error of a walked cell is {} m/s{}.",
+                       o.duration, o.tolerance, g.walked, g.cells_total, g.within_tolerance, g.cells_total,
+                       Fixed(g.worst_rmse, 3),
+                       std::isfinite(g.worst_rmse) ? " (at " + Esc(CommandText(g.worst_vx, g.worst_vy, {})) + ")"
+                                                   : std::string()));
+    if (!c.grid_note.empty()) h.Warn(c.grid_note + ".");
+    std::vector<std::string> header = {"v_x \\ v_y"};
+    for (double vy : o.vy) header.push_back(fmt::format("v_y = {:g} m/s", vy));
+    std::vector<std::string> rows;
+    for (size_t i = 0; i < g.cells.size(); ++i) {
+      std::string row = Td(fmt::format("v_x = {:g} m/s", o.vx[i]));
+      for (const CommandCell& cell : g.cells[i]) {
+        if (!cell.survived) {
+          row += fmt::format("<td class=\"fell\">fell at {:.2f} s<br>{} steps</td>", cell.time_survived_s,
+                             cell.steps);
+          continue;
+        }
+        row += fmt::format("<td class=\"{}\">{}<br>rms {} / {}<br>max {} / {}</td>",
+                           cell.within_tolerance ? "ok" : "off",
+                           cell.within_tolerance ? "walked, within tolerance" : "walked",
+                           Fixed(cell.vx_rmse, 3), Fixed(cell.vy_rmse, 3), Fixed(cell.vx_max_error, 3),
+                           Fixed(cell.vy_max_error, 3));
+      }
+      rows.push_back(row);
+    }
+    h.Table(header, rows);
+    h.Add(fmt::format("<p>Each cell: rms and largest error of v<sub>x</sub> / v<sub>y</sub> (m/s). Green: walked "
+                      "with every per-step sample within &plusmn;{:g} m/s; orange: walked, but outside it; red: "
+                      "fell.</p>\n",
+                      o.tolerance));
+    h.Figures(files.grid, {r.planar ? "rms error of v_x per command; thick border: within tolerance"
+                                    : "rms error of v_x (left) and v_y (right) per command; thick border: within "
+                                      "tolerance"});
+  }
+
   // Learning curve.
   h.Add("<h2 id=\"curve\">Learning curve (Fig. 6)</h2>\n");
   if (r.have_curve) {
@@ -798,7 +925,8 @@ std::string ReportHtml(const ReportResults& r, const ReportExtras& extras, const
   h.Add("<h2 id=\"files\">Files</h2>\n<p>Next to this page (every number is also in <code>report.json</code>):</p>\n"
         "<ul>\n");
   if (!extras.video_path.empty() && !video.empty()) h.Add(fmt::format("<li><code>{}</code></li>\n", kWalkVideo));
-  for (const SuiteFiles* f : {&files.speed, &files.cycle, &files.push, &files.slopes, &files.rough, &files.curve}) {
+  for (const SuiteFiles* f :
+       {&files.speed, &files.cycle, &files.push, &files.slopes, &files.rough, &files.grid, &files.curve}) {
     if (f->files.empty()) continue;
     const std::string sub = f->files.front().substr(0, f->files.front().find('/') + 1);
     std::string names;
@@ -833,7 +961,22 @@ ReportConfig QuickReportConfig(double vx) {
   c.slopes.duration = 6;
   c.rough.amplitudes = {0, 0.02, 0.05};
   c.rough.duration = 6;
+  c.grid.vx = {0, 0.3};
+  c.grid.vy = {0, 0.2};
+  c.grid.duration = 6;
   return c;
+}
+
+void CompleteReportConfig(const robot::RobotDescription& robot, ReportConfig* config) {
+  if (!robot.planar) return;
+  // A planar robot cannot walk sideways, and Rabbit's policy learns forward walking only
+  // (0.1-0.9 m/s): the default grid's v_y and backward cells would only measure that.
+  const CommandGridOptions planar = PlanarCommandGrid();
+  config->grid.vx = config->quick ? std::vector<double>{planar.vx.front(), planar.vx.back()} : planar.vx;
+  config->grid.vy = planar.vy;
+  config->grid_note = fmt::format("{} is planar: the grid commands v_x = {} m/s with v_y = 0 (the default grid for a "
+                                  "planar robot)",
+                                  robot.name, fmt::join(config->grid.vx, ", "));
 }
 
 // ---- Running -------------------------------------------------------------------------------
@@ -846,7 +989,8 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, con
   // Every option is checked before the first simulation.
   Scenario speed;
   if (!SpeedTrackingScenario(config.speed, &speed, error) || !ValidatePushSweep(config.push, error) ||
-      !ValidateSlopeSuite(config.slopes, error) || !ValidateRoughSuite(config.rough, error)) {
+      !ValidateSlopeSuite(config.slopes, error) || !ValidateRoughSuite(config.rough, error) ||
+      !ValidateCommandGrid(config.grid, error)) {
     return false;
   }
   ReportResults r;
@@ -889,15 +1033,18 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, con
   const std::vector<Scenario> push = PushSweepScenarios(config.push);
   const std::vector<Scenario> slopes = SlopeSuiteScenarios(config.slopes);
   const std::vector<Scenario> rough = RoughSuiteScenarios(config.rough);
-  for (const std::vector<Scenario>* part : {&push, &slopes, &rough}) {
+  const std::vector<Scenario> grid = CommandGridScenarios(config.grid);
+  for (const std::vector<Scenario>* part : {&push, &slopes, &rough, &grid}) {
     batch.insert(batch.end(), part->begin(), part->end());
   }
   double seconds = 0;
   for (const Scenario& s : batch) seconds += s.duration;
   log(fmt::format("sweeps: 1 speed-tracking run ({:g} s), {} push runs ({} directions x {} forces + a baseline), {} "
-                  "slopes, {} rough terrains: {} runs, {:.0f} simulated seconds on {} threads",
+                  "slopes, {} rough terrains, {} commands ({} v_x x {} v_y): {} runs, {:.0f} simulated seconds on {} "
+                  "threads",
                   speed.duration, push.size(), config.push.directions, config.push.magnitudes.size(), slopes.size(),
-                  rough.size(), batch.size(), seconds, BatchThreads(threads, batch.size())));
+                  rough.size(), grid.size(), config.grid.vx.size(), config.grid.vy.size(), batch.size(), seconds,
+                  BatchThreads(threads, batch.size())));
   BatchOptions options;
   options.threads = threads;
   options.eval.policy_path = config.policy_path;
@@ -913,6 +1060,7 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, con
   r.push = CollectPushSweep(config.push, slice(1, push.size()));
   r.slopes = CollectSlopeSuite(config.slopes, slice(1 + push.size(), slopes.size()));
   r.rough = CollectRoughSuite(config.rough, slice(1 + push.size() + slopes.size(), rough.size()));
+  r.grid = CollectCommandGrid(config.grid, slice(1 + push.size() + slopes.size() + rough.size(), grid.size()));
   *out = std::move(r);
   return true;
 }
@@ -1009,6 +1157,37 @@ Json ReportJson(const ReportResults& r, const ReportExtras& extras) {
                         {"runs_total", ro.runs.size()},
                         {"runs", TerrainRunsJson(ro.runs, "amplitude_m")}};
 
+  const CommandGridResult& g = r.grid;
+  Json cells = Json::array();
+  for (const std::vector<CommandCell>& row : g.cells) {
+    for (const CommandCell& cell : row) {
+      cells.push_back({{"vx", cell.vx},
+                       {"vy", cell.vy},
+                       {"survived", cell.survived},
+                       {"time_survived_s", cell.time_survived_s},
+                       {"steps", cell.steps},
+                       {"tracked_steps", cell.tracked_steps},
+                       {"vx_rmse", Number(cell.vx_rmse)},
+                       {"vy_rmse", Number(cell.vy_rmse)},
+                       {"vx_max_error", Number(cell.vx_max_error)},
+                       {"vy_max_error", Number(cell.vy_max_error)},
+                       {"within_tolerance", cell.within_tolerance}});
+    }
+  }
+  j["command_grid"] = {{"folder", kGridFolder},
+                       {"vx", g.options.vx},
+                       {"vy", g.options.vy},
+                       {"duration_s", g.options.duration},
+                       {"tolerance_m_s", g.options.tolerance},
+                       {"note", c.grid_note},
+                       {"cells_total", g.cells_total},
+                       {"walked", g.walked},
+                       {"within_tolerance", g.within_tolerance},
+                       {"worst_rmse", Number(g.worst_rmse)},
+                       {"worst_command", std::isfinite(g.worst_rmse) ? CommandJson(g.worst_vx, g.worst_vy, {})
+                                                                     : Json(nullptr)},
+                       {"cells", cells}};
+
   if (r.have_curve) {
     const LearningCurveSummary s = SummarizeLearningCurve(r.curve);
     j["learning_curve"] = {{"folder", kCurveFolder},
@@ -1034,7 +1213,7 @@ Json ReportJson(const ReportResults& r, const ReportExtras& extras) {
 bool WriteReport(const ReportResults& r, const std::string& folder, const ReportExtras& extras,
                  std::vector<std::string>* warnings, std::string* error) {
   if (!MakeFolder(folder, error)) return false;
-  for (const char* sub : {kSpeedFolder, kCycleFolder, kPushFolder, kSlopesFolder, kRoughFolder}) {
+  for (const char* sub : {kSpeedFolder, kCycleFolder, kPushFolder, kSlopesFolder, kRoughFolder, kGridFolder}) {
     if (!MakeFolder(folder + "/" + sub, error)) return false;
   }
   if (r.have_curve && !MakeFolder(folder + "/" + kCurveFolder, error)) return false;
@@ -1042,7 +1221,7 @@ bool WriteReport(const ReportResults& r, const std::string& folder, const Report
   AllFiles files;
   if (!WriteSpeedFolder(w, r, &files.speed) || !WriteCycleFolder(w, r, &files.cycle) ||
       !WritePushFolder(w, r, &files.push) || !WriteSlopesFolder(w, r, &files.slopes) ||
-      !WriteRoughFolder(w, r, &files.rough) || (r.have_curve && !WriteCurveFolder(w, r, &files.curve))) {
+      !WriteRoughFolder(w, r, &files.rough) || !WriteGridFolder(w, r, &files.grid) || (r.have_curve && !WriteCurveFolder(w, r, &files.curve))) {
     return false;
   }
   return io::WriteFileAtomically(folder + "/" + kReportJson, ReportJson(r, extras).dump(2) + "\n", error) &&

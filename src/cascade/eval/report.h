@@ -9,6 +9,7 @@
 //   push_recovery/   push_grid.csv push_limits.csv push_recovery.png plots.gp
 //   slopes/          slopes.csv slopes.png plots.gp
 //   rough_terrain/   rough_terrain.csv steps_<k>.csv rough_terrain.png plots.gp
+//   command_grid/    command_grid.csv command_grid.png plots.gp
 //   learning_curve/  progress.csv (a copy) learning_curve.png plots.gp
 //
 // The content is a function of the robot, the policy and the config: no dates, no wall
@@ -37,14 +38,23 @@ struct ReportConfig {
   PushSweepOptions push;
   SlopeSuiteOptions slopes;
   RoughSuiteOptions rough;
+  CommandGridOptions grid;
+  /// How the grid was chosen when not the default (e.g. a planar robot's grid), shown
+  /// with it in the report; empty: the default.
+  std::string grid_note;
 };
 
 /// The full report's config with a constant command of `vx` m/s for the limit cycle, the
 /// pushes and the terrains (the paper walks at 0.3-0.4 m/s).
 ReportConfig FullReportConfig(double vx = 0.3);
 /// Shrunk sweeps for tests and CI: 3 force magnitudes, slopes 0, +-5, +-10 deg, two rough
-/// amplitudes, runs of 3-12 s.
+/// amplitudes, a 2 x 2 command grid, runs of 3-12 s.
 ReportConfig QuickReportConfig(double vx = 0.3);
+
+/// Fits the robot-dependent defaults of a Full/QuickReportConfig to the robot: a planar
+/// robot gets PlanarCommandGrid() (in a quick config its lowest and highest v_x only)
+/// and a grid_note saying so. Call it before applying explicit options, which win.
+void CompleteReportConfig(const robot::RobotDescription& robot, ReportConfig* config);
 
 /// Hooks into a running report (each may be empty or null).
 struct ReportHooks {
@@ -63,6 +73,7 @@ struct ReportResults {
   PushSweepResult push;
   SlopeSuiteResult slopes;
   RoughSuiteResult rough;
+  CommandGridResult grid;
   bool have_curve = false;
   LearningCurve curve;
   std::string curve_note;  ///< Why there is no learning curve, or a warning about it.

@@ -580,6 +580,102 @@ bool RunRoughSuite(const robot::RobotAsset& robot, const policy::Policy& policy,
   return true;
 }
 
+// ---- Command grid ------------------------------------------------------------------------
+
+CommandGridOptions PlanarCommandGrid() {
+  CommandGridOptions o;
+  o.vx = {0.2, 0.5, 0.8};
+  o.vy = {0};
+  return o;
+}
+
+bool ValidateCommandGrid(const CommandGridOptions& o, std::string* error) {
+  for (const auto& [axis, values] : {std::pair<const char*, const std::vector<double>*>{"vx", &o.vx}, {"vy", &o.vy}}) {
+    if (values->empty()) {
+      *error = fmt::format("command grid: no {} commands", axis);
+      return false;
+    }
+    for (size_t i = 0; i < values->size(); ++i) {
+      const double v = (*values)[i];
+      if (!Finite(v) || (i > 0 && !(v > (*values)[i - 1]))) {
+        *error = fmt::format("command grid: {} commands must be finite and increasing (got {} m/s at index {})", axis,
+                             v, i);
+        return false;
+      }
+    }
+  }
+  if (!CheckDuration("command grid", "duration", o.duration, error)) return false;
+  if (!(Finite(o.tolerance) && o.tolerance >= 0)) {
+    *error = fmt::format("command grid: tolerance must be >= 0 m/s (got {})", o.tolerance);
+    return false;
+  }
+  return true;
+}
+
+std::vector<Scenario> CommandGridScenarios(const CommandGridOptions& o) {
+  std::vector<Scenario> out;
+  for (double vx : o.vx) {
+    for (double vy : o.vy) {
+      Scenario s = TerrainWalk(fmt::format("grid_vx{:g}_vy{:g}", vx, vy),
+                               fmt::format("walk at v_x = {:g}, v_y = {:g} m/s on flat ground", vx, vy), vx, vy, {},
+                               o.duration);
+      s.source = "suite:command_grid";
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
+CommandGridResult CollectCommandGrid(const CommandGridOptions& o, const std::vector<EvalResult>& runs) {
+  CommandGridResult r;
+  r.options = o;
+  size_t k = 0;
+  for (double vx : o.vx) {
+    std::vector<CommandCell> row;
+    for (double vy : o.vy) {
+      // The errors are the Summary's, so they mean what vx_rmse means everywhere else.
+      const Summary& s = runs.at(k++).summary;
+      CommandCell c;
+      c.vx = vx;
+      c.vy = vy;
+      c.survived = !s.fell;
+      c.time_survived_s = s.time_survived_s;
+      c.steps = s.steps;
+      c.tracked_steps = s.tracked_steps;
+      c.vx_rmse = s.vx_rmse;
+      c.vy_rmse = s.vy_rmse;
+      c.vx_max_error = s.vx_max_error;
+      c.vy_max_error = s.vy_max_error;
+      c.within_tolerance = c.survived && c.tracked_steps > 0 && c.vx_max_error <= o.tolerance &&
+                           c.vy_max_error <= o.tolerance;
+      ++r.cells_total;
+      if (c.survived) ++r.walked;
+      if (c.within_tolerance) ++r.within_tolerance;
+      if (c.survived) {
+        for (double e : {c.vx_rmse, c.vy_rmse}) {
+          if (Finite(e) && !(e <= r.worst_rmse)) {
+            r.worst_rmse = e;
+            r.worst_vx = vx;
+            r.worst_vy = vy;
+          }
+        }
+      }
+      row.push_back(c);
+    }
+    r.cells.push_back(std::move(row));
+  }
+  return r;
+}
+
+bool RunCommandGrid(const robot::RobotAsset& robot, const policy::Policy& policy, const CommandGridOptions& options,
+                    const BatchOptions& batch, CommandGridResult* out, std::string* error) {
+  if (!ValidateCommandGrid(options, error)) return false;
+  std::vector<EvalResult> runs;
+  if (!RunBatch(robot, policy, CommandGridScenarios(options), batch, &runs, error)) return false;
+  *out = CollectCommandGrid(options, runs);
+  return true;
+}
+
 // ---- The learning curve ------------------------------------------------------------------
 
 bool ReadLearningCurve(const std::string& path, LearningCurve* out, std::string* error) {

@@ -2,7 +2,8 @@
 // section 4): speed tracking over a command profile (Fig. 7), limit-cycle phase portraits
 // at a constant command (Fig. 8), push recovery over a grid of directions and force
 // magnitudes (Figs. 11-12), walking up and down slopes (VI-B-3) and over rough ground
-// (Fig. 14), and the learning curve of a training run (Fig. 6).
+// (Fig. 14), tracking every command of a (v_x, v_y) grid, and the learning curve of a
+// training run (Fig. 6).
 //
 // Each suite is three calls: <Suite>Scenarios (the runs it needs, as plain Scenarios),
 // Collect<Suite> (their results into the suite's numbers) and Run<Suite> (both, around
@@ -220,6 +221,58 @@ std::vector<Scenario> RoughSuiteScenarios(const RoughSuiteOptions& options);
 RoughSuiteResult CollectRoughSuite(const RoughSuiteOptions& options, const std::vector<EvalResult>& runs);
 bool RunRoughSuite(const robot::RobotAsset& robot, const policy::Policy& policy, const RoughSuiteOptions& options,
                    const BatchOptions& batch, RoughSuiteResult* out, std::string* error);
+
+// ---- Command grid ----------------------------------------------------------------------
+
+/// Every command (vx, vy) of a grid, each held constant on flat ground from standing.
+struct CommandGridOptions {
+  std::vector<double> vx = {-0.3, 0, 0.3, 0.5};  ///< m/s, heading frame; increasing.
+  std::vector<double> vy = {-0.2, 0, 0.2};       ///< m/s, left positive; increasing.
+  double duration = 20;                          ///< s per cell.
+  /// A cell is within tolerance when every tracked per-step average lies within this of
+  /// the command on both axes (m/s).
+  double tolerance = 0.1;
+};
+
+/// The default grid of a planar robot (Rabbit: forward only, 0.1-0.9 m/s in training):
+/// vx {0.2, 0.5, 0.8} x vy {0}.
+CommandGridOptions PlanarCommandGrid();
+
+/// One cell: one fresh run at one constant command. The errors are the run's Summary's
+/// (the per-step averages after the tracking start against the command); NaN when no step
+/// was tracked.
+struct CommandCell {
+  double vx = 0, vy = 0;          ///< The command (m/s).
+  bool survived = false;          ///< Walked the whole duration.
+  double time_survived_s = 0;
+  long steps = 0;
+  long tracked_steps = 0;         ///< Per-step samples the errors are over.
+  double vx_rmse = NAN, vy_rmse = NAN;            ///< m/s.
+  double vx_max_error = NAN, vy_max_error = NAN;  ///< Largest |per-step average - command| (m/s).
+  /// Survived, with at least one tracked step, and every one within the tolerance on both axes.
+  bool within_tolerance = false;
+};
+
+struct CommandGridResult {
+  CommandGridOptions options;
+  std::vector<std::vector<CommandCell>> cells;  ///< [vx][vy], in option order.
+  int cells_total = 0;
+  int walked = 0;            ///< Cells survived.
+  int within_tolerance = 0;  ///< Cells within tolerance.
+  /// The largest vx or vy RMS error over the cells walked (m/s), and its cell's command;
+  /// NaN when no walked cell has a tracked step.
+  double worst_rmse = NAN;
+  double worst_vx = NAN, worst_vy = NAN;
+};
+
+/// Checks the options (one line naming the field on failure).
+bool ValidateCommandGrid(const CommandGridOptions& options, std::string* error);
+/// One run per cell, vx-major: index i * vy.size() + j is (vx[i], vy[j]).
+std::vector<Scenario> CommandGridScenarios(const CommandGridOptions& options);
+/// `runs` as CommandGridScenarios ordered them.
+CommandGridResult CollectCommandGrid(const CommandGridOptions& options, const std::vector<EvalResult>& runs);
+bool RunCommandGrid(const robot::RobotAsset& robot, const policy::Policy& policy, const CommandGridOptions& options,
+                    const BatchOptions& batch, CommandGridResult* out, std::string* error);
 
 // ---- The learning curve (Fig. 6) -------------------------------------------------------
 
