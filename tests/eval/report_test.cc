@@ -302,6 +302,9 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
                            "command_grid/plots.gp"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + file)) << file;
   }
+  // Rabbit's progress.csv evaluates every 2nd update: the evaluation line must skip the
+  // nan rows rather than break at each of them (it then draws nothing).
+  EXPECT_NE(test::ReadText(out + "/learning_curve/plots.gp").find("set datafile missing 'nan'"), std::string::npos);
   // No leftovers of the atomic writes.
   for (const auto& entry : std::filesystem::recursive_directory_iterator(out)) {
     const std::string name = entry.path().filename().string();

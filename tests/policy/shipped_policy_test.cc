@@ -21,6 +21,9 @@ namespace {
 // walks of the README (0.105-0.109 here against 0.074-0.097 there), hence 0.15.
 constexpr double kCassieRmseBound = 0.1;
 constexpr double kCassieBackwardRmseBound = 0.15;
+// Digit: in these 10 s walks the lateral RMS reaches 0.097 m/s at (0.5, -0.2), where the
+// per-step average alternates by about +-0.1 from one step to the next (0.071 over 20 s).
+constexpr double kDigitRmseBound = 0.12;
 
 struct WalkResult {
   bool fell = false;
@@ -89,6 +92,18 @@ TEST(ShippedPolicyTest, CassieWalksAndTracksEveryCommand) {
       const double bound = vx < 0 ? kCassieBackwardRmseBound : kCassieRmseBound;
       EXPECT_LT(r.vx_rmse, bound) << "vx " << vx << " vy " << vy;
       EXPECT_LT(r.vy_rmse, bound) << "vx " << vx << " vy " << vy;
+    }
+  }
+}
+
+// The command matrix of the Digit issue, 10 s each (the closing note quotes 20 s runs).
+TEST(ShippedPolicyTest, DigitWalksAndTracksEveryCommand) {
+  for (double vx : {-0.3, 0.0, 0.3, 0.5}) {
+    for (double vy : {-0.2, 0.0, 0.2}) {
+      const WalkResult r = Walk("digit", "digit.json", vx, vy, 10.0);
+      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
+      EXPECT_LT(r.vx_rmse, kDigitRmseBound) << "vx " << vx << " vy " << vy;
+      EXPECT_LT(r.vy_rmse, kDigitRmseBound) << "vx " << vx << " vy " << vy;
     }
   }
 }

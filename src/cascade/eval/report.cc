@@ -476,6 +476,9 @@ bool WriteCurveFolder(const Writer& w, const ReportResults& r, SuiteFiles* f) {
                     io::GnuplotQuote(fmt::format("{}: Evolution Strategies training, {}", r.robot,
                                                  fs::path(r.curve.path).filename().string())));
   gp += "set key top left\nset ylabel 'return'\nset style fill transparent solid 0.25 noborder\n";
+  // Rows without an evaluation (eval_every > 1) hold nan: skipped, so the evaluation line
+  // stays joined instead of breaking at every other point.
+  gp += "set datafile missing 'nan'\n";
   for (const auto& [x, label] : {std::pair<int, const char*>{1, "update"}, {2, "wall time (min)"}}) {
     gp += fmt::format("set xlabel '{}'\n", label);
     gp += fmt::format("plot 'learning_curve.csv' skip 1 using {0}:6:5 with filledcurves lc rgb '#9ecae1' title "
