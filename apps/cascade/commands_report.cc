@@ -1,7 +1,6 @@
 // Subcommand report: every experiment of the paper's Section VI on one policy (speed
 // tracking, limit cycles, push recovery, slopes, rough terrain, the command grid, the
-// learning curve), as
-// one self-contained HTML page with report.json and a folder per suite.
+// learning curve), as one self-contained HTML page with report.json and a folder per suite.
 #include <fmt/core.h>
 #include <fmt/format.h>
 #include <unistd.h>

@@ -649,9 +649,9 @@ CommandGridResult CollectCommandGrid(const CommandGridOptions& o, const std::vec
       c.within_tolerance = c.survived && c.tracked_steps > 0 && c.vx_max_error <= o.tolerance &&
                            c.vy_max_error <= o.tolerance;
       ++r.cells_total;
-      if (c.survived) ++r.walked;
       if (c.within_tolerance) ++r.within_tolerance;
       if (c.survived) {
+        ++r.walked;
         for (double e : {c.vx_rmse, c.vy_rmse}) {
           if (Finite(e) && !(e <= r.worst_rmse)) {
             r.worst_rmse = e;
