@@ -12,6 +12,7 @@
 
 #include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
+#include "cascade/control/gait_statistics.h"
 #include "cascade/control/motion_policy.h"
 #include "cascade/eval/evaluation.h"
 #include "cascade/io/files.h"
@@ -152,6 +153,13 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     control::CascadeController controller(sim, policy);
     controller.SetCommand({a->vx, a->vy, a->heading});
     controller.Reset(sim.Measure());
+    const sim::TerrainHeight& ground = sim.world().height();
+    control::GaitStatistics gait;
+    {
+      const sim::Measurements& m0 = sim.Measure();
+      gait.Reset(m0, ground(m0.foot[robot::kLeft].position[0], m0.foot[robot::kLeft].position[1]),
+                 ground(m0.foot[robot::kRight].position[0], m0.foot[robot::kRight].position[1]));
+    }
     std::vector<double> torques(sim.model()->nu);
     const double dt = sim.model()->opt.timestep;
     const long ticks = std::lround(a->seconds / dt);
@@ -175,6 +183,8 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       }
       controller.Compute(m, torques.data());
       const control::ControllerStatus& s = controller.status();
+      const sim::Vec3& swing_foot = m.foot[s.stance == robot::kRight ? robot::kLeft : robot::kRight].position;
+      gait.Tick(s, m, ground(m.base_position[0], m.base_position[1]), ground(swing_foot[0], swing_foot[1]));
       if (first_termination == train::Termination::kNone) {
         train::MeasureRewardInputs(asset.description, m, s,
                                    sim.world().height()(m.base_position[0], m.base_position[1]), a->heading,
@@ -238,6 +248,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       fmt::print("walked {:.1f} s: {} steps (mean {:.3f} s), {} policy queries\n", a->seconds, s.steps,
                  s.steps > 1 ? a->seconds / static_cast<double>(s.steps) : 0.0, s.policy_queries);
     }
+    fmt::print("gait: {}\n", control::DescribeGait(gait.Result()));
     if (first_termination != train::Termination::kNone) {
       fmt::print("training's early termination (27) would have ended this walk at {:.2f} s: {} (feet distance "
                  "{:.3f} m, height {:.3f} m, roll {:.2f}, pitch {:.2f}, yaw error {:.2f} rad)\n",

@@ -121,6 +121,10 @@ class ProgressPrinter {
     }
     std::fflush(stdout);
     printed_ = true;
+    if (!row.warning.empty()) {
+      if (tty_) fmt::print("\n");
+      fmt::print(stderr, "cascade train: warning: update {}: {}\n", row.update, row.warning);
+    }
   }
 
   /// Ends the updating line so later output starts on its own line.

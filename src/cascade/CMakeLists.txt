@@ -16,7 +16,8 @@ add_library(cascade_sim sim/terrain.cc sim/simulation.cc)
 target_link_libraries(cascade_sim PUBLIC cascade_robot PRIVATE cascade_warnings)
 
 add_library(cascade_control control/balance.cc control/pool.cc control/features.cc control/motion_policy.cc
-  control/step_plan.cc control/regulator.cc control/cascade_controller.cc)
+  control/step_plan.cc control/regulator.cc control/cascade_controller.cc
+  control/gait_statistics.cc)
 target_include_directories(cascade_control PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(cascade_control PUBLIC cascade_sim cascade_io Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt cascade_warnings)

@@ -8,12 +8,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "cascade/control/gait_statistics.h"
 #include "cascade/control/motion_policy.h"
 #include "support/robots.h"
 
@@ -423,6 +425,100 @@ TEST(CascadeControllerTest, RegulationsAverageTheSpeedOverTheVelocityWindow) {
       EXPECT_GT(std::abs(v.vbar_x - tx / static_cast<double>(t)), 1e-4);
     }
   }
+}
+
+
+// What ended each step: with the foot's load threshold out of reach every step runs to
+// max_phase; otherwise a step that ends on a landing after min_phase is kGround, one the
+// guard held back kMinPhase, and the gait statistics add them up to the steps taken.
+TEST(StepEndTest, EveryStepIsClassifiedAndTheGuardsShowInTheDurations) {
+  {
+    robot::RobotAsset asset = test::LoadAsset("cassie");
+    asset.description.gait.grf_threshold = 1e6;
+    Walker w(asset);
+    const double t_step = asset.description.step_duration;
+    long steps = 0;
+    for (long i = 0; i < w.Ticks(2.0); ++i) {
+      w.Tick();
+      const ControllerStatus& s = w.controller->status();
+      if (s.switched) {
+        ++steps;
+        EXPECT_EQ(s.last_step_end, StepEnd::kMaxPhase);
+        EXPECT_NEAR(s.last_step_duration, asset.description.gait.max_phase * t_step, 2 * kDt);
+      }
+      w.Apply();
+    }
+    EXPECT_GE(steps, 2);
+  }
+  const robot::RobotAsset asset = test::LoadAsset("cassie");
+  Walker w(asset);
+  const sim::TerrainHeight& ground = w.world->height();
+  GaitStatistics gait;
+  const sim::Measurements& m0 = w.sim->Measure();
+  gait.Reset(m0, ground(m0.foot[0].position[0], m0.foot[0].position[1]),
+             ground(m0.foot[1].position[0], m0.foot[1].position[1]));
+  const double guard = asset.description.gait.min_phase * asset.description.step_duration;
+  std::array<long, kStepEndKinds> ends{};
+  for (long i = 0; i < w.Ticks(5.0); ++i) {
+    const sim::Measurements& m = w.Tick();
+    const ControllerStatus& s = w.controller->status();
+    const sim::Vec3& swing = m.foot[s.stance == robot::kRight ? robot::kLeft : robot::kRight].position;
+    gait.Tick(s, m, ground(m.base_position[0], m.base_position[1]), ground(swing[0], swing[1]));
+    if (s.switched) {
+      ++ends[static_cast<size_t>(s.last_step_end)];
+      if (s.last_step_end == StepEnd::kMinPhase) {
+        EXPECT_NEAR(s.last_step_duration, guard, 1.5 * kDt) << "a step the guard held ends when the guard opens";
+      } else {
+        EXPECT_GE(s.last_step_duration, guard - 0.5 * kDt);
+      }
+    }
+    w.Apply();
+  }
+  const GaitStats stats = gait.Result();
+  EXPECT_EQ(stats.steps, ends[0] + ends[1] + ends[2]);
+  for (int k = 0; k < kStepEndKinds; ++k) EXPECT_EQ(stats.ended_by[static_cast<size_t>(k)], ends[static_cast<size_t>(k)]);
+  EXPECT_GT(stats.steps, 10);
+  EXPECT_GT(stats.median_swing_clearance_m, 0.02) << "stepping in place lifts the feet";
+  EXPECT_LT(stats.median_swing_clearance_m, 0.3);
+  EXPECT_NEAR(stats.mean_pelvis_height_m, 0.98, 0.05);
+  EXPECT_NEAR(stats.Fraction(StepEnd::kGround) + stats.GuardFraction(), 1.0, 1e-12);
+}
+
+TEST(GaitStatisticsTest, CountsStepsMedianClearanceAndMeanHeight) {
+  GaitStatistics gait;
+  sim::Measurements m;
+  m.foot[robot::kLeft].position = {0, 0.1, 0.05};
+  m.foot[robot::kRight].position = {0, -0.1, 0.05};
+  gait.Reset(m, 0.0, 0.0);  // Feet rest 0.05 m above the ground: the clearance's zero.
+  ControllerStatus s;
+  s.stance = robot::kRight;
+  s.steps = 1;
+  const double peaks[] = {0.10, 0.02, 0.06};  // Swing-foot peaks above rest, one per step.
+  const StepEnd ends[] = {StepEnd::kGround, StepEnd::kMinPhase, StepEnd::kGround};
+  for (int step = 0; step < 3; ++step) {
+    for (int tick = 0; tick < 4; ++tick) {
+      s.switched = false;
+      m.base_position = {0, 0, tick % 2 == 0 ? 0.9 : 1.0};
+      m.foot[robot::kLeft].position[2] = 0.05 + peaks[step] * (tick == 2 ? 1.0 : 0.5);
+      gait.Tick(s, m, 0.0, 0.0);
+    }
+    // The switch: the step's swing foot lands and becomes the stance foot.
+    s.switched = true;
+    s.steps += 1;
+    s.last_step_end = ends[step];
+    s.last_step_duration = 0.2 + 0.1 * step;
+    m.base_position = {0, 0, 0.95};
+    gait.Tick(s, m, 0.0, 0.0);
+  }
+  const GaitStats r = gait.Result();
+  EXPECT_EQ(r.steps, 3);
+  EXPECT_EQ(r.ended_by[static_cast<size_t>(StepEnd::kGround)], 2);
+  EXPECT_EQ(r.ended_by[static_cast<size_t>(StepEnd::kMinPhase)], 1);
+  EXPECT_NEAR(r.Fraction(StepEnd::kMinPhase), 1.0 / 3, 1e-12);
+  EXPECT_NEAR(r.mean_step_duration_s, 0.3, 1e-12);
+  EXPECT_NEAR(r.median_swing_clearance_m, 0.06, 1e-12);
+  EXPECT_NEAR(r.mean_pelvis_height_m, 0.95, 1e-12);
+  EXPECT_NE(DescribeGait(r).find("33% by the min_phase guard"), std::string::npos) << DescribeGait(r);
 }
 
 }  // namespace

@@ -150,6 +150,17 @@ TEST(EvaluationTest, StepInPlaceWritesAConsistentEvaluationFolder) {
   EXPECT_EQ(j["pushes"], 0);
   EXPECT_EQ(j["terrain"], "flat");
   EXPECT_EQ(j["scenario_as_run"]["terrain"]["half_size"], 10);
+  // The gait: every completed step has a cause, and the numbers are the Summary's.
+  const nlohmann::json& gait = j["gait"];
+  EXPECT_EQ(gait["steps"], s.gait.steps);
+  EXPECT_EQ(s.gait.steps, s.steps) << "every switch ends a step";
+  EXPECT_EQ(gait["steps_ended_by_ground"].get<long>() + gait["steps_ended_by_min_phase"].get<long>() +
+                gait["steps_ended_by_max_phase"].get<long>(),
+            s.gait.steps);
+  EXPECT_DOUBLE_EQ(gait["guard_fraction"].get<double>(), s.gait.GuardFraction());
+  EXPECT_GT(gait["median_swing_clearance_m"].get<double>(), 0.0);
+  EXPECT_NEAR(gait["mean_pelvis_height_m"].get<double>(), 0.97, 0.05);
+  EXPECT_GT(gait["mean_step_duration_s"].get<double>(), 0.1);
 
   // The time series: every 10 ms, then the final state; it ends at the time survived.
   const Csv ts = ReadCsv(out + "/timeseries.csv");

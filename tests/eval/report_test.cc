@@ -225,9 +225,13 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   EXPECT_EQ(Count(grid, "<td class=\"fell\">fell at "), static_cast<size_t>(g.cells_total - g.walked));
   const CommandCell& c00 = g.cells[0][0];
   if (c00.survived) {
-    EXPECT_NE(grid.find(fmt::format("rms {:.3f} / {:.3f}<br>max {:.3f} / {:.3f}</td>", c00.vx_rmse, c00.vy_rmse,
-                                    c00.vx_max_error, c00.vy_max_error)),
+    EXPECT_NE(grid.find(fmt::format("rms {:.3f} / {:.3f}<br>max {:.3f} / {:.3f}<br>step {:.3f} s, guard {:.0f}%<br>"
+                                    "clearance {:.3f} m, pelvis {:.3f} m</td>",
+                                    c00.vx_rmse, c00.vy_rmse, c00.vx_max_error, c00.vy_max_error,
+                                    c00.gait.mean_step_duration_s, 100 * c00.gait.GuardFraction(),
+                                    c00.gait.median_swing_clearance_m, c00.gait.mean_pelvis_height_m)),
               std::string::npos);
+    EXPECT_GT(c00.gait.steps, 0);
   }
   EXPECT_NE(grid.find("data:image/png;base64,"), std::string::npos) << "the heat map";
 
@@ -270,6 +274,8 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   }
   EXPECT_EQ(jg["cells"][3]["steps"], g.cells[1][1].steps);
   EXPECT_EQ(jg["cells"][3]["within_tolerance"], g.cells[1][1].within_tolerance);
+  EXPECT_EQ(jg["cells"][0]["gait"]["steps"], g.cells[0][0].gait.steps);
+  EXPECT_EQ(jg["cells"][0]["gait"]["guard_fraction"], g.cells[0][0].gait.GuardFraction());
   // command_grid.csv: a header and one row per cell, vx-major.
   const std::string csv = test::ReadText(out + "/command_grid/command_grid.csv");
   std::vector<std::string> lines;
@@ -277,7 +283,8 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   for (std::string line; std::getline(csv_lines, line);) lines.push_back(line);
   ASSERT_EQ(lines.size(), 5u) << csv;
   EXPECT_EQ(lines[0], "vx_index,vy_index,vx,vy,survived,time_survived_s,steps,tracked_steps,vx_rmse,vy_rmse,"
-                      "vx_max_error,vy_max_error,within_tolerance");
+                      "vx_max_error,vy_max_error,within_tolerance,steps_ended_by_guard,mean_step_s,"
+                      "median_swing_clearance_m,mean_pelvis_height_m");
   EXPECT_EQ(lines[2].rfind("0,1,0,0.05,", 0), 0u) << lines[2];
   EXPECT_EQ(lines[3].rfind("1,0,0.1,0,", 0), 0u) << lines[3];
   EXPECT_EQ(j["video"]["file"], kWalkVideo);

@@ -631,7 +631,8 @@ TEST(TrainerFolderTest, HoldsEveryFileAndThePoliciesLoad) {
   std::string expected;
   for (const std::string& c : ProgressColumns()) expected += (expected.empty() ? "" : ",") + c;
   EXPECT_EQ(header, expected);
-  EXPECT_EQ(ProgressColumns().size(), 21u);
+  EXPECT_EQ(ProgressColumns().size(), 22u);
+  EXPECT_EQ(ProgressColumns().back(), "stage");
 }
 
 TEST(TrainerFolderTest, EpisodeStepsDefaultToTheRobots) {
@@ -680,6 +681,150 @@ TEST(TrainerFolderTest, MissingGnuplotWarnsAndTrainingGoesOn) {
   EXPECT_NE(log.find("warning: learning curve not drawn: "), std::string::npos) << log;
   EXPECT_NE(log.find("learning_curve.gp: gnuplot not found on PATH (install gnuplot-nox)"), std::string::npos) << log;
   EXPECT_TRUE(fs::exists(folder + "/" + kCheckpointFile));
+}
+
+// --- Gait search ------------------------------------------------------------------------
+
+TrainConfig GaitSearchConfig() {
+  TrainConfig c = SmallConfig();
+  c.gait_search.updates = 2;
+  c.gait_search.steps = 3000;  // Rabbit falls within about 0.7 s: the candidates differ.
+  c.gait_search.episodes = 1;
+  c.checkpoint_every = 1;
+  return c;
+}
+
+// The stage column of progress.csv's data rows.
+std::vector<std::string> Stages(const std::string& folder) {
+  std::istringstream in(test::ReadText(folder + "/" + kProgressFile));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> stages;
+  while (std::getline(in, line)) stages.push_back(line.substr(line.rfind(',') + 1));
+  return stages;
+}
+
+TEST(GaitSearchTest, TheFirstUpdatesMoveOnlyTheOutputBiases) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  std::unique_ptr<Trainer> t = CreateRun(folder, GaitSearchConfig());
+  ASSERT_TRUE(t);
+  const std::vector<double> theta0 = t->theta();
+  EXPECT_TRUE(t->in_gait_search());
+  std::vector<UpdateRow> rows;
+  std::string error;
+  ASSERT_TRUE(t->RunUpdates(2, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+  EXPECT_FALSE(t->in_gait_search());
+  const policy::Policy structure = control::MakePolicy(t->description());
+  const size_t biases = theta0.size() - static_cast<size_t>(structure.output_count());
+  const std::vector<double>& theta = t->theta();
+  ASSERT_EQ(theta.size(), theta0.size());
+  EXPECT_TRUE(std::equal(theta.begin(), theta.begin() + static_cast<std::ptrdiff_t>(biases), theta0.begin()))
+      << "the gait search changed a weight";
+  EXPECT_FALSE(std::equal(theta.begin() + static_cast<std::ptrdiff_t>(biases), theta.end(),
+                          theta0.begin() + static_cast<std::ptrdiff_t>(biases)))
+      << "the gait search did not move the biases";
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_TRUE(rows[0].gait_search);
+  EXPECT_EQ(rows[0].sigma, GaitSearchConfig().gait_search.sigma);
+  // Gait-search episodes are the short ones, and their fitness is steps survived.
+  EXPECT_LE(rows[0].sim_steps, 8 * 3000);
+  EXPECT_LE(rows[0].return_max, 2 * 3000);
+  ASSERT_TRUE(t->RunUpdates(2, nullptr, nullptr, &error)) << error;
+  EXPECT_EQ(Stages(folder), (std::vector<std::string>{"gait", "gait", "es", "es"}));
+  // The whole network's ES starts from the biases found and now moves the weights too.
+  EXPECT_FALSE(std::equal(t->theta().begin(), t->theta().begin() + static_cast<std::ptrdiff_t>(biases),
+                          theta0.begin()));
+}
+
+TEST(GaitSearchTest, ResumeInsideAndAfterTheSearchIsBitIdentical) {
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> whole = CreateRun(dir / "whole", GaitSearchConfig());
+  ASSERT_TRUE(whole && whole->RunUpdates(4, nullptr, nullptr, &error)) << error;
+  for (const uint64_t stop_at : {1u, 2u, 3u}) {
+    const std::string folder = dir / ("stopped" + std::to_string(stop_at));
+    {
+      std::unique_ptr<Trainer> t = CreateRun(folder, GaitSearchConfig());
+      ASSERT_TRUE(t);
+      std::atomic<bool> stop{false};
+      ASSERT_TRUE(t->RunUpdates(4, [&](const UpdateRow& r) { stop = r.update == stop_at; }, &stop, &error)) << error;
+      ASSERT_EQ(t->updates_done(), stop_at);
+    }
+    ResumeOptions options;
+    options.threads = 2;
+    std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, options, &error);
+    ASSERT_NE(resumed, nullptr) << error;
+    EXPECT_EQ(resumed->in_gait_search(), stop_at < 2) << stop_at;
+    ASSERT_TRUE(resumed->RunUpdates(resumed->remaining_updates(), nullptr, nullptr, &error)) << error;
+    EXPECT_TRUE(BitEqual(resumed->theta(), whole->theta())) << "stopped at " << stop_at;
+    EXPECT_EQ(RowsWithoutWallTime(folder), RowsWithoutWallTime(dir / "whole")) << "stopped at " << stop_at;
+    EXPECT_TRUE(BitEqual(resumed->best_theta(), whole->best_theta())) << "stopped at " << stop_at;
+  }
+}
+
+TEST(GaitSearchTest, ConfigIsValidated) {
+  TrainConfig c = SmallConfig();
+  std::string error;
+  c.gait_search.updates = c.updates + 1;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("gait_search.updates"), std::string::npos) << error;
+  c = SmallConfig();
+  c.gait_search.sigma = 0;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("gait_search.sigma"), std::string::npos) << error;
+  c = SmallConfig();
+  ASSERT_TRUE(ApplyOverride("gait_search.updates=3", &c, &error)) << error;
+  EXPECT_EQ(c.gait_search.updates, 3);
+}
+
+// --- Diagnosis of a configuration that cannot learn --------------------------------------
+
+TEST(DiagnoseUpdateTest, NamesEpisodesThatEndInTheirFirstSteps) {
+  robot::RobotDescription d;
+  UpdateRow row;
+  row.ended_in_first_step = 24;
+  row.endings[static_cast<size_t>(Termination::kHeight)] = 24;
+  const std::string w = DiagnoseUpdate(row, 24, d);
+  EXPECT_NE(w.find("within its first two steps"), std::string::npos) << w;
+  EXPECT_NE(w.find("height 24"), std::string::npos) << w;
+  row.ended_in_first_step = 23;  // One episode got further: nothing to say.
+  EXPECT_EQ(DiagnoseUpdate(row, 24, d), "");
+}
+
+TEST(DiagnoseUpdateTest, NamesStepsEndedByTheMaxPhaseGuardOrDragged) {
+  robot::RobotDescription d;
+  d.gait.grf_threshold = 5000;
+  UpdateRow row;
+  row.step_ends[static_cast<size_t>(control::StepEnd::kMaxPhase)] = 95;
+  row.step_ends[static_cast<size_t>(control::StepEnd::kGround)] = 5;
+  std::string w = DiagnoseUpdate(row, 24, d);
+  EXPECT_NE(w.find("max_phase"), std::string::npos) << w;
+  EXPECT_NE(w.find("5000"), std::string::npos) << w;
+  row.step_ends = {};
+  row.step_ends[static_cast<size_t>(control::StepEnd::kMinPhase)] = 100;
+  EXPECT_EQ(DiagnoseUpdate(row, 24, d), "") << "a quick gait that lands before min_phase can still learn";
+  row.dragged_steps = 95;
+  w = DiagnoseUpdate(row, 24, d);
+  EXPECT_NE(w.find("drags"), std::string::npos) << w;
+  EXPECT_EQ(DescribeStepEnds(row), "steps: 0% ended by the ground reaction, 100% by the min_phase guard, 0% by max_phase");
+}
+
+TEST(DiagnoseUpdateTest, TrainerLogsTheWarningForARobotWhoseFootNeverLands) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  robot::RobotAsset asset = test::LoadAsset("rabbit");
+  asset.description.gait.grf_threshold = 1e6;  // No landing can carry this.
+  TrainConfig config = SmallConfig();
+  config.updates = 1;
+  std::string error;
+  std::unique_ptr<Trainer> t = Trainer::Create(folder, config, asset, "cascade train (test)", &error);
+  ASSERT_NE(t, nullptr) << error;
+  std::vector<UpdateRow> rows;
+  ASSERT_TRUE(t->RunUpdates(1, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_NE(rows[0].warning.find("max_phase"), std::string::npos) << rows[0].warning;
+  EXPECT_NE(test::ReadText(folder + "/" + kLogFile).find("warning: "), std::string::npos);
 }
 
 }  // namespace

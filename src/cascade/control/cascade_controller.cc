@@ -15,6 +15,15 @@ robot::Side Other(robot::Side s) { return s == robot::kRight ? robot::kLeft : ro
 
 }  // namespace
 
+const char* StepEndName(StepEnd end) {
+  switch (end) {
+    case StepEnd::kGround: return "ground";
+    case StepEnd::kMinPhase: return "min_phase";
+    case StepEnd::kMaxPhase: return "max_phase";
+  }
+  return "unknown";
+}
+
 CascadeController::CascadeController(const sim::Simulation& sim, const policy::Policy& policy)
     : index_(sim.index()),
       desc_(sim.description()),
@@ -77,6 +86,9 @@ void CascadeController::StartStep(const sim::Measurements& m, robot::Side stance
   status_.switched = true;
   status_.last_step_duration = m.time - step_start_;
   step_start_ = m.time;
+  // The new swing foot carried weight until now.
+  swing_loaded_ = true;
+  swing_lifted_ = false;
   ++status_.steps;
   // G: the features of the step that just ended; the left stance sees the mirror image.
   BuildFeatures(desc_.planar, command_, feature_vbar_x_, feature_vbar_y_, features_.data());
@@ -115,8 +127,11 @@ void CascadeController::Compute(const sim::Measurements& m, double* torques) {
   const double t_step = desc_.step_duration;
   double tau = (m.time - step_start_) / t_step;
   const robot::Side swing = Other(status_.stance);
-  const bool landed = tau >= desc_.gait.min_phase && m.foot[swing].grf[2] >= desc_.gait.grf_threshold;
+  const bool loaded = m.foot[swing].grf[2] >= desc_.gait.grf_threshold;
+  const bool landed = tau >= desc_.gait.min_phase && loaded;
   if (landed || tau >= desc_.gait.max_phase) {
+    status_.last_step_end = !landed ? StepEnd::kMaxPhase : swing_loaded_ ? StepEnd::kMinPhase : StepEnd::kGround;
+    status_.last_step_lifted = swing_lifted_ || !loaded;
     regulator_.EndStep(v, command_);
     v.last_x = v.vbar_x;
     v.last_y = v.vbar_y;
@@ -127,6 +142,9 @@ void CascadeController::Compute(const sim::Measurements& m, double* torques) {
     step_ticks_ = 0;
     StartStep(m, swing);
     tau = 0;
+  } else {
+    swing_loaded_ = loaded;
+    swing_lifted_ = swing_lifted_ || !loaded;
   }
   status_.phase = tau;
   const robot::Side stance = status_.stance;

@@ -17,6 +17,14 @@
 
 namespace cascade::control {
 
+/// What ended a step (III-C): the swing foot's ground reaction crossing gait.grf_threshold
+/// after gait.min_phase, or one of the two guards. kMinPhase: the foot was already loaded
+/// when tau reached min_phase (it landed early, or never lifted), so the guard, not the
+/// landing, set the step's length. kMaxPhase: no landing by max_phase.
+enum class StepEnd { kGround, kMinPhase, kMaxPhase };
+inline constexpr int kStepEndKinds = 3;
+const char* StepEndName(StepEnd end);
+
 /// What the controller did in its last tick (for logs, plots and tests).
 struct ControllerStatus {
   robot::Side stance = robot::kRight;
@@ -27,6 +35,10 @@ struct ControllerStatus {
   VelocityState velocity;
   Regulation regulation;
   double last_step_duration = 0;  ///< Duration of the step that ended last (s).
+  StepEnd last_step_end = StepEnd::kGround;  ///< What ended the step that ended last.
+  /// Whether the swing foot of that step was ever unloaded (its ground reaction below
+  /// gait.grf_threshold): false means it dragged along the ground the whole step.
+  bool last_step_lifted = true;
   /// Mean heading-frame velocity over the whole step that ended last (m/s): the paper's
   /// "per-step average velocity", whatever window the regulations average over.
   double step_average_x = 0, step_average_y = 0;
@@ -83,6 +95,8 @@ class CascadeController {
   double feature_vbar_x_ = 0, feature_vbar_y_ = 0;
   double step_sum_x_ = 0, step_sum_y_ = 0;  // Heading-frame velocity summed over this step's ticks.
   long step_ticks_ = 0;
+  bool swing_loaded_ = false;  // The swing foot's ground reaction was above the threshold last tick.
+  bool swing_lifted_ = false;  // ... and was below it at some tick of this step.
   std::vector<double> features_, action_, scratch_;
   std::vector<double> posture_;       // Keyframe (or locked) angle per actuator.
   std::vector<double> q_ref_, qd_ref_;

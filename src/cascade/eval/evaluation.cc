@@ -82,6 +82,22 @@ void Summarize(const sim::Simulation& sim, const sim::Vec3& start, const control
   s.distance_m = std::hypot(end.position[0] - start[0], end.position[1] - start[1]);
 }
 
+}  // namespace
+
+nlohmann::ordered_json GaitJson(const control::GaitStats& g) {
+  auto number = [](double x) { return std::isnan(x) ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(x); };
+  return {{"steps", g.steps},
+          {"steps_ended_by_ground", g.ended_by[static_cast<size_t>(control::StepEnd::kGround)]},
+          {"steps_ended_by_min_phase", g.ended_by[static_cast<size_t>(control::StepEnd::kMinPhase)]},
+          {"steps_ended_by_max_phase", g.ended_by[static_cast<size_t>(control::StepEnd::kMaxPhase)]},
+          {"guard_fraction", g.GuardFraction()},
+          {"mean_step_duration_s", g.mean_step_duration_s},
+          {"median_swing_clearance_m", number(g.median_swing_clearance_m)},
+          {"mean_pelvis_height_m", g.mean_pelvis_height_m}};
+}
+
+namespace {
+
 const char* KindName(sim::TerrainSpec::Kind k) {
   switch (k) {
     case sim::TerrainSpec::Kind::kFlat: return "flat";
@@ -194,6 +210,13 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   const sim::Vec3 start = TrueState(sim).position;
   controller.SetCommand(CommandAt(scenario, 0));
   controller.Reset(sim.Measure());
+  const sim::TerrainHeight& ground = world->height();
+  control::GaitStatistics gait;
+  {
+    const sim::Measurements& m0 = sim.Measure();
+    gait.Reset(m0, ground(m0.foot[robot::kLeft].position[0], m0.foot[robot::kLeft].position[1]),
+               ground(m0.foot[robot::kRight].position[0], m0.foot[robot::kRight].position[1]));
+  }
   size_t next_push = 0;
   long steps = 0;
   r.samples.reserve(static_cast<size_t>(ticks / every + 2));
@@ -224,8 +247,11 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
     }
     const control::VelocityCommand command = CommandAt(scenario, t);
     controller.SetCommand(command);
-    controller.Compute(sim.Measure(), torques.data());
+    const sim::Measurements& measured = sim.Measure();
+    controller.Compute(measured, torques.data());
     const control::ControllerStatus& s = controller.status();
+    const sim::Vec3& swing_foot = measured.foot[s.stance == robot::kRight ? robot::kLeft : robot::kRight].position;
+    gait.Tick(s, measured, ground(truth.position[0], truth.position[1]), ground(swing_foot[0], swing_foot[1]));
     if (s.switched) {
       ++steps;
       StepSample p;
@@ -245,6 +271,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
     if (options.observer) options.observer->AfterStep(sim, controller);
   }
   Summarize(sim, start, controller, options.tracking_start, &r);
+  r.summary.gait = gait.Result();
   *result = std::move(r);
   return true;
 }
@@ -299,6 +326,7 @@ nlohmann::ordered_json SummaryJson(const EvalResult& result) {
       {"distance_m", s.distance_m},
       {"pushes", s.pushes},
       {"terrain", s.terrain},
+      {"gait", GaitJson(s.gait)},
       {"scenario_as_run",
        {{"name", sc.name},
         {"description", sc.description},

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cascade/control/cascade_controller.h"
+#include "cascade/control/gait_statistics.h"
 #include "cascade/eval/scenario.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
@@ -69,6 +70,7 @@ struct Summary {
   double distance_m = 0;            ///< Horizontal distance of the base from its start.
   int pushes = 0;                   ///< Pushes that started.
   std::string terrain;              ///< sim::DescribeTerrain of the compiled terrain.
+  control::GaitStats gait;          ///< What ended the steps, clearance, pelvis height.
 };
 
 /// The tracking numbers of `*summary` from a run's step samples: tracked_steps, and the
@@ -115,6 +117,9 @@ bool HasFallen(const sim::Simulation& sim, const sim::Vec3& base_position, const
 /// Deterministic: the same inputs give the same result.
 bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, const Scenario& scenario,
                  const EvalOptions& options, EvalResult* result, std::string* error);
+
+/// The gait statistics as summary.json's "gait" object (NaN as null).
+nlohmann::ordered_json GaitJson(const control::GaitStats& gait);
 
 /// summary.json's content: the Summary's fields, in declaration order, plus the scenario as run.
 nlohmann::ordered_json SummaryJson(const EvalResult& result);

@@ -387,14 +387,16 @@ bool WriteRoughFolder(const Writer& w, const ReportResults& r, SuiteFiles* f) {
 
 std::string GridCsv(const CommandGridResult& g) {
   std::string out = "vx_index,vy_index,vx,vy,survived,time_survived_s,steps,tracked_steps,vx_rmse,vy_rmse,"
-                    "vx_max_error,vy_max_error,within_tolerance\n";
+                    "vx_max_error,vy_max_error,within_tolerance,steps_ended_by_guard,mean_step_s,"
+                    "median_swing_clearance_m,mean_pelvis_height_m\n";
   auto it = std::back_inserter(out);
   for (size_t i = 0; i < g.cells.size(); ++i) {
     for (size_t k = 0; k < g.cells[i].size(); ++k) {
       const CommandCell& c = g.cells[i][k];
-      fmt::format_to(it, "{},{},{:g},{:g},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{}\n", i, k, c.vx, c.vy,
-                     c.survived ? 1 : 0, c.time_survived_s, c.steps, c.tracked_steps, c.vx_rmse, c.vy_rmse,
-                     c.vx_max_error, c.vy_max_error, c.within_tolerance ? 1 : 0);
+      fmt::format_to(it, "{},{},{:g},{:g},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.4f},{:.4f},{:.4f},{:.4f}\n", i,
+                     k, c.vx, c.vy, c.survived ? 1 : 0, c.time_survived_s, c.steps, c.tracked_steps, c.vx_rmse,
+                     c.vy_rmse, c.vx_max_error, c.vy_max_error, c.within_tolerance ? 1 : 0, c.gait.GuardFraction(),
+                     c.gait.mean_step_duration_s, c.gait.median_swing_clearance_m, c.gait.mean_pelvis_height_m);
     }
   }
   return out;
@@ -884,16 +886,21 @@ std::string ReportHtml(const ReportResults& r, const ReportExtras& extras, const
                              cell.steps);
           continue;
         }
-        row += fmt::format("<td class=\"{}\">{}<br>rms {} / {}<br>max {} / {}</td>",
+        row += fmt::format("<td class=\"{}\">{}<br>rms {} / {}<br>max {} / {}<br>step {} s, guard {:.0f}%<br>"
+                           "clearance {} m, pelvis {} m</td>",
                            cell.within_tolerance ? "ok" : "off",
                            cell.within_tolerance ? "walked, within tolerance" : "walked",
                            Fixed(cell.vx_rmse, 3), Fixed(cell.vy_rmse, 3), Fixed(cell.vx_max_error, 3),
-                           Fixed(cell.vy_max_error, 3));
+                           Fixed(cell.vy_max_error, 3), Fixed(cell.gait.mean_step_duration_s, 3),
+                           100 * cell.gait.GuardFraction(), Fixed(cell.gait.median_swing_clearance_m, 3),
+                           Fixed(cell.gait.mean_pelvis_height_m, 3));
       }
       rows.push_back(row);
     }
     h.Table(header, rows);
-    h.Add(fmt::format("<p>Each cell: rms and largest error of v<sub>x</sub> / v<sub>y</sub> (m/s). Green: walked "
+    h.Add(fmt::format("<p>Each cell: rms and largest error of v<sub>x</sub> / v<sub>y</sub> (m/s); the mean step "
+                      "duration and the share of steps a phase guard ended rather than the swing foot's ground "
+                      "reaction (III-C); the median swing-foot clearance and the mean pelvis height. Green: walked "
                       "with every per-step sample within &plusmn;{:g} m/s; orange: walked, but outside it; red: "
                       "fell.</p>\n",
                       o.tolerance));
@@ -1174,7 +1181,8 @@ Json ReportJson(const ReportResults& r, const ReportExtras& extras) {
                        {"vy_rmse", Number(cell.vy_rmse)},
                        {"vx_max_error", Number(cell.vx_max_error)},
                        {"vy_max_error", Number(cell.vy_max_error)},
-                       {"within_tolerance", cell.within_tolerance}});
+                       {"within_tolerance", cell.within_tolerance},
+                       {"gait", GaitJson(cell.gait)}});
     }
   }
   j["command_grid"] = {{"folder", kGridFolder},

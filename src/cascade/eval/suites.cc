@@ -646,6 +646,7 @@ CommandGridResult CollectCommandGrid(const CommandGridOptions& o, const std::vec
       c.vy_rmse = s.vy_rmse;
       c.vx_max_error = s.vx_max_error;
       c.vy_max_error = s.vy_max_error;
+      c.gait = s.gait;
       c.within_tolerance = c.survived && c.tracked_steps > 0 && c.vx_max_error <= o.tolerance &&
                            c.vy_max_error <= o.tolerance;
       ++r.cells_total;

@@ -251,6 +251,7 @@ struct CommandCell {
   double vx_max_error = NAN, vy_max_error = NAN;  ///< Largest |per-step average - command| (m/s).
   /// Survived, with at least one tracked step, and every one within the tolerance on both axes.
   bool within_tolerance = false;
+  control::GaitStats gait;        ///< What ended the steps, step length, clearance, pelvis height.
 };
 
 struct CommandGridResult {

@@ -60,7 +60,8 @@ CommandOverride StratifiedCommand(const EpisodeConfig& config, int k, int n) {
   return {centre(config.vx_min, config.vx_max, k), centre(config.vy_min, config.vy_max, j)};
 }
 
-EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command) {
+EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command, int steps,
+                                 bool fall_only) {
   std::mt19937_64 rng(seed);
   EpisodeResult out;
   const robot::RobotDescription& d = world_.description();
@@ -86,15 +87,26 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
   double error_sum = 0;
   long error_count = 0;
   RewardInputs in;
-  for (int step = 0; step < config_.steps; ++step) {
+  bool violated = false;  // (27) fired already (in a fall-only episode).
+  const int length = steps > 0 ? steps : config_.steps;
+  for (int step = 0; step < length; ++step) {
     const sim::Measurements& s = sim_.Measure();
     controller_.Compute(s, torques_.data());
     const control::ControllerStatus& st = controller_.status();
+    if (st.switched && st.steps > 1) {
+      ++out.step_ends[static_cast<size_t>(st.last_step_end)];
+      if (!st.last_step_lifted) ++out.dragged_steps;
+    }
     // The command the controller follows (ramped toward the sampled one, see GaitSpec).
     in.vx_cmd = controller_.command().vx;
     in.vy_cmd = controller_.command().vy;
     MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading, &in);
-    Termination cause = TerminationCause(d.termination, d.planar, in);
+    const Termination full = TerminationCause(d.termination, d.planar, in);
+    if (full != Termination::kNone && !violated) {
+      violated = true;
+      out.steps_within_termination = out.sim_steps;
+    }
+    Termination cause = fall_only ? FallCause(d.termination, d.planar, in) : full;
     if (cause == Termination::kNone && sim_.Unstable()) cause = Termination::kUnstable;
     if (cause != Termination::kNone) {
       out.terminated = true;
@@ -123,6 +135,7 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
     sim_.Step();
     ++out.sim_steps;
   }
+  if (!violated) out.steps_within_termination = out.sim_steps;
   out.policy_queries = controller_.status().policy_queries;
   out.mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
   return out;

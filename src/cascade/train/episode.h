@@ -4,6 +4,7 @@
 // summed over every simulation step, and early termination (27).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 
@@ -28,7 +29,14 @@ struct EpisodeResult {
   double total = 0;          ///< Return: sum over steps of w^T r.
   RewardVector terms{};      ///< Each term weighted and summed: w_i x sum over steps of r_i.
   long sim_steps = 0;
+  /// Steps before (27) would first have ended the episode (= sim_steps when it never
+  /// would, or when it did end it).
+  long steps_within_termination = 0;
   long policy_queries = 0;
+  /// Completed steps by what ended them (control::StepEnd order), and how many of them
+  /// never lifted the swing foot: the gait's health, for the train log's diagnosis.
+  std::array<long, control::kStepEndKinds> step_ends{};
+  long dragged_steps = 0;
   bool terminated = false;   ///< Ended early by (27) or an unstable simulation.
   Termination termination = Termination::kNone;  ///< Why, when terminated.
   double mean_velocity_error = 0;  ///< Mean |vbar - v^d| (both axes) at step ends after tracking_after.
@@ -62,8 +70,11 @@ class EpisodeRunner {
 
   /// Runs one episode with `params` (the policy's flat parameters). Everything random in
   /// the episode (start state, command, randomization) comes from `seed`; `command`, when
-  /// given, replaces the drawn command (the other draws stay as they are).
-  EpisodeResult Run(const double* params, uint64_t seed, const CommandOverride* command = nullptr);
+  /// given, replaces the drawn command (the other draws stay as they are). `steps` > 0
+  /// replaces the configured episode length; `fall_only` ends the episode on FallCause
+  /// instead of the whole of (27).
+  EpisodeResult Run(const double* params, uint64_t seed, const CommandOverride* command = nullptr, int steps = 0,
+                    bool fall_only = false);
 
  private:
   const sim::World& world_;

@@ -84,4 +84,11 @@ Termination TerminationCause(const robot::TerminationSpec& t, bool planar, const
   return Termination::kNone;
 }
 
+Termination FallCause(const robot::TerminationSpec& t, bool planar, const RewardInputs& in) {
+  if (!(in.height > t.min_height && in.height < t.max_height)) return Termination::kHeight;
+  if (!(std::abs(in.pitch) < t.max_pitch)) return Termination::kPitch;
+  if (!planar && !(std::abs(in.roll) < t.max_roll)) return Termination::kRoll;
+  return Termination::kNone;
+}
+
 }  // namespace cascade::train

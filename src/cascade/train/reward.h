@@ -53,6 +53,10 @@ const char* TerminationName(Termination cause);
 
 /// Early termination (27): the first violated bound, or kNone.
 Termination TerminationCause(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in);
+/// Only the posture bounds of (27): height, pitch and roll (a fall); kNone otherwise. The
+/// gait search ends its episodes on these alone, so that a gait that steps but breaks a
+/// rate or feet-distance bound still scores by how long it stays up.
+Termination FallCause(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in);
 inline bool Terminated(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in) {
   return TerminationCause(spec, planar, in) != Termination::kNone;
 }

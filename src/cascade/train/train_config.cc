@@ -68,6 +68,12 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("pool.com_range", p.com_range);
   v("pool.tilt_range", p.tilt_range);
   v("pool.yaw_range", p.yaw_range);
+  GaitSearchConfig& g = c.gait_search;
+  v("gait_search.updates", g.updates);
+  v("gait_search.steps", g.steps);
+  v("gait_search.episodes", g.episodes);
+  v("gait_search.sigma", g.sigma);
+  v("gait_search.learning_rate", g.learning_rate);
 }
 
 const char* OptimizerName(es::EsOptimizer o) { return o == es::EsOptimizer::kSgd ? "sgd" : "adam"; }
@@ -224,6 +230,17 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
                                                    {"pool.yaw_range", p.yaw_range}};
   for (const auto& [key, value] : ranges) {
     if (!(Finite(value) && value >= 0)) return Bad(error, key, "must be finite and >= 0", value);
+  }
+  const GaitSearchConfig& g = c.gait_search;
+  if (g.updates < 0) return Bad(error, "gait_search.updates", "must be >= 0 (0: no gait search)", g.updates);
+  if (g.updates > c.updates) {
+    return Bad(error, "gait_search.updates", "must be <= updates (" + std::to_string(c.updates) + ")", g.updates);
+  }
+  if (g.steps < 1) return Bad(error, "gait_search.steps", "must be >= 1", g.steps);
+  if (g.episodes < 1) return Bad(error, "gait_search.episodes", "must be >= 1", g.episodes);
+  if (!(Finite(g.sigma) && g.sigma > 0)) return Bad(error, "gait_search.sigma", "must be finite and > 0", g.sigma);
+  if (!(Finite(g.learning_rate) && g.learning_rate > 0)) {
+    return Bad(error, "gait_search.learning_rate", "must be finite and > 0", g.learning_rate);
   }
   return true;
 }

@@ -13,6 +13,7 @@
 //              momentum adam_beta1 adam_beta2 adam_epsilon weight_decay
 //   [episode]  steps (0: the robot's default) vx_min vx_max vy_min vy_max randomize tracking_after
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
+//   [gait_search] updates steps episodes sigma learning_rate
 #pragma once
 
 #include <cstdint>
@@ -25,6 +26,20 @@
 #include "cascade/train/episode.h"
 
 namespace cascade::train {
+
+/// The first stage of a run (trainer.h): before Evolution Strategies touch the whole
+/// network, a small ES over the output biases alone (N x 4 numbers: one gait, the same
+/// at every feature value to first order) looks for a gait that survives short episodes.
+/// That is the search for a stepping gait a person would otherwise do by hand
+/// (init_gait); its result becomes the whole network's starting biases.
+struct GaitSearchConfig {
+  /// The first `updates` updates of the run are gait-search updates (0: no search).
+  int updates = 0;
+  int steps = 4000;       ///< Simulation steps of a gait-search episode (short: a gait first).
+  int episodes = 2;       ///< Episodes per candidate (both members of a pair share them).
+  double sigma = 0.5;     ///< Perturbation scale, in logit units of the sigmoid outputs.
+  double learning_rate = 0.05;  ///< Adam step size on the biases.
+};
 
 /// Everything that defines a training run. Two runs with equal configs (and the same robot
 /// files) produce the same parameters bit for bit, whatever `threads` is.
@@ -61,6 +76,7 @@ struct TrainConfig {
   /// the run folder's config.toml records.
   EpisodeConfig episode{.steps = 0};
   control::PoolOptions pool;  ///< The pool of balanced initial states built for the run.
+  GaitSearchConfig gait_search;  ///< The first stage; its updates count in `updates`.
 };
 
 /// Episode length when the config says 0: 15000 steps (7.5 s) for a robot with arms (its

@@ -22,11 +22,14 @@
 namespace cascade::train {
 
 /// One episode to run: the policy parameters (dimension doubles, alive until Run returns),
-/// the episode's seed and, optionally, its command instead of a drawn one.
+/// the episode's seed, optionally its command instead of a drawn one, and its length
+/// (0: the configured one).
 struct RolloutJob {
   const double* params = nullptr;
   uint64_t seed = 0;
   std::optional<CommandOverride> command;
+  int steps = 0;
+  bool fall_only = false;
 };
 
 /// A fixed set of threads, each owning one EpisodeRunner (so one mjData and model copy per
@@ -84,7 +87,8 @@ class RolloutWorkers {
       const size_t n = jobs_.size();
       for (size_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) {
         const RolloutJob& job = jobs_[i];
-        results_[i] = runner.Run(job.params, job.seed, job.command ? &*job.command : nullptr);
+        results_[i] = runner.Run(job.params, job.seed, job.command ? &*job.command : nullptr, job.steps,
+                                 job.fall_only);
       }
       lock.lock();
       if (--busy_ == 0) done_.notify_all();
@@ -123,6 +127,7 @@ uint64_t SplitMix64(uint64_t x) {
 // from the ES noise streams (which mix the bare seed).
 constexpr uint64_t kTrainingSalt = 0x747261696e696e67ULL;    // "training"
 constexpr uint64_t kEvaluationSalt = 0x6576616c75617465ULL;  // "evaluate"
+constexpr uint64_t kGaitSearchSalt = 0x6761697473656172ULL;  // "gaitsear": the gait search's ES noise
 
 // Shortest text that reads back as the same double ("0.1", "nan").
 std::string Num(double x) { return fmt::format("{}", x); }
@@ -159,7 +164,7 @@ std::vector<std::string> ProgressColumns() {
   std::vector<std::string> c = {"update",      "episodes",   "sim_steps", "policy_queries",
                                 "wall_seconds", "return_mean", "return_max", "return_min"};
   for (int i = 0; i < kRewardTerms; ++i) c.emplace_back(RewardTermName(i));
-  for (const char* s : {"mean_velocity_error", "sigma", "learning_rate", "eval_return"}) c.emplace_back(s);
+  for (const char* s : {"mean_velocity_error", "sigma", "learning_rate", "eval_return", "stage"}) c.emplace_back(s);
   return c;
 }
 
@@ -167,8 +172,8 @@ std::string FormatProgressRow(const UpdateRow& r) {
   std::string line = fmt::format("{},{},{},{},{},{},{},{}", r.update, r.episodes, r.sim_steps, r.policy_queries,
                                  Num(r.wall_seconds), Num(r.return_mean), Num(r.return_max), Num(r.return_min));
   for (double t : r.terms) line += "," + Num(t);
-  line += fmt::format(",{},{},{},{}", Num(r.mean_velocity_error), Num(r.sigma), Num(r.learning_rate),
-                      Num(r.eval_return));
+  line += fmt::format(",{},{},{},{},{}", Num(r.mean_velocity_error), Num(r.sigma), Num(r.learning_rate),
+                      Num(r.eval_return), r.gait_search ? "gait" : "es");
   return line;
 }
 
@@ -192,11 +197,10 @@ int Trainer::remaining_updates() const {
   return left > 0 ? static_cast<int>(left) : 0;
 }
 
-std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings) {
-  int total = 0;
-  for (int n : endings) total += n;
-  const int early = total - endings[static_cast<size_t>(Termination::kNone)];
-  if (early == 0) return fmt::format("{} of {} ran to the end", total, total);
+namespace {
+
+// "feet_distance 11, yaw_rate 2": the early endings by cause.
+std::string CauseList(const std::array<int, kTerminationKinds>& endings) {
   std::string causes;
   for (int k = 1; k < kTerminationKinds; ++k) {
     const int n = endings[static_cast<size_t>(k)];
@@ -204,7 +208,57 @@ std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings) {
     if (!causes.empty()) causes += ", ";
     causes += fmt::format("{} {}", TerminationName(static_cast<Termination>(k)), n);
   }
-  return fmt::format("{} of {} ended early ({})", early, total, causes);
+  return causes;
+}
+
+}  // namespace
+
+std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings) {
+  int total = 0;
+  for (int n : endings) total += n;
+  const int early = total - endings[static_cast<size_t>(Termination::kNone)];
+  if (early == 0) return fmt::format("{} of {} ran to the end", total, total);
+  return fmt::format("{} of {} ended early ({})", early, total, CauseList(endings));
+}
+
+std::string DescribeStepEnds(const UpdateRow& row) {
+  long total = 0;
+  for (long n : row.step_ends) total += n;
+  if (total == 0) return "steps: none completed";
+  auto percent = [&](control::StepEnd e) {
+    return 100.0 * static_cast<double>(row.step_ends[static_cast<size_t>(e)]) / static_cast<double>(total);
+  };
+  return fmt::format("steps: {:.0f}% ended by the ground reaction, {:.0f}% by the min_phase guard, {:.0f}% by max_phase",
+                     percent(control::StepEnd::kGround), percent(control::StepEnd::kMinPhase),
+                     percent(control::StepEnd::kMaxPhase));
+}
+
+std::string DiagnoseUpdate(const UpdateRow& row, int episodes, const robot::RobotDescription& d) {
+  long total = 0;
+  for (long n : row.step_ends) total += n;
+  if (episodes > 0 && row.ended_in_first_step == episodes) {
+    return fmt::format("every training episode ended within its first two steps ({}): the robot cannot hold "
+                       "the stance the policy plans. Check robot.toml: [policy] ranges (mid-range must be a pose "
+                       "it can stand in), [actuators] PD gains (the stance knee must carry the weight), "
+                       "[termination] bounds",
+                       CauseList(row.endings));
+  }
+  if (total == 0) return "";
+  const double max_phase =
+      static_cast<double>(row.step_ends[static_cast<size_t>(control::StepEnd::kMaxPhase)]) / static_cast<double>(total);
+  if (max_phase >= 0.9) {
+    return fmt::format("{:.0f}% of steps were ended by the max_phase guard: the swing foot never carried "
+                       "gait.grf_threshold = {} N when it landed. Set it well below the robot's weight on one foot",
+                       100 * max_phase, d.gait.grf_threshold);
+  }
+  const double dragged = static_cast<double>(row.dragged_steps) / static_cast<double>(total);
+  if (dragged >= 0.9) {
+    return fmt::format("in {:.0f}% of steps the swing foot never unloaded below gait.grf_threshold = {} N: it "
+                       "drags. Check that the [policy] swing ranges can lift the foot, and that the threshold is "
+                       "above what a swinging foot still carries",
+                       100 * dragged, d.gait.grf_threshold);
+  }
+  return "";
 }
 
 std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainConfig& config,
@@ -353,7 +407,21 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
       }
       theta0 = control::GetParameters(start);
     }
-    es_ = std::make_unique<es::EvolutionStrategy>(theta0, options);
+    theta0_ = theta0;
+    es_ = std::make_unique<es::EvolutionStrategy>(std::move(theta0), options);
+    bias_offset_ = theta0_.size() - static_cast<size_t>(structure_.output_count());
+    if (config_.gait_search.updates > 0) {
+      es::EsOptions g = options;
+      g.seed = config_.seed ^ kGaitSearchSalt;
+      g.sigma = config_.gait_search.sigma;
+      g.sigma_min = std::min(g.sigma_min, g.sigma);
+      g.learning_rate = config_.gait_search.learning_rate;
+      g.learning_rate_min = std::min(g.learning_rate_min, g.learning_rate);
+      gait_es_ = std::make_unique<es::EvolutionStrategy>(
+          std::vector<double>(theta0_.begin() + static_cast<std::ptrdiff_t>(bias_offset_), theta0_.end()), g);
+      gait_candidates_.assign(static_cast<size_t>(g.population), theta0_);
+      gait_theta_ = theta0_;
+    }
   } catch (const std::invalid_argument& e) {
     *error = e.what();
     return false;
@@ -401,8 +469,32 @@ bool Trainer::LoadCheckpoint(std::string* error) {
     s.update = e.at("update").get<uint64_t>();
     s.best_theta = e.at("best_theta").get<std::vector<double>>();
     s.best_fitness = NullAsMinusInfinity(e.at("best_fitness"));
-    if (j.at("update").get<uint64_t>() != s.update) {
-      *error = path + ": update and es.update disagree";
+    uint64_t gait_updates = 0;
+    if (gait_es_) {
+      if (!j.contains("gait_search")) {
+        *error = path + ": no gait_search state, but the run's config has gait_search.updates > 0";
+        return false;
+      }
+      const nlohmann::json& g = j.at("gait_search");
+      es::EsState gs;
+      gs.theta = g.at("theta").get<std::vector<double>>();
+      gs.adam_m = g.at("adam_m").get<std::vector<double>>();
+      gs.adam_v = g.at("adam_v").get<std::vector<double>>();
+      gs.sgd_velocity = g.at("sgd_velocity").get<std::vector<double>>();
+      gs.sigma = g.at("sigma").get<double>();
+      gs.learning_rate = g.at("learning_rate").get<double>();
+      gs.update = g.at("update").get<uint64_t>();
+      gs.best_theta = g.at("best_theta").get<std::vector<double>>();
+      gs.best_fitness = NullAsMinusInfinity(g.at("best_fitness"));
+      gait_es_->Restore(gs);
+      gait_updates = gs.update;
+      if (gait_updates < static_cast<uint64_t>(config_.gait_search.updates) && s.update != 0) {
+        *error = path + ": the gait search is unfinished, but the whole network's ES has updates";
+        return false;
+      }
+    }
+    if (j.at("update").get<uint64_t>() != s.update + gait_updates) {
+      *error = path + ": update disagrees with es.update and gait_search.update";
       return false;
     }
     std::vector<double> best = j.at("best_theta").get<std::vector<double>>();
@@ -424,7 +516,7 @@ bool Trainer::LoadCheckpoint(std::string* error) {
     *error = path + ": " + ex.what();
     return false;
   }
-  checkpoint_update_ = es_->update();
+  checkpoint_update_ = updates_done();
   return true;
 }
 
@@ -481,17 +573,38 @@ bool Trainer::SavePolicyFile(const char* file, const std::vector<double>& params
   return control::SavePolicy(p, meta, Path(file), error);
 }
 
-bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
-  const uint64_t u = es_->update();
-  const std::vector<std::vector<double>>& candidates = es_->Ask();
+const std::vector<double>& Trainer::theta() const {
+  if (!in_gait_search()) return es_->theta();
+  std::copy(gait_es_->theta().begin(), gait_es_->theta().end(),
+            gait_theta_.begin() + static_cast<std::ptrdiff_t>(bias_offset_));
+  return gait_theta_;
+}
+
+void Trainer::FillGaitCandidates(const std::vector<std::vector<double>>& biases) {
+  for (size_t i = 0; i < biases.size(); ++i) {
+    std::copy(biases[i].begin(), biases[i].end(), gait_candidates_[i].begin() + static_cast<std::ptrdiff_t>(bias_offset_));
+  }
+}
+
+void Trainer::StartFullSearch() {
+  std::vector<double> start = theta0_;
+  std::copy(gait_es_->theta().begin(), gait_es_->theta().end(), start.begin() + static_cast<std::ptrdiff_t>(bias_offset_));
+  es::EsOptions options = config_.es;
+  options.seed = config_.seed;
+  es_ = std::make_unique<es::EvolutionStrategy>(std::move(start), options);
+}
+
+void Trainer::RunCandidates(const std::vector<std::vector<double>>& candidates, int per, int steps, bool fall_only,
+                            UpdateRow* row) {
+  const uint64_t u = updates_done();
   const int population = config_.es.population;
-  const int per = config_.episodes_per_candidate;
   std::vector<RolloutJob>& jobs = workers_->jobs();
   jobs.clear();
   for (int i = 0; i < population; ++i) {
     const int pair = CandidatePair(config_.es, i);
     for (int e = 0; e < per; ++e) {
-      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), std::nullopt});
+      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), std::nullopt,
+                      steps, fall_only});
     }
   }
   workers_->Run();
@@ -505,7 +618,9 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
     double sum = 0;
     for (int e = 0; e < per; ++e) {
       const EpisodeResult& r = results[static_cast<size_t>(i * per + e)];
-      sum += r.total;
+      // The gait search scores how long a gait stays up, and how long it keeps within (27);
+      // the reward is for later.
+      sum += fall_only ? static_cast<double>(r.sim_steps + r.steps_within_termination) : r.total;
       for (int k = 0; k < kRewardTerms; ++k) terms[k] += r.terms[k];
       if (!std::isnan(r.mean_velocity_error)) {
         error_sum += r.mean_velocity_error;
@@ -514,52 +629,79 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
       sim_steps_ += r.sim_steps;
       policy_queries_ += r.policy_queries;
       ++row->endings[static_cast<size_t>(r.termination)];
+      for (size_t k = 0; k < r.step_ends.size(); ++k) row->step_ends[k] += r.step_ends[k];
+      row->dragged_steps += r.dragged_steps;
+      long completed = 0;
+      for (long n : r.step_ends) completed += n;
+      if (r.terminated && completed <= 1) ++row->ended_in_first_step;
     }
     fitness_[static_cast<size_t>(i)] = sum / per;
   }
   const long episodes = static_cast<long>(population) * per;
   episodes_ += episodes;
+  for (int k = 0; k < kRewardTerms; ++k) row->terms[k] = terms[k] / static_cast<double>(episodes);
+  row->mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
+}
+
+bool Trainer::EvaluateTheta(UpdateRow* row, std::string* error) {
+  // The new mean, on the same fixed episodes every time.
+  const std::vector<double>& current = theta();
+  std::copy(current.begin(), current.end(), eval_theta_.begin());
+  std::vector<RolloutJob>& jobs = workers_->jobs();
+  jobs.clear();
+  const bool stratified = config_.eval_commands == "stratified";
+  for (int k = 0; k < config_.eval_episodes; ++k) {
+    std::optional<CommandOverride> command;
+    if (stratified) command = StratifiedCommand(config_.episode, k, config_.eval_episodes);
+    jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k), command});
+  }
+  workers_->Run();
+  double sum = 0;
+  for (const EpisodeResult& r : workers_->results()) {
+    sum += r.total;
+    eval_sim_steps_ += r.sim_steps;
+    ++row->eval_endings[static_cast<size_t>(r.termination)];
+  }
+  row->eval_return = sum / config_.eval_episodes;
+  if (row->eval_return > best_eval_return_) {
+    best_eval_return_ = row->eval_return;
+    best_eval_update_ = updates_done();
+    best_theta_ = eval_theta_;
+    if (!SavePolicyFile(kBestPolicyFile, best_theta_, best_eval_update_, best_eval_return_, error)) return false;
+  }
+  return true;
+}
+
+bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
+  const uint64_t u = updates_done();
+  row->gait_search = in_gait_search();
+  es::EvolutionStrategy& search = row->gait_search ? *gait_es_ : *es_;
+  const std::vector<std::vector<double>>& asked = search.Ask();
+  if (row->gait_search) {
+    FillGaitCandidates(asked);
+    RunCandidates(gait_candidates_, config_.gait_search.episodes, config_.gait_search.steps, true, row);
+  } else {
+    RunCandidates(asked, config_.episodes_per_candidate, 0, false, row);
+  }
   es::UpdateStats stats;
   try {
-    stats = es_->Tell(fitness_);
+    stats = search.Tell(fitness_);
   } catch (const std::invalid_argument& e) {
     *error = fmt::format("update {}: {}", u + 1, e.what());
     return false;
   }
-  for (int k = 0; k < kRewardTerms; ++k) row->terms[k] = terms[k] / static_cast<double>(episodes);
-  row->mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
   row->return_mean = stats.mean_fitness;
   row->return_max = stats.max_fitness;
   row->return_min = stats.min_fitness;
   row->sigma = stats.sigma;
   row->learning_rate = stats.learning_rate;
-
-  if (es_->update() % static_cast<uint64_t>(config_.eval_every) == 0) {
-    // The new mean, on the same fixed episodes every time.
-    std::copy(es_->theta().begin(), es_->theta().end(), eval_theta_.begin());
-    jobs.clear();
-    const bool stratified = config_.eval_commands == "stratified";
-    for (int k = 0; k < config_.eval_episodes; ++k) {
-      std::optional<CommandOverride> command;
-      if (stratified) command = StratifiedCommand(config_.episode, k, config_.eval_episodes);
-      jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k), command});
-    }
-    workers_->Run();
-    double sum = 0;
-    for (const EpisodeResult& r : workers_->results()) {
-      sum += r.total;
-      eval_sim_steps_ += r.sim_steps;
-      ++row->eval_endings[static_cast<size_t>(r.termination)];
-    }
-    row->eval_return = sum / config_.eval_episodes;
-    if (row->eval_return > best_eval_return_) {
-      best_eval_return_ = row->eval_return;
-      best_eval_update_ = es_->update();
-      best_theta_ = eval_theta_;
-      if (!SavePolicyFile(kBestPolicyFile, best_theta_, best_eval_update_, best_eval_return_, error)) return false;
-    }
+  if (row->gait_search && !in_gait_search()) {
+    StartFullSearch();
+    Log(fmt::format("gait search done after update {}: the whole network's ES starts from its biases",
+                    updates_done()));
   }
-  row->update = es_->update();
+  if (updates_done() % static_cast<uint64_t>(config_.eval_every) == 0 && !EvaluateTheta(row, error)) return false;
+  row->update = updates_done();
   row->episodes = episodes_;
   row->sim_steps = sim_steps_;
   row->policy_queries = policy_queries_;
@@ -590,12 +732,23 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
       }
     }
     const bool evaluated = !std::isnan(row.eval_return);
-    Log(fmt::format("update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {}, sigma {:.6g}, "
-                    "learning rate {:.6g}, {} sim steps; training episodes: {}{}",
-                    row.update, row.return_mean, row.return_max, row.return_min,
+    Log(fmt::format("{}update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {}, sigma {:.6g}, "
+                    "learning rate {:.6g}, {} sim steps; training episodes: {}; {}{}",
+                    row.gait_search ? "gait search " : "", row.update, row.return_mean, row.return_max, row.return_min,
                     evaluated ? fmt::format("{:.2f}", row.eval_return) : "-", row.sigma, row.learning_rate,
-                    row.sim_steps, DescribeEndings(row.endings),
+                    row.sim_steps, DescribeEndings(row.endings), DescribeStepEnds(row),
                     evaluated ? "; evaluation: " + DescribeEndings(row.eval_endings) : ""));
+    // The first updates tell whether the configuration can learn at all.
+    if (row.update <= kDiagnosedUpdates) {
+      const int episodes = config_.es.population *
+                           (row.gait_search ? config_.gait_search.episodes : config_.episodes_per_candidate);
+      std::string warning = DiagnoseUpdate(row, episodes, asset_.description);
+      if (!warning.empty() && warning != last_warning_) {
+        last_warning_ = warning;
+        row.warning = warning;
+        Log("warning: " + warning);
+      }
+    }
     if (progress) progress(row);
     if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0 && !WriteCheckpoint(error)) {
       return false;
@@ -609,12 +762,13 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
 
 bool Trainer::WriteCheckpoint(std::string* error) {
   const es::EsState s = es_->state();
+  const uint64_t update = updates_done();
   nlohmann::json j;
   j["format"] = "cascade-checkpoint";
   j["version"] = kCheckpointVersion;
   j["robot"] = asset_.description.name;
   j["parameters"] = es_->dimension();
-  j["update"] = s.update;
+  j["update"] = update;
   j["episodes"] = episodes_;
   j["sim_steps"] = sim_steps_;
   j["policy_queries"] = policy_queries_;
@@ -634,12 +788,24 @@ bool Trainer::WriteCheckpoint(std::string* error) {
              {"update", s.update},
              {"best_theta", s.best_theta},
              {"best_fitness", FiniteOrNull(s.best_fitness)}};
+  if (gait_es_) {
+    const es::EsState g = gait_es_->state();
+    j["gait_search"] = {{"theta", g.theta},
+                        {"adam_m", g.adam_m},
+                        {"adam_v", g.adam_v},
+                        {"sgd_velocity", g.sgd_velocity},
+                        {"sigma", g.sigma},
+                        {"learning_rate", g.learning_rate},
+                        {"update", g.update},
+                        {"best_theta", g.best_theta},
+                        {"best_fitness", FiniteOrNull(g.best_fitness)}};
+  }
   if (!io::WriteFileAtomically(Path(kCheckpointFile), j.dump() + "\n", error) ||
-      !SavePolicyFile(kLatestPolicyFile, s.theta, s.update, NAN, error)) {
+      !SavePolicyFile(kLatestPolicyFile, theta(), update, NAN, error)) {
     return false;
   }
-  checkpoint_update_ = s.update;
-  Log(fmt::format("checkpoint at update {}", s.update));
+  checkpoint_update_ = update;
+  Log(fmt::format("checkpoint at update {}", update));
   WriteLearningCurve();
   return true;
 }

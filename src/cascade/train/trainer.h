@@ -14,6 +14,12 @@
 //   learning_curve.gp   gnuplot script; learning_curve.png its plot of progress.csv
 //   train.log           plain text log lines
 //
+// A run has up to two stages. With gait_search.updates = G > 0 the first G updates search
+// the output biases alone (a gait: what the network plans when the features barely
+// matter) with short episodes, by their own small ES; the whole network's ES then starts
+// from the random weights with the biases found. progress.csv's `stage` column says which
+// stage each row belongs to ("gait" or "es").
+//
 // The best policy is chosen by evaluation, not by the candidates' returns: after every
 // eval_every-th update the mean theta runs the same eval_episodes fixed episodes, and
 // best.json is the theta with the highest mean return there (progress.csv's eval_return).
@@ -68,7 +74,7 @@ inline constexpr int kCheckpointVersion = 1;
 ///   update, episodes, sim_steps, policy_queries, wall_seconds,
 ///   return_mean, return_max, return_min,
 ///   r_vx, r_vy, r_h, r_u, r_com, r_ang, r_angvel, r_fd, r_stf,
-///   mean_velocity_error, sigma, learning_rate, eval_return
+///   mean_velocity_error, sigma, learning_rate, eval_return, stage
 struct UpdateRow {
   uint64_t update = 0;        ///< Updates completed, this one included (the first row is 1).
   long episodes = 0;          ///< Training episodes so far (cumulative; evaluation excluded).
@@ -88,11 +94,32 @@ struct UpdateRow {
   /// Mean return of theta after this update on the config's evaluation episodes; NaN for
   /// updates without evaluation (see TrainConfig::eval_every).
   double eval_return = NAN;
+  bool gait_search = false;   ///< A gait-search update (stage "gait"), else "es".
   /// This update's training episodes that ended early, by cause (Termination order; the
   /// kNone slot counts the episodes that ran to the end). Logged, not in the CSV.
   std::array<int, kTerminationKinds> endings{};
   std::array<int, kTerminationKinds> eval_endings{};  ///< The same for the evaluation.
+  /// This update's training episodes: their completed steps by what ended them
+  /// (control::StepEnd order), the steps that never lifted the swing foot, and the episodes
+  /// that (27) ended within their first two steps. Logged, not in the CSV.
+  std::array<long, control::kStepEndKinds> step_ends{};
+  long dragged_steps = 0;
+  int ended_in_first_step = 0;
+  /// A diagnosis when the update shows a configuration that cannot learn (see
+  /// DiagnoseUpdate); empty otherwise.
+  std::string warning;
 };
+
+/// "steps: 2% ended by the ground reaction, 98% by the min_phase guard, 0% by max_phase".
+std::string DescribeStepEnds(const UpdateRow& row);
+
+/// What the first updates of a run say about a configuration that cannot learn, as one
+/// line naming the cause and the robot.toml values to look at; empty when nothing is
+/// wrong. `episodes` is the number of training episodes of the update. Checks: every
+/// episode ended within its first two steps; (nearly) every step ended by the
+/// max_phase guard (the swing foot never loads to gait.grf_threshold); (nearly) every
+/// step dragged the swing foot (never unloaded below the threshold).
+std::string DiagnoseUpdate(const UpdateRow& row, int episodes, const robot::RobotDescription& description);
 
 /// "24 of 24 ran to the end" or "9 of 24 ended early (feet_distance 6, roll_rate 3)".
 std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings);
@@ -175,14 +202,21 @@ class Trainer {
   const std::string& folder() const { return folder_; }
   /// The robot as loaded from the run folder.
   const robot::RobotDescription& description() const { return asset_.description; }
-  /// Updates completed so far (the next update's 0-based index).
-  uint64_t updates_done() const { return es_->update(); }
+  /// Updates completed so far, both stages (the next update's 0-based index).
+  uint64_t updates_done() const { return gait_updates_done() + es_->update(); }
+  /// Gait-search updates completed so far.
+  uint64_t gait_updates_done() const { return gait_es_ ? gait_es_->update() : 0; }
+  /// True while the run is in its gait-search stage.
+  bool in_gait_search() const {
+    return gait_updates_done() < static_cast<uint64_t>(config_.gait_search.updates);
+  }
   /// config().updates minus updates_done(), at least 0.
   int remaining_updates() const;
-  /// Current mean parameters theta.
-  const std::vector<double>& theta() const { return es_->theta(); }
-  /// Current perturbation scale.
-  double sigma() const { return es_->sigma(); }
+  /// Current mean parameters theta (in the gait search: the initial weights with the
+  /// searched biases).
+  const std::vector<double>& theta() const;
+  /// Current perturbation scale of the stage the run is in.
+  double sigma() const { return in_gait_search() ? gait_es_->sigma() : es_->sigma(); }
   /// Number of policy parameters.
   int parameter_count() const { return es_->dimension(); }
   /// Rollout threads in use.
@@ -218,6 +252,14 @@ class Trainer {
                       std::string* error) const;
   void WriteLearningCurve();
   bool RunOneUpdate(UpdateRow* row, std::string* error);
+  // Runs the candidates' training episodes and fills the row's statistics and fitness_.
+  void RunCandidates(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only,
+                     UpdateRow* row);
+  bool EvaluateTheta(UpdateRow* row, std::string* error);
+  // The gait search's candidates as whole parameter vectors (theta0_ with their biases).
+  void FillGaitCandidates(const std::vector<std::vector<double>>& biases);
+  // Starts the whole network's ES from theta0_ with the gait search's biases.
+  void StartFullSearch();
 
   std::string folder_;
   TrainConfig config_;
@@ -228,6 +270,13 @@ class Trainer {
   control::StatePool pool_;
   policy::Policy structure_;
   std::unique_ptr<es::EvolutionStrategy> es_;
+  // The gait search (null when gait_search.updates is 0): an ES over the output biases,
+  // the last bias_count_ entries of the parameter vector, around theta0_.
+  std::unique_ptr<es::EvolutionStrategy> gait_es_;
+  std::vector<double> theta0_;
+  size_t bias_offset_ = 0;
+  std::vector<std::vector<double>> gait_candidates_;
+  mutable std::vector<double> gait_theta_;  // theta() during the gait search.
   int threads_ = 1;
 
   long episodes_ = 0;
@@ -240,6 +289,9 @@ class Trainer {
   std::vector<double> best_theta_;
   uint64_t checkpoint_update_ = 0;  // Update of the last checkpoint written or loaded.
   bool plot_warned_ = false;
+  std::string last_warning_;  // DiagnoseUpdate's last warning, logged once.
+  // Updates at the start of a run that DiagnoseUpdate looks at.
+  static constexpr uint64_t kDiagnosedUpdates = 10;
 
   // Per-update scratch, sized once: candidate fitness and the copy of theta evaluated.
   std::vector<double> fitness_;
