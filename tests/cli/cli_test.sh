@@ -66,7 +66,7 @@ case "$case_name" in
     ;;
   train_tiny_and_resume)
     run train --robot rabbit --out "$scratch/run" --threads 2 --updates 1 --set es.population=4 \
-      --set episode.steps=1000 --set pool.count=2
+      --set episode.steps=1000 --set pool.count=2 --set eval_every=1
     expect_code 0
     expect_output '^update 1/1 '
     expect_output '^best policy +.*/run/best.json$'

@@ -1,5 +1,6 @@
-// Integration test of the whole training loop: a short Rabbit run with Table 3's ES
-// settings must raise the mean return clearly. Label `slow` (under a minute on 2 cores).
+// Integration tests of the whole training loop: a short Rabbit run of its shipped recipe
+// must raise the mean return clearly, and the first updates of the from-scratch defaults
+// on Cassie its evaluation return. Label `slow` (each under a minute on 2 cores).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -61,6 +62,39 @@ TEST(TrainerLearningTest, RabbitMeanReturnRises) {
   EXPECT_GT(eval.back(), eval.front() + 400) << "eval after update 2 " << eval.front() << ", after 90 " << eval.back();
   EXPECT_EQ(t->best_eval_return(), *std::max_element(eval.begin(), eval.end()));
   EXPECT_GT(t->wall_seconds(), 0);
+}
+
+
+TEST(TrainerLearningTest, CassieFromScratchEvaluationRises) {
+  // The first 24 updates of cascade train's defaults on Cassie, the from-scratch recipe
+  // (random initial weights, mid-range plans, no gait prior; seed 1). Measured with this
+  // seed (the first rows of runs/cassie-scratch-1, bit for bit whatever the thread count):
+  //   eval_return of theta: 893 after update 2, 961 after update 24 (+68)
+  // The rise is small this early (the run walks after ~1000 updates) but the evaluation
+  // episodes are fixed, so it is a deterministic number, not noise. About 30 s on 2 idle
+  // cores.
+  TrainConfig config;
+  config.robot = test::RobotDir("cassie");
+  config.updates = 24;
+  config.threads = 2;
+  std::string error;
+  test::TempDir dir;
+  std::unique_ptr<Trainer> t =
+      Trainer::Create(dir / "run", config, test::LoadAsset("cassie"), "cascade train (learning test)", &error);
+  ASSERT_NE(t, nullptr) << error;
+  std::vector<double> eval;
+  ASSERT_TRUE(t->RunUpdates(t->remaining_updates(),
+                            [&](const UpdateRow& r) {
+                              if (!std::isnan(r.eval_return)) eval.push_back(r.eval_return);
+                            },
+                            nullptr, &error))
+      << error;
+  ASSERT_EQ(eval.size(), 12u);
+  RecordProperty("eval_first", std::to_string(eval.front()));
+  RecordProperty("eval_last", std::to_string(eval.back()));
+  // Half the observed gain.
+  EXPECT_GT(eval.back(), eval.front() + 34) << "eval after update 2 " << eval.front() << ", after 24 " << eval.back();
+  EXPECT_EQ(t->best_eval_return(), *std::max_element(eval.begin(), eval.end()));
 }
 
 }  // namespace

@@ -34,10 +34,20 @@ bool BitEqual(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 // A run small enough for unit tests: Rabbit falls within about 0.7 s, so a 2000-step
-// (1 s) episode costs about 1500 steps; 8 candidates + 4 evaluations per update.
+// (1 s) episode costs about 1500 steps; 8 candidates + 4 evaluations per update, with
+// Table 3's step sizes and random evaluation commands (the tests were written for them).
 TrainConfig SmallConfig() {
   TrainConfig c;
   c.robot = test::RobotDir("rabbit");
+  c.es.sigma = 0.1;
+  c.es.learning_rate = 0.01;
+  c.eval_every = 1;
+  c.eval_episodes = 4;
+  c.eval_commands = "random";
+  c.episode.vx_min = -0.3;
+  c.episode.vx_max = 0.6;
+  c.episode.vy_min = -0.2;
+  c.episode.vy_max = 0.2;
   c.updates = 4;
   c.threads = 1;
   c.episode.steps = 2000;
@@ -77,31 +87,35 @@ std::vector<std::string> RowsWithoutWallTime(const std::string& folder) {
 
 // --- Config ---------------------------------------------------------------------------
 
-TEST(TrainConfigTest, DefaultsAreTable3) {
+TEST(TrainConfigTest, DefaultsAreTable3WithTheMeasuredStepSizes) {
   const TrainConfig c;
   EXPECT_EQ(c.seed, 1u);
   EXPECT_EQ(c.updates, 300);
   EXPECT_EQ(c.es.population, 24);
-  EXPECT_EQ(c.es.sigma, 0.1);
+  EXPECT_EQ(c.es.sigma, 0.05);  // Table 3: 0.1.
   EXPECT_EQ(c.es.sigma_decay, 0.9999);
   EXPECT_EQ(c.es.sigma_min, 1e-4);
-  EXPECT_EQ(c.es.learning_rate, 0.01);
+  EXPECT_EQ(c.es.learning_rate, 0.005);  // Table 3: 0.01.
   EXPECT_EQ(c.es.learning_rate_decay, 0.9999);
   EXPECT_EQ(c.es.learning_rate_min, 1e-4);
   EXPECT_TRUE(c.es.antithetic);
   EXPECT_TRUE(c.es.centered_rank);
   EXPECT_EQ(c.es.optimizer, es::EsOptimizer::kAdam);
   EXPECT_EQ(c.episode.steps, 0);  // The robot's default.
-  EXPECT_EQ(c.episode.vx_min, -0.3);
-  EXPECT_EQ(c.episode.vx_max, 0.6);
-  EXPECT_EQ(c.episode.vy_min, -0.2);
-  EXPECT_EQ(c.episode.vy_max, 0.2);
+  EXPECT_EQ(c.episode.vx_min, -0.35);
+  EXPECT_EQ(c.episode.vx_max, 0.65);
+  EXPECT_EQ(c.episode.vy_min, -0.25);
+  EXPECT_EQ(c.episode.vy_max, 0.25);
   EXPECT_TRUE(c.episode.randomize);
   EXPECT_EQ(c.episodes_per_candidate, 1);
   EXPECT_EQ(c.pool.count, 16);
   EXPECT_EQ(c.pool.seed, 1u);
   EXPECT_EQ(c.checkpoint_every, 10);
-  EXPECT_EQ(c.eval_episodes, 4);
+  EXPECT_EQ(c.eval_episodes, 8);
+  EXPECT_EQ(c.eval_every, 2);
+  EXPECT_EQ(c.eval_commands, "stratified");
+  EXPECT_EQ(c.gait_search.updates, 0);
+  EXPECT_TRUE(c.init_gait.empty());
 }
 
 TEST(TrainConfigTest, DefaultEpisodeStepsFollowTheRobot) {
@@ -266,7 +280,7 @@ TEST(TrainConfigTest, RejectsBadOverridesWithOneLine) {
   EXPECT_FALSE(ApplyOverride("=3", &c, &error));
   EXPECT_NE(error.find("expected key=value"), std::string::npos) << error;
   EXPECT_EQ(error.find('\n'), std::string::npos) << error;
-  EXPECT_EQ(c.es.sigma, 0.1) << "a rejected override must leave the config unchanged";
+  EXPECT_EQ(c.es.sigma, TrainConfig().es.sigma) << "a rejected override must leave the config unchanged";
   // Values in range are checked by ValidateConfig after all overrides.
   ASSERT_TRUE(ApplyOverride("es.population=5", &c, &error)) << error;
   c.robot = "rabbit";

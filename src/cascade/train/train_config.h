@@ -56,12 +56,12 @@ struct TrainConfig {
   int checkpoint_every = 10;  ///< Updates between checkpoints (>= 1); also one when a run stops.
   /// The mean parameters theta are evaluated after every eval_every-th update (>= 1), on
   /// eval_episodes fixed episodes (>= 1), the same ones every time so the numbers compare.
-  int eval_every = 1;
-  int eval_episodes = 4;
+  int eval_every = 2;
+  int eval_episodes = 8;
   /// The evaluation episodes' commands: "random" (drawn from the episode ranges like a
   /// training episode's) or "stratified" (StratifiedCommand: spread over the ranges, so the
   /// best policy is chosen on backward and sideways walking too).
-  std::string eval_commands = "random";
+  std::string eval_commands = "stratified";
   /// Initial policy parameters: "random" (control::RandomParameters from the run seed) or
   /// "zeros" (every output mid-range, features ignored until the weights grow).
   std::string init = "random";
@@ -70,11 +70,15 @@ struct TrainConfig {
   /// output biases are shifted so the first policy plans, at zero features, what this one
   /// plans there (control::AnchorAtZeroFeatures). The run folder keeps a copy.
   std::string init_gait;
-  /// Table 3 defaults. `seed` is not read from the file: it is the run's seed.
-  es::EsOptions es;
+  /// Table 3, except sigma 0.05 and learning rate 0.005 (half of Table 3's): the settings
+  /// Cassie's and Digit's training runs were measured with (README, Training). `seed` is
+  /// not read from the file: it is the run's seed.
+  es::EsOptions es{.sigma = 0.05, .learning_rate = 0.005};
   /// steps = 0 means the robot's default (DefaultEpisodeSteps); the resolved value is what
   /// the run folder's config.toml records.
-  EpisodeConfig episode{.steps = 0};
+  /// Commands a little beyond the report's grid (v_x -0.3..0.6, v_y -0.2..0.2), so that
+  /// its edges are inside what training saw.
+  EpisodeConfig episode{.steps = 0, .vx_min = -0.35, .vx_max = 0.65, .vy_min = -0.25, .vy_max = 0.25};
   control::PoolOptions pool;  ///< The pool of balanced initial states built for the run.
   GaitSearchConfig gait_search;  ///< The first stage; its updates count in `updates`.
 };
