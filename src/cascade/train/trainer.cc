@@ -141,6 +141,34 @@ std::string JoinColumns() {
 nlohmann::json FiniteOrNull(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
 double NullAsMinusInfinity(const nlohmann::json& j) { return j.is_null() ? -INFINITY : j.get<double>(); }
 
+// nlohmann writes doubles with round-trip precision, so the state comes back bit for bit.
+nlohmann::json EsStateJson(const es::EsState& s) {
+  return {{"theta", s.theta},
+          {"adam_m", s.adam_m},
+          {"adam_v", s.adam_v},
+          {"sgd_velocity", s.sgd_velocity},
+          {"sigma", s.sigma},
+          {"learning_rate", s.learning_rate},
+          {"update", s.update},
+          {"best_theta", s.best_theta},
+          {"best_fitness", FiniteOrNull(s.best_fitness)}};
+}
+
+// The inverse of EsStateJson; throws nlohmann's exceptions on a missing or mistyped key.
+es::EsState EsStateFromJson(const nlohmann::json& e) {
+  es::EsState s;
+  s.theta = e.at("theta").get<std::vector<double>>();
+  s.adam_m = e.at("adam_m").get<std::vector<double>>();
+  s.adam_v = e.at("adam_v").get<std::vector<double>>();
+  s.sgd_velocity = e.at("sgd_velocity").get<std::vector<double>>();
+  s.sigma = e.at("sigma").get<double>();
+  s.learning_rate = e.at("learning_rate").get<double>();
+  s.update = e.at("update").get<uint64_t>();
+  s.best_theta = e.at("best_theta").get<std::vector<double>>();
+  s.best_fitness = NullAsMinusInfinity(e.at("best_fitness"));
+  return s;
+}
+
 bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string* error) {
   std::error_code ec;
   *exists = fs::exists(folder, ec);
@@ -458,34 +486,14 @@ bool Trainer::LoadCheckpoint(std::string* error) {
       *error = path + ": checkpoint of robot " + robot + ", but the run's robot is " + asset_.description.name;
       return false;
     }
-    const nlohmann::json& e = j.at("es");
-    es::EsState s;
-    s.theta = e.at("theta").get<std::vector<double>>();
-    s.adam_m = e.at("adam_m").get<std::vector<double>>();
-    s.adam_v = e.at("adam_v").get<std::vector<double>>();
-    s.sgd_velocity = e.at("sgd_velocity").get<std::vector<double>>();
-    s.sigma = e.at("sigma").get<double>();
-    s.learning_rate = e.at("learning_rate").get<double>();
-    s.update = e.at("update").get<uint64_t>();
-    s.best_theta = e.at("best_theta").get<std::vector<double>>();
-    s.best_fitness = NullAsMinusInfinity(e.at("best_fitness"));
+    const es::EsState s = EsStateFromJson(j.at("es"));
     uint64_t gait_updates = 0;
     if (gait_es_) {
       if (!j.contains("gait_search")) {
         *error = path + ": no gait_search state, but the run's config has gait_search.updates > 0";
         return false;
       }
-      const nlohmann::json& g = j.at("gait_search");
-      es::EsState gs;
-      gs.theta = g.at("theta").get<std::vector<double>>();
-      gs.adam_m = g.at("adam_m").get<std::vector<double>>();
-      gs.adam_v = g.at("adam_v").get<std::vector<double>>();
-      gs.sgd_velocity = g.at("sgd_velocity").get<std::vector<double>>();
-      gs.sigma = g.at("sigma").get<double>();
-      gs.learning_rate = g.at("learning_rate").get<double>();
-      gs.update = g.at("update").get<uint64_t>();
-      gs.best_theta = g.at("best_theta").get<std::vector<double>>();
-      gs.best_fitness = NullAsMinusInfinity(g.at("best_fitness"));
+      const es::EsState gs = EsStateFromJson(j.at("gait_search"));
       gait_es_->Restore(gs);
       gait_updates = gs.update;
       if (gait_updates < static_cast<uint64_t>(config_.gait_search.updates) && s.update != 0) {
@@ -778,28 +786,8 @@ bool Trainer::WriteCheckpoint(std::string* error) {
   j["best_eval_update"] = best_eval_update_;
   j["best_theta"] = best_theta_;
   j["command"] = command_line_;
-  // nlohmann writes doubles with round-trip precision, so the state comes back bit for bit.
-  j["es"] = {{"theta", s.theta},
-             {"adam_m", s.adam_m},
-             {"adam_v", s.adam_v},
-             {"sgd_velocity", s.sgd_velocity},
-             {"sigma", s.sigma},
-             {"learning_rate", s.learning_rate},
-             {"update", s.update},
-             {"best_theta", s.best_theta},
-             {"best_fitness", FiniteOrNull(s.best_fitness)}};
-  if (gait_es_) {
-    const es::EsState g = gait_es_->state();
-    j["gait_search"] = {{"theta", g.theta},
-                        {"adam_m", g.adam_m},
-                        {"adam_v", g.adam_v},
-                        {"sgd_velocity", g.sgd_velocity},
-                        {"sigma", g.sigma},
-                        {"learning_rate", g.learning_rate},
-                        {"update", g.update},
-                        {"best_theta", g.best_theta},
-                        {"best_fitness", FiniteOrNull(g.best_fitness)}};
-  }
+  j["es"] = EsStateJson(s);
+  if (gait_es_) j["gait_search"] = EsStateJson(gait_es_->state());
   if (!io::WriteFileAtomically(Path(kCheckpointFile), j.dump() + "\n", error) ||
       !SavePolicyFile(kLatestPolicyFile, theta(), update, NAN, error)) {
     return false;
