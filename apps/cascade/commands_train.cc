@@ -174,7 +174,7 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
   cmd->add_option("--threads", a->threads, "Rollout threads (default: one per hardware thread); results do not "
                                            "depend on it")->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", a->seed, "Run seed: fixes every perturbation and episode (default 1)");
-  cmd->add_option("--updates", a->updates, "ES updates of the whole run (default 300); with --resume, a new total")
+  cmd->add_option("--updates", a->updates, "ES updates of the whole run (default 1500); with --resume, a new total")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--set", a->set, "Override any config key, e.g. --set es.sigma=0.05 --set episode.steps=4000 "
                                    "(repeatable)");

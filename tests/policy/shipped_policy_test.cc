@@ -15,10 +15,11 @@
 namespace cascade::control {
 namespace {
 
-// Per-step speed RMS error bounds for the shipped Cassie policy over the command matrix
-// (m/s), after the first 2 s. Backward, the start overshoots to about -0.57 m/s and
-// settles by 3 s; in these 10 s walks that start weighs twice what it does in the 20 s
-// walks of the README (0.105-0.109 here against 0.074-0.097 there), hence 0.15.
+// Per-step speed RMS error bounds for the shipped Cassie policies over the command matrix
+// (m/s), after the first 2 s. For the gait-prior policy (cassie_gait_prior.json) backward:
+// the start overshoots to about -0.57 m/s and settles by 3 s; in these 10 s walks that start
+// weighs twice what it does in the 20 s walks of the README (0.105-0.109 here against
+// 0.074-0.097 there), hence 0.15. The from-scratch policy (cassie.json) keeps 0.1 everywhere.
 constexpr double kCassieRmseBound = 0.1;
 constexpr double kCassieBackwardRmseBound = 0.15;
 // Digit: in these 10 s walks the lateral RMS reaches 0.097 m/s at (0.5, -0.2), where the
@@ -83,11 +84,24 @@ TEST(ShippedPolicyTest, RabbitWalks) {
   }
 }
 
-// The command matrix of the training issue, 10 s each (the closing note quotes 20 s runs).
-TEST(ShippedPolicyTest, CassieWalksAndTracksEveryCommand) {
+// The command grid of the from-scratch issue, 10 s each (the closing note quotes 20 s
+// runs): the policy learned without a gait prior.
+TEST(ShippedPolicyTest, CassieFromScratchWalksAndTracksEveryCommand) {
   for (double vx : {-0.3, 0.0, 0.3, 0.6}) {
     for (double vy : {-0.2, 0.0, 0.2}) {
       const WalkResult r = Walk("cassie", "cassie.json", vx, vy, 10.0);
+      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
+      EXPECT_LT(r.vx_rmse, kCassieRmseBound) << "vx " << vx << " vy " << vy;
+      EXPECT_LT(r.vy_rmse, kCassieRmseBound) << "vx " << vx << " vy " << vy;
+    }
+  }
+}
+
+// The same grid for the policy trained from the hand-chosen stepping-in-place gait.
+TEST(ShippedPolicyTest, CassieFromAGaitPriorWalksAndTracksEveryCommand) {
+  for (double vx : {-0.3, 0.0, 0.3, 0.6}) {
+    for (double vy : {-0.2, 0.0, 0.2}) {
+      const WalkResult r = Walk("cassie", "cassie_gait_prior.json", vx, vy, 10.0);
       EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
       const double bound = vx < 0 ? kCassieBackwardRmseBound : kCassieRmseBound;
       EXPECT_LT(r.vx_rmse, bound) << "vx " << vx << " vy " << vy;

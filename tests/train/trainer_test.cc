@@ -90,7 +90,7 @@ std::vector<std::string> RowsWithoutWallTime(const std::string& folder) {
 TEST(TrainConfigTest, DefaultsAreTable3WithTheMeasuredStepSizes) {
   const TrainConfig c;
   EXPECT_EQ(c.seed, 1u);
-  EXPECT_EQ(c.updates, 300);
+  EXPECT_EQ(c.updates, 1500);
   EXPECT_EQ(c.es.population, 24);
   EXPECT_EQ(c.es.sigma, 0.05);  // Table 3: 0.1.
   EXPECT_EQ(c.es.sigma_decay, 0.9999);
@@ -183,7 +183,7 @@ TEST(TrainConfigTest, AbsentKeysKeepTheirDefaults) {
   EXPECT_EQ(c.robot, "rabbit");
   EXPECT_EQ(c.es.sigma, 0.05);
   EXPECT_EQ(c.es.population, 24);
-  EXPECT_EQ(c.updates, 300);
+  EXPECT_EQ(c.updates, 1500);
 }
 
 TEST(TrainConfigTest, RejectsUnknownKeysNamingFileAndKey) {
@@ -214,7 +214,7 @@ TEST(TrainConfigTest, RejectsValuesOfTheWrongType) {
   EXPECT_EQ(error, "run.toml: es: unknown key");
   EXPECT_FALSE(ParseConfig("[es\n", "run.toml", &c, &error));
   EXPECT_NE(error.find("run.toml:1:"), std::string::npos) << error;
-  EXPECT_EQ(c.updates, 300) << "a failed parse must leave the config unchanged";
+  EXPECT_EQ(c.updates, 1500) << "a failed parse must leave the config unchanged";
 }
 
 TEST(TrainConfigTest, RejectsOutOfRangeValuesNamingFileKeyAndValue) {
@@ -797,12 +797,12 @@ TEST(GaitSearchTest, ConfigIsValidated) {
 TEST(DiagnoseUpdateTest, NamesEpisodesThatEndInTheirFirstSteps) {
   robot::RobotDescription d;
   UpdateRow row;
-  row.ended_in_first_step = 24;
+  row.ended_within_two_steps = 24;
   row.endings[static_cast<size_t>(Termination::kHeight)] = 24;
   const std::string w = DiagnoseUpdate(row, 24, d);
   EXPECT_NE(w.find("within its first two steps"), std::string::npos) << w;
   EXPECT_NE(w.find("height 24"), std::string::npos) << w;
-  row.ended_in_first_step = 23;  // One episode got further: nothing to say.
+  row.ended_within_two_steps = 23;  // One episode got further: nothing to say.
   EXPECT_EQ(DiagnoseUpdate(row, 24, d), "");
 }
 

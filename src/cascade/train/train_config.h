@@ -5,7 +5,7 @@
 //
 // File layout (every key optional; absent keys keep their defaults):
 //
-//   robot = "rabbit"            seed = 1              updates = 300        threads = 0
+//   robot = "rabbit"            seed = 1              updates = 1500       threads = 0
 //   episodes_per_candidate = 1  checkpoint_every = 10 eval_every = 1       eval_episodes = 4
 //   eval_commands = "random" | "stratified"
 //   [es]       population sigma sigma_decay sigma_min learning_rate learning_rate_decay
@@ -48,7 +48,9 @@ struct TrainConfig {
   /// Fixes the ES perturbations (es.seed is set from it) and every episode draw. Explicit,
   /// never taken from the clock.
   uint64_t seed = 1;
-  int updates = 300;          ///< ES updates of the whole run (>= 1).
+  /// ES updates of the whole run (>= 1). 1500: Cassie from scratch walked its whole command
+  /// grid after 1376 and scored best at 1498 (README, Time to walk).
+  int updates = 1500;
   /// Rollout threads; 0 means one per hardware thread. Changes speed only, never results.
   int threads = 0;
   /// Episodes per candidate; a candidate's fitness is the mean return over them (>= 1).

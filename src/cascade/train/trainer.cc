@@ -264,7 +264,7 @@ std::string DescribeStepEnds(const UpdateRow& row) {
 std::string DiagnoseUpdate(const UpdateRow& row, int episodes, const robot::RobotDescription& d) {
   long total = 0;
   for (long n : row.step_ends) total += n;
-  if (episodes > 0 && row.ended_in_first_step == episodes) {
+  if (episodes > 0 && row.ended_within_two_steps == episodes) {
     return fmt::format("every training episode ended within its first two steps ({}): the robot cannot hold "
                        "the stance the policy plans. Check robot.toml: [policy] ranges (mid-range must be a pose "
                        "it can stand in), [actuators] PD gains (the stance knee must carry the weight), "
@@ -641,7 +641,7 @@ void Trainer::RunCandidates(const std::vector<std::vector<double>>& candidates, 
       row->dragged_steps += r.dragged_steps;
       long completed = 0;
       for (long n : r.step_ends) completed += n;
-      if (r.terminated && completed <= 1) ++row->ended_in_first_step;
+      if (r.terminated && completed <= 1) ++row->ended_within_two_steps;
     }
     fitness_[static_cast<size_t>(i)] = sum / per;
   }

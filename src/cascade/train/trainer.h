@@ -104,7 +104,7 @@ struct UpdateRow {
   /// that (27) ended within their first two steps. Logged, not in the CSV.
   std::array<long, control::kStepEndKinds> step_ends{};
   long dragged_steps = 0;
-  int ended_in_first_step = 0;
+  int ended_within_two_steps = 0;
   /// A diagnosis when the update shows a configuration that cannot learn (see
   /// DiagnoseUpdate); empty otherwise.
   std::string warning;
