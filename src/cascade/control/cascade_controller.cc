@@ -15,15 +15,6 @@ robot::Side Other(robot::Side s) { return s == robot::kRight ? robot::kLeft : ro
 
 }  // namespace
 
-const char* StepEndName(StepEnd end) {
-  switch (end) {
-    case StepEnd::kGround: return "ground";
-    case StepEnd::kMinPhase: return "min_phase";
-    case StepEnd::kMaxPhase: return "max_phase";
-  }
-  return "unknown";
-}
-
 CascadeController::CascadeController(const sim::Simulation& sim, const policy::Policy& policy)
     : index_(sim.index()),
       desc_(sim.description()),

@@ -23,7 +23,6 @@ namespace cascade::control {
 /// landing, set the step's length. kMaxPhase: no landing by max_phase.
 enum class StepEnd { kGround, kMinPhase, kMaxPhase };
 inline constexpr int kStepEndKinds = 3;
-const char* StepEndName(StepEnd end);
 
 /// What the controller did in its last tick (for logs, plots and tests).
 struct ControllerStatus {
