@@ -802,6 +802,12 @@ TEST(DiagnoseUpdateTest, NamesEpisodesThatEndInTheirFirstSteps) {
   const std::string w = DiagnoseUpdate(row, 24, d);
   EXPECT_NE(w.find("within its first two steps"), std::string::npos) << w;
   EXPECT_NE(w.find("height 24"), std::string::npos) << w;
+  EXPECT_NE(w.find("PD gains"), std::string::npos) << w;
+  row.endings = {};
+  row.endings[static_cast<size_t>(Termination::kFeetDistance)] = 20;
+  row.endings[static_cast<size_t>(Termination::kYawRate)] = 4;
+  const std::string feet = DiagnoseUpdate(row, 24, d);
+  EXPECT_NE(feet.find("swing hip roll"), std::string::npos) << "the hint follows the most common cause: " << feet;
   row.ended_within_two_steps = 23;  // One episode got further: nothing to say.
   EXPECT_EQ(DiagnoseUpdate(row, 24, d), "");
 }

@@ -265,11 +265,24 @@ std::string DiagnoseUpdate(const UpdateRow& row, int episodes, const robot::Robo
   long total = 0;
   for (long n : row.step_ends) total += n;
   if (episodes > 0 && row.ended_within_two_steps == episodes) {
-    return fmt::format("every training episode ended within its first two steps ({}): the robot cannot hold "
-                       "the stance the policy plans. Check robot.toml: [policy] ranges (mid-range must be a pose "
-                       "it can stand in), [actuators] PD gains (the stance knee must carry the weight), "
-                       "[termination] bounds",
-                       CauseList(row.endings));
+    // The hint follows the most common cause.
+    int top = 1;
+    for (int k = 2; k < kTerminationKinds; ++k) {
+      if (row.endings[static_cast<size_t>(k)] > row.endings[static_cast<size_t>(top)]) top = k;
+    }
+    const Termination cause = static_cast<Termination>(top);
+    const char* hint =
+        cause == Termination::kFeetDistance
+            ? "the feet leave termination's feet_min..feet_max band: check the [policy] swing hip roll range "
+              "(mid-range must keep the feet apart) and the [termination] feet bounds"
+        : cause == Termination::kHeight || cause == Termination::kPitch || cause == Termination::kRoll
+            ? "the robot cannot hold the stance the policy plans: check the [policy] ranges (mid-range must be a "
+              "pose it can stand in) and the [actuators] PD gains (the stance knee must carry the weight)"
+            : "the robot turns or tips faster than the [termination] rate bounds allow: check the [policy] hip "
+              "yaw ranges and the [actuators] damping";
+    return fmt::format("every training episode ended within its first two steps ({}): {}. Learning starts from "
+                       "nothing here and may be slow or fail if this lasts",
+                       CauseList(row.endings), hint);
   }
   if (total == 0) return "";
   const double max_phase =
