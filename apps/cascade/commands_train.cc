@@ -141,24 +141,33 @@ class ProgressPrinter {
   bool printed_ = false;
 };
 
-// Builds a new run's config: defaults < --config file < --robot/--seed/--updates/--threads
-// < --set, validated once at the end so a file without `robot` works with --robot.
-bool BuildConfig(const TrainArgs& a, const CLI::App& cmd, train::TrainConfig* c, std::string* error) {
-  if (!a.config.empty()) {
-    std::string text;
-    if (!io::ReadFile(a.config, &text, error) || !train::ParseConfig(text, a.config, c, error)) return false;
-  }
-  if (cmd.count("--robot")) c->robot = a.robot;
-  if (cmd.count("--seed")) c->seed = a.seed;
-  if (cmd.count("--updates")) c->updates = a.updates;
-  if (cmd.count("--threads")) c->threads = a.threads;
-  if (!train::ApplyOverrides(a.set, c, error)) return false;
-  std::string problem;
-  if (!train::ValidateConfig(*c, &problem)) {
+// Builds a new run's config: defaults (the robot's command ranges included) < --config
+// file < --robot/--seed/--updates/--threads < --set, validated once at the end so a file
+// without `robot` works with --robot. The layers are applied twice: once to learn which
+// robot the run is for, then on top of that robot's defaults.
+bool BuildConfig(const TrainArgs& a, const CLI::App& cmd, train::TrainConfig* c, robot::RobotAsset* asset,
+                 std::string* error) {
+  std::string text;
+  if (!a.config.empty() && !io::ReadFile(a.config, &text, error)) return false;
+  auto layer = [&](train::TrainConfig* out) {
+    if (!a.config.empty() && !train::ParseConfig(text, a.config, out, error)) return false;
+    if (cmd.count("--robot")) out->robot = a.robot;
+    if (cmd.count("--seed")) out->seed = a.seed;
+    if (cmd.count("--updates")) out->updates = a.updates;
+    if (cmd.count("--threads")) out->threads = a.threads;
+    return train::ApplyOverrides(a.set, out, error);
+  };
+  auto valid = [&](const train::TrainConfig& config) {
+    std::string problem;
+    if (train::ValidateConfig(config, &problem)) return true;
     *error = (a.config.empty() ? "" : a.config + " with the command line: ") + problem;
     return false;
-  }
-  return true;
+  };
+  train::TrainConfig probe;
+  if (!layer(&probe) || !valid(probe) || !robot::LoadRobot(probe.robot, asset, error)) return false;
+  *c = train::RobotTrainDefaults(asset->description);
+  c->robot = probe.robot;
+  return layer(c) && valid(*c);
 }
 
 }  // namespace
@@ -205,7 +214,7 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
     } else {
       train::TrainConfig config;
       robot::RobotAsset asset;
-      if (!BuildConfig(*a, *cmd, &config, &error) || !robot::LoadRobot(config.robot, &asset, &error)) {
+      if (!BuildConfig(*a, *cmd, &config, &asset, &error)) {
         PrintError(error);
         *exit_code = kError;
         return;

@@ -71,6 +71,13 @@ case "$case_name" in
     expect_output '^update 1/1 '
     expect_output '^best policy +.*/run/best.json$'
     [ -s "$scratch/run/checkpoint.json" ] || fail "no checkpoint.json"
+    # Rabbit's robot.toml [commands] (forward only) sets the episode ranges; --set wins.
+    grep -q '^vx_min = 0.1$' "$scratch/run/config.toml" || fail "config.toml: vx_min is not Rabbit's 0.1"
+    grep -q '^vx_max = 0.9$' "$scratch/run/config.toml" || fail "config.toml: vx_max is not Rabbit's 0.9"
+    run train --robot rabbit --out "$scratch/run2" --updates 1 --set es.population=4 --set episode.steps=100 \
+      --set pool.count=1 --set episode.vx_max=0.5
+    expect_code 0
+    grep -q '^vx_max = 0.5$' "$scratch/run2/config.toml" || fail "config.toml: --set episode.vx_max lost"
     run train --robot rabbit --out "$scratch/run"
     expect_code 1
     expect_output 'not empty'

@@ -175,6 +175,13 @@ TEST_F(BadCassieTest, NegativeCommandAccelerationIsRejected) {
   ExpectMessage(error, "gait.command_acceleration", "must be finite and >= 0");
 }
 
+TEST_F(BadCassieTest, CommandRangeMustBeMinMax) {
+  const std::string error = Load({{"[reward]", "[commands]\nvx = [0.5, 0.1]\n\n[reward]"}});
+  ExpectMessage(error, "commands.vx", "must be [min, max] in m/s with min <= max");
+  const std::string error2 = Load({{"[reward]", "[commands]\nvy = [0.2]\n\n[reward]"}});
+  ExpectMessage(error2, "commands.vy", "must be [min, max]");
+}
+
 TEST_F(BadCassieTest, NominalHeightOutsideTerminationBoundsIsRejected) {
   const std::string error = Load({{"nominal_height = 1.006", "nominal_height = 1.25"}});
   ExpectMessage(error, "robot.nominal_height", "1.25 lies outside the termination height bounds");
@@ -293,6 +300,8 @@ void ExpectSameDescription(const RobotDescription& a, const RobotDescription& b)
     EXPECT_EQ(a.couplings[i].driver, b.couplings[i].driver);
     EXPECT_EQ(a.couplings[i].ratio, b.couplings[i].ratio);
   }
+  EXPECT_EQ(a.commands.vx, b.commands.vx);
+  EXPECT_EQ(a.commands.vy, b.commands.vy);
   EXPECT_EQ(a.reward.weights, b.reward.weights);
   EXPECT_EQ(a.reward.rho_v, b.reward.rho_v);
   EXPECT_EQ(a.reward.epsilon, b.reward.epsilon);
@@ -338,6 +347,7 @@ TEST(RoundTripTest, NonDefaultValuesSurvive) {
   d.symmetry = {{"l1", "r1", -1}, {"l2", "r2", 1}};
   d.couplings = {{"j", "k", -0.75}};
   d.reward.weights = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+  d.commands.vx = {-0.125, 0.75};
   d.termination.min_height = 0.01;
   d.stand.kp_com = 1e6;
   std::string error;

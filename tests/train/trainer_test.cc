@@ -127,6 +127,24 @@ TEST(TrainConfigTest, DefaultEpisodeStepsFollowTheRobot) {
   }
 }
 
+TEST(TrainConfigTest, RobotTrainDefaultsTakeTheRobotsCommandRanges) {
+  robot::RobotDescription d;
+  std::string error;
+  ASSERT_TRUE(robot::ReadDescription(test::RobotDir("rabbit") + "/robot.toml", &d, &error)) << error;
+  TrainConfig c = RobotTrainDefaults(d);
+  EXPECT_EQ(c.episode.vx_min, 0.1);  // Rabbit's [commands]: forward only.
+  EXPECT_EQ(c.episode.vx_max, 0.9);
+  EXPECT_EQ(c.episode.vy_min, TrainConfig{}.episode.vy_min);  // Not given: the default.
+  d.commands = {};
+  c = RobotTrainDefaults(d);
+  EXPECT_EQ(WriteConfig(c), WriteConfig(TrainConfig{}));
+  d.commands.vy = {-0.1, 0.3};
+  c = RobotTrainDefaults(d);
+  EXPECT_EQ(c.episode.vy_min, -0.1);
+  EXPECT_EQ(c.episode.vy_max, 0.3);
+  EXPECT_EQ(c.episode.vx_min, TrainConfig{}.episode.vx_min);
+}
+
 TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   TrainConfig c;
   c.robot = "some \"quoted\" robot\\path";

@@ -71,6 +71,8 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("gait.max_phase", d.gait.max_phase);
   v("gait.smoothing_phase", d.gait.smoothing_phase);
   v("gait.command_acceleration", d.gait.command_acceleration);
+  v("commands.vx", d.commands.vx);
+  v("commands.vy", d.commands.vy);
   RewardSpec& r = d.reward;
   v("reward.rho_v", r.rho_v);
   v("reward.epsilon", r.epsilon);

@@ -95,6 +95,16 @@ struct GaitSpec {
   double command_acceleration = 0;
 };
 
+/// The velocity commands the robot is meant to follow (m/s, heading frame). Training
+/// draws its episodes' commands from these ranges unless its config sets them
+/// (train::RobotTrainDefaults); empty means the training defaults (v_x -0.35..0.65,
+/// v_y -0.25..0.25: a little beyond the report's grid). A robot that only walks forward
+/// (Rabbit) says so here rather than in every training command.
+struct CommandSpec {
+  std::vector<double> vx;  ///< [min, max], or empty.
+  std::vector<double> vy;  ///< [min, max], or empty (a planar robot ignores v_y).
+};
+
 /// Feedback regulator gains, Table 7 (and the IK offsets lambda_r, lambda_p).
 struct RegulatorSpec {
   double kp_hip_roll_swing = 1;
@@ -171,6 +181,7 @@ struct RobotDescription {
   std::vector<Coupling> couplings;
   PolicySpec policy;
   GaitSpec gait;
+  CommandSpec commands;
   RewardSpec reward;
   RegulatorSpec regulator;
   TerminationSpec termination;

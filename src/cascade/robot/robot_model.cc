@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "cascade/mj/handles.h"
 
@@ -331,6 +332,14 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
   if (check.ok() && !(gait.smoothing_phase > 0)) check.Fail("gait.smoothing_phase", "must be positive");
   if (check.ok() && !(gait.command_acceleration >= 0 && std::isfinite(gait.command_acceleration))) {
     check.Fail("gait.command_acceleration", "must be finite and >= 0 (0: no ramp)");
+  }
+  for (const auto& [key, range] : {std::pair<const char*, const std::vector<double>*>{"commands.vx", &d.commands.vx},
+                                   {"commands.vy", &d.commands.vy}}) {
+    if (!check.ok() || range->empty()) continue;
+    if (range->size() != 2 || !std::isfinite((*range)[0]) || !std::isfinite((*range)[1]) ||
+        !((*range)[0] <= (*range)[1])) {
+      check.Fail(key, "must be [min, max] in m/s with min <= max (or absent: the training defaults)");
+    }
   }
 
   const RewardSpec& r = d.reward;

@@ -175,6 +175,20 @@ int DefaultEpisodeSteps(const robot::RobotDescription& description) {
   return arms ? 15000 : 10000;
 }
 
+TrainConfig RobotTrainDefaults(const robot::RobotDescription& description) {
+  TrainConfig c;
+  const robot::CommandSpec& commands = description.commands;
+  if (commands.vx.size() == 2) {
+    c.episode.vx_min = commands.vx[0];
+    c.episode.vx_max = commands.vx[1];
+  }
+  if (commands.vy.size() == 2) {
+    c.episode.vy_min = commands.vy[0];
+    c.episode.vy_max = commands.vy[1];
+  }
+  return c;
+}
+
 bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (c.robot.empty()) {
     *error = "robot: no robot given (set robot = \"<name or folder>\" or pass --robot)";

@@ -89,6 +89,11 @@ struct TrainConfig {
 /// description names a shoulder pitch joint, as Digit's does), else 10000 (5 s), as in V-C.
 int DefaultEpisodeSteps(const robot::RobotDescription& description);
 
+/// The defaults of a new run on this robot: TrainConfig{} with `robot` left empty and the
+/// episode command ranges taken from the description's [commands] where it gives them.
+/// A --config file and --set overrides go on top (cascade train does so).
+TrainConfig RobotTrainDefaults(const robot::RobotDescription& description);
+
 /// Checks every value. On failure returns false and sets `error` to one line naming the
 /// key and the value: "es.population must be even when antithetic sampling is on (got 7)".
 bool ValidateConfig(const TrainConfig& config, std::string* error);
