@@ -468,8 +468,11 @@ TEST(StepEndTest, EveryStepIsClassifiedAndTheGuardsShowInTheDurations) {
       ++ends[static_cast<size_t>(s.last_step_end)];
       if (s.last_step_end == StepEnd::kMinPhase) {
         EXPECT_NEAR(s.last_step_duration, guard, 1.5 * kDt) << "a step the guard held ends when the guard opens";
+        EXPECT_GT(s.last_step_guard_hold, 0);  // It touched down (or never lifted) before the guard opened.
+        EXPECT_LE(s.last_step_guard_hold, s.last_step_duration + 0.5 * kDt);
       } else {
         EXPECT_GE(s.last_step_duration, guard - 0.5 * kDt);
+        EXPECT_EQ(s.last_step_guard_hold, 0);
       }
     }
     w.Apply();
@@ -507,6 +510,7 @@ TEST(GaitStatisticsTest, CountsStepsMedianClearanceAndMeanHeight) {
     s.steps += 1;
     s.last_step_end = ends[step];
     s.last_step_duration = 0.2 + 0.1 * step;
+    s.last_step_guard_hold = ends[step] == StepEnd::kMinPhase ? 0.004 : 0.0;
     m.base_position = {0, 0, 0.95};
     gait.Tick(s, m, 0.0, 0.0);
   }
@@ -518,7 +522,9 @@ TEST(GaitStatisticsTest, CountsStepsMedianClearanceAndMeanHeight) {
   EXPECT_NEAR(r.mean_step_duration_s, 0.3, 1e-12);
   EXPECT_NEAR(r.median_swing_clearance_m, 0.06, 1e-12);
   EXPECT_NEAR(r.mean_pelvis_height_m, 0.95, 1e-12);
-  EXPECT_NE(DescribeGait(r).find("33% by the min_phase guard"), std::string::npos) << DescribeGait(r);
+  EXPECT_NEAR(r.mean_guard_hold_s, 0.004, 1e-15);  // Over the one guard-ended step.
+  EXPECT_NE(DescribeGait(r).find("33% by the min_phase guard (held 0.004 s after touchdown"), std::string::npos)
+      << DescribeGait(r);
 }
 
 }  // namespace

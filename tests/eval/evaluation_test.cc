@@ -158,6 +158,9 @@ TEST(EvaluationTest, StepInPlaceWritesAConsistentEvaluationFolder) {
                 gait["steps_ended_by_max_phase"].get<long>(),
             s.gait.steps);
   EXPECT_DOUBLE_EQ(gait["guard_fraction"].get<double>(), s.gait.GuardFraction());
+  EXPECT_DOUBLE_EQ(gait["mean_guard_hold_s"].get<double>(), s.gait.mean_guard_hold_s);
+  EXPECT_GE(s.gait.mean_guard_hold_s, 0.0);
+  EXPECT_LE(s.gait.mean_guard_hold_s, s.gait.mean_step_duration_s);
   EXPECT_GT(gait["median_swing_clearance_m"].get<double>(), 0.0);
   EXPECT_NEAR(gait["mean_pelvis_height_m"].get<double>(), 0.97, 0.05);
   EXPECT_GT(gait["mean_step_duration_s"].get<double>(), 0.1);

@@ -78,6 +78,7 @@ void CascadeController::StartStep(const sim::Measurements& m, robot::Side stance
   status_.last_step_duration = m.time - step_start_;
   step_start_ = m.time;
   // The new swing foot carried weight until now.
+  touchdown_time_ = m.time;
   swing_loaded_ = true;
   swing_lifted_ = false;
   ++status_.steps;
@@ -123,6 +124,7 @@ void CascadeController::Compute(const sim::Measurements& m, double* torques) {
   if (landed || tau >= desc_.gait.max_phase) {
     status_.last_step_end = !landed ? StepEnd::kMaxPhase : swing_loaded_ ? StepEnd::kMinPhase : StepEnd::kGround;
     status_.last_step_lifted = swing_lifted_ || !loaded;
+    status_.last_step_guard_hold = status_.last_step_end == StepEnd::kMinPhase ? m.time - touchdown_time_ : 0.0;
     regulator_.EndStep(v, command_);
     v.last_x = v.vbar_x;
     v.last_y = v.vbar_y;
@@ -134,6 +136,7 @@ void CascadeController::Compute(const sim::Measurements& m, double* torques) {
     StartStep(m, swing);
     tau = 0;
   } else {
+    if (loaded && !swing_loaded_) touchdown_time_ = m.time;
     swing_loaded_ = loaded;
     swing_lifted_ = swing_lifted_ || !loaded;
   }

@@ -38,6 +38,10 @@ struct ControllerStatus {
   /// Whether the swing foot of that step was ever unloaded (its ground reaction below
   /// gait.grf_threshold): false means it dragged along the ground the whole step.
   bool last_step_lifted = true;
+  /// How long the min_phase guard held that step after its swing foot touched down (the
+  /// last rise of its ground reaction above gait.grf_threshold), in s; 0 unless the guard
+  /// ended it. A few ms means the ground all but decided the step.
+  double last_step_guard_hold = 0;
   /// Mean heading-frame velocity over the whole step that ended last (m/s): the paper's
   /// "per-step average velocity", whatever window the regulations average over.
   double step_average_x = 0, step_average_y = 0;
@@ -96,6 +100,7 @@ class CascadeController {
   long step_ticks_ = 0;
   bool swing_loaded_ = false;  // The swing foot's ground reaction was above the threshold last tick.
   bool swing_lifted_ = false;  // ... and was below it at some tick of this step.
+  double touchdown_time_ = 0;  // When the swing foot's ground reaction last rose above it.
   std::vector<double> features_, action_, scratch_;
   std::vector<double> posture_;       // Keyframe (or locked) angle per actuator.
   std::vector<double> q_ref_, qd_ref_;

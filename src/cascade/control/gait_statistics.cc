@@ -13,9 +13,13 @@ double GaitStats::Fraction(StepEnd end) const {
 }
 
 std::string DescribeGait(const GaitStats& g) {
-  return fmt::format("{} steps: {:.0f}% ended by the ground reaction, {:.0f}% by the min_phase guard, {:.0f}% by "
+  const std::string hold =
+      g.ended_by[static_cast<size_t>(StepEnd::kMinPhase)] > 0
+          ? fmt::format(" (held {:.3f} s after touchdown on average)", g.mean_guard_hold_s)
+          : std::string();
+  return fmt::format("{} steps: {:.0f}% ended by the ground reaction, {:.0f}% by the min_phase guard{}, {:.0f}% by "
                      "max_phase; mean step {:.3f} s, median swing clearance {:.3f} m, mean pelvis height {:.3f} m",
-                     g.steps, 100 * g.Fraction(StepEnd::kGround), 100 * g.Fraction(StepEnd::kMinPhase),
+                     g.steps, 100 * g.Fraction(StepEnd::kGround), 100 * g.Fraction(StepEnd::kMinPhase), hold,
                      100 * g.Fraction(StepEnd::kMaxPhase), g.mean_step_duration_s, g.median_swing_clearance_m,
                      g.mean_pelvis_height_m);
 }
@@ -27,6 +31,7 @@ void GaitStatistics::Reset(const sim::Measurements& m, double ground_left, doubl
   ticks_ = 0;
   height_sum_ = 0;
   duration_sum_ = 0;
+  hold_sum_ = 0;
   stats_ = GaitStats{};
   peaks_.clear();
 }
@@ -40,6 +45,7 @@ void GaitStatistics::Tick(const ControllerStatus& status, const sim::Measurement
     ++stats_.steps;
     ++stats_.ended_by[static_cast<size_t>(status.last_step_end)];
     duration_sum_ += status.last_step_duration;
+    hold_sum_ += status.last_step_guard_hold;
     if (step_open_) peaks_.push_back(step_peak_);
     step_peak_ = -std::numeric_limits<double>::infinity();
   }
@@ -51,6 +57,8 @@ void GaitStatistics::Tick(const ControllerStatus& status, const sim::Measurement
 GaitStats GaitStatistics::Result() const {
   GaitStats s = stats_;
   s.mean_step_duration_s = s.steps > 0 ? duration_sum_ / static_cast<double>(s.steps) : 0.0;
+  const long held = s.ended_by[static_cast<size_t>(StepEnd::kMinPhase)];
+  s.mean_guard_hold_s = held > 0 ? hold_sum_ / static_cast<double>(held) : 0.0;
   s.mean_pelvis_height_m = ticks_ > 0 ? height_sum_ / static_cast<double>(ticks_) : 0.0;
   if (peaks_.empty()) {
     s.median_swing_clearance_m = std::numeric_limits<double>::quiet_NaN();

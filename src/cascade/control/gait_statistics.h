@@ -17,6 +17,9 @@ struct GaitStats {
   long steps = 0;                              ///< Completed steps.
   std::array<long, kStepEndKinds> ended_by{};  ///< Completed steps by StepEnd.
   double mean_step_duration_s = 0;             ///< Over the completed steps (0 when none).
+  /// Over the steps the min_phase guard ended: how long it held them after the swing
+  /// foot's touchdown (ControllerStatus::last_step_guard_hold; 0 when it ended none).
+  double mean_guard_hold_s = 0;
   /// Median over the completed steps of the swing foot's highest point above the ground
   /// under it, less the foot's height there when standing (m); NaN when no step completed.
   double median_swing_clearance_m = 0;
@@ -27,8 +30,8 @@ struct GaitStats {
   double GuardFraction() const { return Fraction(StepEnd::kMinPhase) + Fraction(StepEnd::kMaxPhase); }
 };
 
-/// One line: "100 steps: 3% ended by the ground reaction, 97% by the min_phase guard, 0% by
-/// max_phase; mean step 0.200 s, median swing clearance 0.052 m, mean pelvis height 0.975 m".
+/// One line: "100 steps: 3% ended by the ground reaction, 97% by the min_phase guard (held
+/// 0.006 s after touchdown on average), 0% by max_phase; mean step 0.200 s, median swing clearance 0.052 m, mean pelvis height 0.975 m".
 std::string DescribeGait(const GaitStats& gait);
 
 /// Accumulates GaitStats tick by tick. Reset once at the start of a run, then Tick after
@@ -51,6 +54,7 @@ class GaitStatistics {
   long ticks_ = 0;
   double height_sum_ = 0;
   double duration_sum_ = 0;
+  double hold_sum_ = 0;
   GaitStats stats_;
   std::vector<double> peaks_;
 };

@@ -91,6 +91,7 @@ nlohmann::ordered_json GaitJson(const control::GaitStats& g) {
           {"steps_ended_by_min_phase", g.ended_by[static_cast<size_t>(control::StepEnd::kMinPhase)]},
           {"steps_ended_by_max_phase", g.ended_by[static_cast<size_t>(control::StepEnd::kMaxPhase)]},
           {"guard_fraction", g.GuardFraction()},
+          {"mean_guard_hold_s", g.mean_guard_hold_s},
           {"mean_step_duration_s", g.mean_step_duration_s},
           {"median_swing_clearance_m", number(g.median_swing_clearance_m)},
           {"mean_pelvis_height_m", g.mean_pelvis_height_m}};
