@@ -1,4 +1,4 @@
-add_executable(cascade main.cc commands_robot.cc commands_run.cc commands_train.cc commands_eval.cc
+add_executable(cascade main.cc commands_robot.cc commands_bench.cc commands_run.cc commands_train.cc commands_eval.cc
   commands_report.cc commands_watch.cc)
 target_link_libraries(cascade PRIVATE cascade_control cascade_train cascade_eval cascade_render glfw OpenGL::GL CLI11::CLI11 fmt::fmt tomlplusplus::tomlplusplus cascade_warnings)
 target_compile_definitions(cascade PRIVATE CASCADE_VERSION="${PROJECT_VERSION}")

@@ -92,6 +92,22 @@ case "$case_name" in
     expect_code 0
     expect_output 'the run is complete'
     ;;
+  bench_training)
+    printf '[episode]\nsteps = 400\n[pool]\ncount = 2\nsettle_seconds = 0.5\n[es]\npopulation = 4\n' >"$scratch/tiny.toml"
+    run bench --robot rabbit --seconds 0.05 --repetitions 1 --training --config "$scratch/tiny.toml" --updates 2 \
+      --threads 2
+    expect_code 0
+    expect_output '^  mj_step, standing robot +[0-9]+ steps/s'
+    expect_output '^  1 thread +[0-9]+ steps/s'
+    expect_output '^  2 threads +[0-9]+ steps/s'
+    expect_output '^  1 thread / raw mj_step +[0-9.]+ %$'
+    expect_output '^  2 threads / \(2 x 1 thread\) +[0-9.]+ %'
+    tmp=$(grep -o '/[^ ]*cascade-bench-[A-Za-z0-9]*' "$out" | head -1)
+    [ -n "$tmp" ] && [ ! -e "$tmp" ] || fail "the temporary run folder $tmp was not removed"
+    run bench --robot rabbit --training --config "$scratch/missing.toml"
+    expect_code 1
+    expect_output 'missing.toml'
+    ;;
   eval_help)
     run eval --help
     expect_code 0

@@ -1,0 +1,246 @@
+// The bench subcommand: simulation speed on one core (raw mj_step and a full standing tick)
+// and, with --training, how close training rollouts come to it on one and on all threads.
+#include <fmt/core.h>
+#include <stdlib.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include "cascade/control/balance.h"
+#include "cascade/io/files.h"
+#include "cascade/robot/robot_model.h"
+#include "cascade/sim/simulation.h"
+#include "cascade/train/trainer.h"
+#include "commands.h"
+
+namespace cascade::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Spread {
+  double median = 0, min = 0, max = 0;
+};
+
+Spread Summarize(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return {v[v.size() / 2], v.front(), v.back()};
+}
+
+std::string SpreadText(const Spread& s) {
+  return fmt::format("{:>8.0f} steps/s (median; {:.0f}..{:.0f})", s.median, s.min, s.max);
+}
+
+// A fresh folder under the system's temporary directory, removed with the object.
+class ScratchFolder {
+ public:
+  bool Create(std::string* error) {
+    std::string pattern = (fs::temp_directory_path() / "cascade-bench-XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr) {
+      *error = pattern + ": cannot create a temporary folder";
+      return false;
+    }
+    path_ = pattern;
+    return true;
+  }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    if (!path_.empty()) fs::remove_all(path_, ignored);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+struct PhysicsSpeed {
+  long steps = 0;
+  Spread raw, tick;
+};
+
+// Raw physics: the standing controller's torques recorded once, then replayed with only
+// mj_step timed; and the full standing tick (measure, balance, step) for comparison.
+PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetitions) {
+  sim::Simulation sim(world);
+  control::StandingController controller(sim);
+  const mjModel* m = sim.model();
+  PhysicsSpeed out;
+  out.steps = std::lround(seconds / m->opt.timestep);
+  std::vector<double> torques(m->nu), ctrl(static_cast<size_t>(out.steps) * m->nu);
+  sim.ResetToStand();
+  for (long i = 0; i < out.steps; ++i) {
+    controller.Compute(m, sim.data(), sim.Measure(), torques.data());
+    sim.SetTorques(torques.data());
+    std::copy(sim.data()->ctrl, sim.data()->ctrl + m->nu, ctrl.begin() + i * m->nu);
+    sim.Step();
+  }
+  std::vector<double> raw, tick;
+  const auto rate = [&](std::chrono::steady_clock::time_point t0) {
+    return static_cast<double>(out.steps) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  for (int r = 0; r < repetitions; ++r) {
+    sim.ResetToStand();
+    auto t0 = std::chrono::steady_clock::now();
+    for (long i = 0; i < out.steps; ++i) {
+      std::copy(ctrl.begin() + i * m->nu, ctrl.begin() + (i + 1) * m->nu, sim.data()->ctrl);
+      mj_step(m, sim.data());
+    }
+    raw.push_back(rate(t0));
+    sim.ResetToStand();
+    t0 = std::chrono::steady_clock::now();
+    for (long i = 0; i < out.steps; ++i) {
+      controller.Compute(m, sim.data(), sim.Measure(), torques.data());
+      sim.SetTorques(torques.data());
+      sim.Step();
+    }
+    tick.push_back(rate(t0));
+  }
+  out.raw = Summarize(raw);
+  out.tick = Summarize(tick);
+  return out;
+}
+
+// `updates` updates of the run prepared in `prepared` (at update 0), on `threads` threads,
+// in a copy of it so every measurement starts from the same state. Steps count training
+// and evaluation episodes; the time is the updates' own wall time (progress.csv's).
+bool MeasureTraining(const fs::path& prepared, const fs::path& work, int threads, int updates, double* steps_per_s,
+                     std::string* error) {
+  std::error_code ec;
+  fs::remove_all(work, ec);
+  fs::copy(prepared, work, fs::copy_options::recursive, ec);
+  if (ec) {
+    *error = work.string() + ": cannot copy the prepared run: " + ec.message();
+    return false;
+  }
+  train::ResumeOptions options;
+  options.threads = threads;
+  options.command_line = "cascade bench --training";
+  std::unique_ptr<train::Trainer> trainer = train::Trainer::Resume(work.string(), options, error);
+  if (!trainer) return false;
+  const long steps0 = trainer->sim_steps() + trainer->eval_sim_steps();
+  const double wall0 = trainer->wall_seconds();
+  if (!trainer->RunUpdates(updates, nullptr, nullptr, error)) return false;
+  const double wall = trainer->wall_seconds() - wall0;
+  *steps_per_s = static_cast<double>(trainer->sim_steps() + trainer->eval_sim_steps() - steps0) / wall;
+  return true;
+}
+
+struct BenchArgs {
+  std::string robot;
+  double seconds = 2.0;
+  int repetitions = 5;
+  bool training = false;
+  std::string config;
+  int updates = 4;
+  int threads = 0;
+};
+
+}  // namespace
+
+void RegisterBench(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("bench", "Measure simulation speed: raw mj_step and a full standing tick on one core; "
+                                          "with --training, training rollouts on 1 and on all threads against it");
+  auto a = std::make_shared<BenchArgs>();
+  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml")->required();
+  cmd->add_option("--seconds", a->seconds, "Simulated seconds per raw repetition")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 600.0));
+  cmd->add_option("--repetitions", a->repetitions, "Repetitions (the median and the range are reported)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  cmd->add_flag("--training", a->training,
+                "Also time training: --updates updates of a new run (evaluation episodes included and counted) "
+                "with 1 thread and with --threads, interleaved, each repetition from the same start");
+  cmd->add_option("--config", a->config, "With --training: the run's config (default: the robot's training defaults)");
+  cmd->add_option("--updates", a->updates, "With --training: updates per measurement")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  cmd->add_option("--threads", a->threads, "With --training: threads of the parallel measurement (default: one per "
+                                           "hardware thread)")
+      ->check(CLI::Range(0, 256));
+  cmd->callback([a, exit_code] {
+    std::string error;
+    robot::RobotAsset asset;
+    std::unique_ptr<sim::World> world;
+    if (!robot::LoadRobot(a->robot, &asset, &error) || !(world = sim::World::Create(asset, {}, &error))) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    // The training run is checked before anything is measured.
+    train::TrainConfig config = train::RobotTrainDefaults(asset.description);
+    if (a->training && !a->config.empty()) {
+      std::string text;
+      if (!io::ReadFile(a->config, &text, &error) || !train::ParseConfig(text, a->config, &config, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+    }
+    config.robot = a->robot;
+    config.updates = a->updates;
+    config.threads = 1;
+    const int threads = a->threads > 0 ? a->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    ScratchFolder scratch;
+    if (a->training && !train::ValidateConfig(config, &error)) {
+      PrintError((a->config.empty() ? "" : a->config + ": ") + error);
+      *exit_code = kError;
+      return;
+    }
+    if (a->training && !scratch.Create(&error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    const double timestep = world->model()->opt.timestep;
+    const PhysicsSpeed physics = MeasurePhysics(*world, a->seconds, a->repetitions);
+    fmt::print("{}: {} steps of {} ms, {} repetitions, one core\n", asset.description.name, physics.steps,
+               timestep * 1e3, a->repetitions);
+    fmt::print("  mj_step, standing robot          {}  ({:.1f} us/step, {:.1f}x real time)\n", SpreadText(physics.raw),
+               1e6 / physics.raw.median, physics.raw.median * timestep);
+    fmt::print("  full tick (measure+balance+step) {}  ({:.1f} us/step)\n", SpreadText(physics.tick),
+               1e6 / physics.tick.median);
+    if (!a->training) return;
+
+    const fs::path prepared = scratch.path() / "prepared";
+    fmt::print("preparing a run of {} (pool of {} states) in {}...\n", asset.description.name, config.pool.count,
+               scratch.path().string());
+    std::fflush(stdout);
+    if (!train::Trainer::Create(prepared.string(), config, asset, "cascade bench --training", &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    std::vector<double> one, many;
+    for (int r = 0; r < a->repetitions; ++r) {
+      double s1 = 0, sn = 0;
+      if (!MeasureTraining(prepared, scratch.path() / "work", 1, a->updates, &s1, &error) ||
+          !MeasureTraining(prepared, scratch.path() / "work", threads, a->updates, &sn, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+      one.push_back(s1);
+      many.push_back(sn);
+      fmt::print("  repetition {}/{}: training {:.0f} steps/s on 1 thread, {:.0f} on {}\n", r + 1, a->repetitions, s1,
+                 sn, threads);
+      std::fflush(stdout);
+    }
+    const Spread t1 = Summarize(one), tn = Summarize(many);
+    fmt::print("training, {} updates from update 0 (evaluation included), {} repetitions:\n", a->updates,
+               a->repetitions);
+    fmt::print("  1 thread                         {}\n", SpreadText(t1));
+    fmt::print("  {} threads{}                       {}\n", threads, threads < 10 ? " " : "", SpreadText(tn));
+    fmt::print("  1 thread / raw mj_step           {:.1f} %\n", 100 * t1.median / physics.raw.median);
+    fmt::print("  {} threads / ({} x 1 thread)       {:.1f} %  ({:.2f}x one thread)\n", threads, threads,
+               100 * tn.median / (threads * t1.median), tn.median / t1.median);
+  });
+}
+
+}  // namespace cascade::app
