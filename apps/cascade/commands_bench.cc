@@ -109,7 +109,14 @@ PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetit
 // `updates` updates of the run prepared in `prepared` (at update 0), on `threads` threads,
 // in a copy of it so every measurement starts from the same state. Steps count training
 // and evaluation episodes; the time is the updates' own wall time (progress.csv's).
-bool MeasureTraining(const fs::path& prepared, const fs::path& work, int threads, int updates, double* steps_per_s,
+struct TrainingSpeed {
+  double steps_per_s = 0;     // Training + evaluation steps over the updates' wall time.
+  double physics_per_s = 0;   // The same steps over the time spent inside mj_step (one core).
+  double in_physics = 0;      // Share of the episodes' thread time spent inside mj_step.
+  double thread_busy = 0;     // Share of threads x wall time spent inside episodes.
+};
+
+bool MeasureTraining(const fs::path& prepared, const fs::path& work, int threads, int updates, TrainingSpeed* out,
                      std::string* error) {
   std::error_code ec;
   fs::remove_all(work, ec);
@@ -123,11 +130,17 @@ bool MeasureTraining(const fs::path& prepared, const fs::path& work, int threads
   options.command_line = "cascade bench --training";
   std::unique_ptr<train::Trainer> trainer = train::Trainer::Resume(work.string(), options, error);
   if (!trainer) return false;
+  trainer->SetTiming(true);
   const long steps0 = trainer->sim_steps() + trainer->eval_sim_steps();
   const double wall0 = trainer->wall_seconds();
   if (!trainer->RunUpdates(updates, nullptr, nullptr, error)) return false;
   const double wall = trainer->wall_seconds() - wall0;
-  *steps_per_s = static_cast<double>(trainer->sim_steps() + trainer->eval_sim_steps() - steps0) / wall;
+  const double steps = static_cast<double>(trainer->sim_steps() + trainer->eval_sim_steps() - steps0);
+  const train::RolloutTiming& t = trainer->timing();
+  out->steps_per_s = steps / wall;
+  out->physics_per_s = steps / t.physics_seconds;
+  out->in_physics = t.physics_seconds / t.episode_seconds;
+  out->thread_busy = t.episode_seconds / (threads * wall);
   return true;
 }
 
@@ -217,29 +230,43 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       *exit_code = kError;
       return;
     }
-    std::vector<double> one, many;
+    std::vector<double> one, many, physics_rate, in_physics, busy1, busyn;
     for (int r = 0; r < a->repetitions; ++r) {
-      double s1 = 0, sn = 0;
+      TrainingSpeed s1, sn;
       if (!MeasureTraining(prepared, scratch.path() / "work", 1, a->updates, &s1, &error) ||
           !MeasureTraining(prepared, scratch.path() / "work", threads, a->updates, &sn, &error)) {
         PrintError(error);
         *exit_code = kError;
         return;
       }
-      one.push_back(s1);
-      many.push_back(sn);
-      fmt::print("  repetition {}/{}: training {:.0f} steps/s on 1 thread, {:.0f} on {}\n", r + 1, a->repetitions, s1,
-                 sn, threads);
+      one.push_back(s1.steps_per_s);
+      many.push_back(sn.steps_per_s);
+      physics_rate.push_back(s1.physics_per_s);
+      in_physics.push_back(s1.in_physics);
+      busy1.push_back(s1.thread_busy);
+      busyn.push_back(sn.thread_busy);
+      fmt::print("  repetition {}/{}: training {:.0f} steps/s on 1 thread, {:.0f} on {}\n", r + 1, a->repetitions,
+                 s1.steps_per_s, sn.steps_per_s, threads);
       std::fflush(stdout);
     }
-    const Spread t1 = Summarize(one), tn = Summarize(many);
+    const Spread t1 = Summarize(one), tn = Summarize(many), phys = Summarize(physics_rate);
     fmt::print("training, {} updates from update 0 (evaluation included), {} repetitions:\n", a->updates,
                a->repetitions);
     fmt::print("  1 thread                         {}\n", SpreadText(t1));
-    fmt::print("  {} threads{}                       {}\n", threads, threads < 10 ? " " : "", SpreadText(tn));
-    fmt::print("  1 thread / raw mj_step           {:.1f} %\n", 100 * t1.median / physics.raw.median);
-    fmt::print("  {} threads / ({} x 1 thread)       {:.1f} %  ({:.2f}x one thread)\n", threads, threads,
+    fmt::print("  {:<33}{}\n", fmt::format("{} threads", threads), SpreadText(tn));
+    fmt::print("  mj_step inside those episodes    {}  (1 thread: the physics of the training states)\n",
+               SpreadText(phys));
+    fmt::print("  1 thread / raw mj_step           {:.1f} %  (of the standing robot's; {:.1f} % of the training "
+               "states')\n",
+               100 * t1.median / physics.raw.median, 100 * t1.median / phys.median);
+    fmt::print("  {:<33}{:.1f} %  ({:.2f}x one thread)\n", fmt::format("{} threads / ({} x 1 thread)", threads, threads),
                100 * tn.median / (threads * t1.median), tn.median / t1.median);
+    fmt::print("  where 1 thread's time goes       {:.1f} % inside mj_step, {:.1f} % elsewhere in episodes, {:.1f} % "
+               "outside episodes\n",
+               100 * Summarize(in_physics).median * Summarize(busy1).median,
+               100 * (1 - Summarize(in_physics).median) * Summarize(busy1).median, 100 * (1 - Summarize(busy1).median));
+    fmt::print("  {:<33}{:.1f} % of {} x wall time inside episodes\n", fmt::format("{} threads busy", threads),
+               100 * Summarize(busyn).median, threads);
   });
 }
 

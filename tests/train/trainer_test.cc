@@ -400,6 +400,7 @@ TEST(TrainerTest, OneAndTwoThreadsGiveIdenticalResults) {
   ASSERT_TRUE(one && two);
   EXPECT_EQ(one->threads(), 1);
   EXPECT_EQ(two->threads(), 2);
+  two->SetTiming(true);  // Timing the episodes (cascade bench --training) changes no result either.
   std::string error;
   ASSERT_TRUE(one->RunUpdates(3, nullptr, nullptr, &error)) << error;
   ASSERT_TRUE(two->RunUpdates(3, nullptr, nullptr, &error)) << error;
@@ -412,6 +413,10 @@ TEST(TrainerTest, OneAndTwoThreadsGiveIdenticalResults) {
   EXPECT_EQ(one->sim_steps(), two->sim_steps());
   EXPECT_EQ(one->best_eval_return(), two->best_eval_return());
   EXPECT_TRUE(BitEqual(one->best_theta(), two->best_theta()));
+  EXPECT_EQ(one->timing().episode_seconds, 0.0);
+  EXPECT_GT(two->timing().physics_seconds, 0.0);
+  EXPECT_LT(two->timing().physics_seconds, two->timing().episode_seconds);
+  EXPECT_LT(two->timing().episode_seconds, 2 * two->wall_seconds() + 1e-9);
 }
 
 TEST(TrainerTest, ProgressRowsCountUpdatesAndEpisodes) {

@@ -1,6 +1,7 @@
 #include "cascade/train/episode.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -62,6 +63,8 @@ CommandOverride StratifiedCommand(const EpisodeConfig& config, int k, int n) {
 
 EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command, int steps,
                                  bool fall_only) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point episode_start = timing_ ? Clock::now() : Clock::time_point{};
   std::mt19937_64 rng(seed);
   EpisodeResult out;
   const robot::RobotDescription& d = world_.description();
@@ -132,12 +135,19 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
       error_sum += std::abs(st.velocity.last_x - in.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.last_y - in.vy_cmd));
       ++error_count;
     }
-    sim_.Step();
+    if (timing_) {
+      const Clock::time_point t0 = Clock::now();
+      sim_.Step();
+      out.physics_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    } else {
+      sim_.Step();
+    }
     ++out.sim_steps;
   }
   if (!violated) out.steps_within_termination = out.sim_steps;
   out.policy_queries = controller_.status().policy_queries;
   out.mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
+  if (timing_) out.wall_seconds = std::chrono::duration<double>(Clock::now() - episode_start).count();
   return out;
 }
 

@@ -41,6 +41,10 @@ struct EpisodeResult {
   Termination termination = Termination::kNone;  ///< Why, when terminated.
   double mean_velocity_error = 0;  ///< Mean |vbar - v^d| (both axes) at step ends after tracking_after.
   double vx_cmd = 0, vy_cmd = 0;
+  /// With EpisodeRunner::set_timing(true): the episode's wall time and the part of it
+  /// spent in mj_step (s), to measure what rollouts cost beyond the physics; else 0.
+  double wall_seconds = 0;
+  double physics_seconds = 0;
 };
 
 /// A commanded velocity (m/s) that replaces an episode's random draw.
@@ -76,6 +80,10 @@ class EpisodeRunner {
   EpisodeResult Run(const double* params, uint64_t seed, const CommandOverride* command = nullptr, int steps = 0,
                     bool fall_only = false);
 
+  /// Times the episodes Run from now on (EpisodeResult::wall_seconds, physics_seconds).
+  /// Changes no result; costs two clock reads per simulation step.
+  void set_timing(bool on) { timing_ = on; }
+
  private:
   const sim::World& world_;
   const control::StatePool& pool_;
@@ -83,6 +91,7 @@ class EpisodeRunner {
   sim::Simulation sim_;
   control::CascadeController controller_;
   std::vector<double> torques_;
+  bool timing_ = false;
 };
 
 }  // namespace cascade::train

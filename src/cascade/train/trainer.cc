@@ -56,6 +56,8 @@ class RolloutWorkers {
 
   /// The job list of the next Run(); the caller fills it.
   std::vector<RolloutJob>& jobs() { return jobs_; }
+  /// Whether the next Run()s time their episodes (EpisodeRunner::set_timing).
+  void set_timing(bool on) { timing_ = on; }
   /// Results of the last Run(), one per job, in job order.
   const std::vector<EpisodeResult>& results() const { return results_; }
 
@@ -83,6 +85,7 @@ class RolloutWorkers {
       start_.wait(lock, [&] { return shutdown_ || generation_ != seen; });
       if (shutdown_) return;
       seen = generation_;
+      runner.set_timing(timing_);
       lock.unlock();
       const size_t n = jobs_.size();
       for (size_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) {
@@ -106,6 +109,7 @@ class RolloutWorkers {
   uint64_t generation_ = 0;
   int busy_ = 0;
   bool shutdown_ = false;
+  bool timing_ = false;  // Read by the workers after a generation change, under the mutex.
   std::atomic<size_t> next_{0};
   std::vector<RolloutJob> jobs_;
   std::vector<EpisodeResult> results_;
@@ -649,6 +653,8 @@ void Trainer::RunCandidates(const std::vector<std::vector<double>>& candidates, 
       }
       sim_steps_ += r.sim_steps;
       policy_queries_ += r.policy_queries;
+      timing_.episode_seconds += r.wall_seconds;
+      timing_.physics_seconds += r.physics_seconds;
       ++row->endings[static_cast<size_t>(r.termination)];
       for (size_t k = 0; k < r.step_ends.size(); ++k) row->step_ends[k] += r.step_ends[k];
       row->dragged_steps += r.dragged_steps;
@@ -663,6 +669,8 @@ void Trainer::RunCandidates(const std::vector<std::vector<double>>& candidates, 
   for (int k = 0; k < kRewardTerms; ++k) row->terms[k] = terms[k] / static_cast<double>(episodes);
   row->mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
 }
+
+void Trainer::SetTiming(bool on) { workers_->set_timing(on); }
 
 bool Trainer::EvaluateTheta(UpdateRow* row, std::string* error) {
   // The new mean, on the same fixed episodes every time.
@@ -681,6 +689,8 @@ bool Trainer::EvaluateTheta(UpdateRow* row, std::string* error) {
   for (const EpisodeResult& r : workers_->results()) {
     sum += r.total;
     eval_sim_steps_ += r.sim_steps;
+    timing_.episode_seconds += r.wall_seconds;
+    timing_.physics_seconds += r.physics_seconds;
     ++row->eval_endings[static_cast<size_t>(r.termination)];
   }
   row->eval_return = sum / config_.eval_episodes;

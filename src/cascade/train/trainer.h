@@ -153,6 +153,14 @@ struct ResumeOptions {
 
 class RolloutWorkers;
 
+/// Where rollout time went, summed over every episode (training and evaluation) since
+/// Trainer::SetTiming(true): each episode's wall time on its thread, and the part of it
+/// inside mj_step. For `cascade bench --training`; not part of a run's results.
+struct RolloutTiming {
+  double episode_seconds = 0;
+  double physics_seconds = 0;
+};
+
 /// Runs Evolution Strategies on one robot's motion policy and keeps the run folder.
 ///
 ///   auto trainer = Trainer::Create("runs/rabbit-1", config, asset, "cascade train ...", &error);
@@ -229,6 +237,10 @@ class Trainer {
   long policy_queries() const { return policy_queries_; }
   /// Simulation steps of evaluation episodes (not in progress.csv's sim_steps).
   long eval_sim_steps() const { return eval_sim_steps_; }
+  /// Times every episode from now on (RolloutTiming); changes no result.
+  void SetTiming(bool on);
+  /// The episode times summed since SetTiming(true).
+  const RolloutTiming& timing() const { return timing_; }
   /// Wall time spent in updates, summed across resumes (s).
   double wall_seconds() const { return wall_seconds_; }
   /// Highest evaluation return of theta so far; -infinity before the first evaluation.
@@ -283,6 +295,7 @@ class Trainer {
   long sim_steps_ = 0;
   long policy_queries_ = 0;
   long eval_sim_steps_ = 0;
+  RolloutTiming timing_;
   double wall_seconds_ = 0;
   double best_eval_return_ = -INFINITY;
   uint64_t best_eval_update_ = 0;
