@@ -181,7 +181,7 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
   cmd->add_option("--out", a->out, "Run folder to create (default: runs/<robot>-<YYYYmmdd-HHMMSS>)");
   cmd->add_option("--resume", a->resume, "Continue the run in this folder from its last checkpoint");
   cmd->add_option("--threads", a->threads, "Rollout threads (default: one per hardware thread); results do not "
-                                           "depend on it")->check(CLI::NonNegativeNumber);
+                                           "depend on it")->check(CLI::Range(0, train::kMaxTrainThreads));
   cmd->add_option("--seed", a->seed, "Run seed: fixes every perturbation and episode (default 1)");
   cmd->add_option("--updates", a->updates, "ES updates of the whole run (default 1500); with --resume, a new total")
       ->check(CLI::PositiveNumber);

@@ -3,6 +3,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
+#include <new>
 
 #include "commands.h"
 
@@ -48,6 +50,15 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "cascade: error: %s (see 'cascade --help')\n", e.what());
+    return cascade::app::kError;
+  } catch (const std::bad_alloc&) {
+    // Sizes are checked against bounds before anything large is allocated; this is the
+    // last line for what the bounds let through.
+    std::fprintf(stderr, "cascade: error: out of memory (a size in the config or on the command line is too large "
+                         "for this machine)\n");
+    return cascade::app::kError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cascade: error: %s\n", e.what());
     return cascade::app::kError;
   }
   return exit_code;

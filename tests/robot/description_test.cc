@@ -175,6 +175,17 @@ TEST_F(BadCassieTest, NegativeCommandAccelerationIsRejected) {
   ExpectMessage(error, "gait.command_acceleration", "must be finite and >= 0");
 }
 
+TEST_F(BadCassieTest, TimestepOutsideItsRangeIsRejected) {
+  const std::string xml = test::ReadText(test::RobotDir("cassie") + "/robot.xml");
+  for (const char* step : {"0", "1e-7", "0.05"}) {
+    std::string edited = xml;
+    ReplaceOnce(&edited, "timestep=\"0.0005\"", std::string("timestep=\"") + step + "\"");
+    test::WriteText(dir_ / "robot.xml", edited);
+    const std::string error = Load({});
+    EXPECT_NE(error.find("robot.xml: option timestep must be in [1e-05, 0.01] s (got "), std::string::npos) << error;
+  }
+}
+
 TEST_F(BadCassieTest, CommandRangeMustBeMinMax) {
   const std::string error = Load({{"[reward]", "[commands]\nvx = [0.5, 0.1]\n\n[reward]"}});
   ExpectMessage(error, "commands.vx", "must be [min, max] in m/s with min <= max");

@@ -262,6 +262,18 @@ TEST(TrainConfigTest, RejectsOutOfRangeValuesNamingFileKeyAndValue) {
   EXPECT_FALSE(ValidateConfig(bad, &error));
   EXPECT_EQ(error, "episodes_per_candidate must be >= 1 (got 0)");
   bad = SmallConfig();
+  bad.es.population = 100000000;  // Bounded before the ES allocates population x parameters.
+  EXPECT_FALSE(ValidateConfig(bad, &error));
+  EXPECT_EQ(error, "es.population must be <= 10000 (got 100000000)");
+  bad = SmallConfig();
+  bad.threads = 100000;
+  EXPECT_FALSE(ValidateConfig(bad, &error));
+  EXPECT_EQ(error, "threads must be <= 256 (got 100000)");
+  bad = SmallConfig();
+  bad.pool.count = 100000000;
+  EXPECT_FALSE(ValidateConfig(bad, &error));
+  EXPECT_EQ(error, "pool.count must be <= 10000 (got 100000000)");
+  bad = SmallConfig();
   bad.eval_commands = "grid";
   EXPECT_FALSE(ValidateConfig(bad, &error));
   EXPECT_EQ(error, "eval_commands must be \"random\" or \"stratified\" (got \"grid\")");
@@ -417,6 +429,15 @@ TEST(TrainerTest, OneAndTwoThreadsGiveIdenticalResults) {
   EXPECT_GT(two->timing().physics_seconds, 0.0);
   EXPECT_LT(two->timing().physics_seconds, two->timing().episode_seconds);
   EXPECT_LT(two->timing().episode_seconds, 2 * two->wall_seconds() + 1e-9);
+}
+
+TEST(TrainerTest, ThreadsNeverExceedTheEpisodesOfAnUpdate) {
+  test::TempDir dir;
+  TrainConfig config = SmallConfig();  // 8 candidates x 1 episode, 4 evaluation episodes.
+  config.threads = 200;
+  std::unique_ptr<Trainer> t = CreateRun(dir / "run", config);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->threads(), 8);
 }
 
 TEST(TrainerTest, ProgressRowsCountUpdatesAndEpisodes) {

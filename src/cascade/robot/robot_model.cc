@@ -444,6 +444,14 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
     *error = loaded.error;
     return false;
   }
+  // The controller runs once per physics step (2 kHz for the shipped robots); a step far
+  // outside this range makes every duration in steps meaningless or the physics unstable.
+  const double timestep = loaded.model->opt.timestep;
+  if (!(timestep >= kMinTimestep && timestep <= kMaxTimestep)) {
+    *error = asset.model_path + ": option timestep must be in [" + Num(kMinTimestep) + ", " + Num(kMaxTimestep) +
+             "] s (got " + Num(timestep) + ")";
+    return false;
+  }
   RobotIndex index;
   if (!ResolveIndex(asset.description, loaded.model.get(), asset.description_path, &index, error)) {
     return false;

@@ -97,6 +97,10 @@ struct RobotIndex {
 bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string& file,
                   RobotIndex* out, std::string* error);
 
+/// The physics step a robot's MJCF may set (s): LoadRobot refuses others.
+inline constexpr double kMinTimestep = 1e-5;
+inline constexpr double kMaxTimestep = 0.01;
+
 /// A robot loaded from its folder: description plus MJCF (not yet compiled with terrain).
 struct RobotAsset {
   RobotDescription description;

@@ -190,6 +190,23 @@ TrainConfig RobotTrainDefaults(const robot::RobotDescription& description) {
 }
 
 bool ValidateConfig(const TrainConfig& c, std::string* error) {
+  // Upper bounds, checked before anything is allocated: each is far beyond a useful run,
+  // and below what would exhaust a workstation's memory or threads.
+  const std::pair<const char*, std::pair<long, long>> bounded[] = {
+      {"threads", {c.threads, kMaxTrainThreads}},
+      {"episodes_per_candidate", {c.episodes_per_candidate, 1000}},
+      {"eval_episodes", {c.eval_episodes, 10000}},
+      {"es.population", {c.es.population, 10000}},
+      {"episode.steps", {c.episode.steps, 10000000}},
+      {"pool.count", {c.pool.count, 10000}},
+      {"gait_search.steps", {c.gait_search.steps, 10000000}},
+      {"gait_search.episodes", {c.gait_search.episodes, 1000}},
+  };
+  for (const auto& [key, value_and_bound] : bounded) {
+    if (value_and_bound.first > value_and_bound.second) {
+      return Bad(error, key, "must be <= " + std::to_string(value_and_bound.second), value_and_bound.first);
+    }
+  }
   if (c.robot.empty()) {
     *error = "robot: no robot given (set robot = \"<name or folder>\" or pass --robot)";
     return false;

@@ -85,6 +85,10 @@ struct TrainConfig {
   GaitSearchConfig gait_search;  ///< The first stage; its updates count in `updates`.
 };
 
+/// The most rollout threads a run may ask for (more than any machine this runs on has
+/// cores; a run also never uses more threads than one update has episodes).
+inline constexpr int kMaxTrainThreads = 256;
+
 /// Episode length when the config says 0: 15000 steps (7.5 s) for a robot with arms (its
 /// description names a shoulder pitch joint, as Digit's does), else 10000 (5 s), as in V-C.
 int DefaultEpisodeSteps(const robot::RobotDescription& description);

@@ -471,7 +471,12 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
     *error = e.what();
     return false;
   }
+  // One per hardware thread unless told, and never more than the most episodes one Run()
+  // hands out (a thread without work only costs its model copy).
+  const int per = std::max(config_.episodes_per_candidate, config_.gait_search.updates > 0 ? config_.gait_search.episodes : 0);
+  const int most_jobs = std::max(config_.es.population * per, config_.eval_episodes);
   threads_ = config_.threads > 0 ? config_.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  threads_ = std::min(threads_, most_jobs);
   fitness_.assign(static_cast<size_t>(config_.es.population), 0.0);
   eval_theta_.assign(static_cast<size_t>(es_->dimension()), 0.0);
   workers_ = std::make_unique<RolloutWorkers>(*world_, pool_, structure_, config_.episode, threads_);
