@@ -14,7 +14,7 @@
 namespace cascade::app {
 
 /// Exit codes shared by all subcommands.
-enum ExitCode { kOk = 0, kError = 1, kFailedCheck = 3 };
+enum ExitCode { kOk = 0, kError = 1, kFailedCheck = 3, kUnstable = 4 };
 
 void RegisterInfo(CLI::App& app, int* exit_code);
 void RegisterStand(CLI::App& app, int* exit_code);

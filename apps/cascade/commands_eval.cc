@@ -87,7 +87,7 @@ void RegisterEval(CLI::App& app, int* exit_code) {
       "Writes into OUT: summary.json (robot, scenario, fell, time_survived_s, steps, vx_rmse, vy_rmse, yaw_rmse, ...; "
       "errors of the per-step average velocity at each stance switch after the first 2 s), timeseries.csv (every "
       "10 ms), steps.csv (one row per step), velocity.png, joints.png, base.png, plots.gp and, with --video, "
-      "video.mp4.\nExit code: 0 walked the whole scenario, 3 fell, 1 bad input.\n\nBuilt-in scenarios:\n" +
+      "video.mp4.\nExit code: 0 walked the whole scenario, 3 fell, 4 the simulation diverged, 1 bad input.\n\nBuilt-in scenarios:\n" +
       BuiltinList());
   cmd->callback([a, exit_code] {
     *exit_code = kError;
@@ -159,7 +159,9 @@ void RegisterEval(CLI::App& app, int* exit_code) {
 
     const eval::Summary& s = result.summary;
     fmt::print("scenario {} ({}), robot {}, {} s\n", s.scenario, s.scenario_source, s.robot, s.duration_s);
-    if (s.fell) {
+    if (!s.unstable.empty()) {
+      fmt::print("UNSTABLE after {:.4f} s ({} steps): {}\n", s.time_survived_s, s.steps, s.unstable);
+    } else if (s.fell) {
       fmt::print("FELL after {:.2f} s ({} steps)\n", s.time_survived_s, s.steps);
     } else {
       fmt::print("walked {:.1f} s: {} steps (mean {:.3f} s), {} policy queries, {:.2f} m from the start\n",
@@ -174,7 +176,7 @@ void RegisterEval(CLI::App& app, int* exit_code) {
                eval::kStepsFile,
                plotted ? fmt::format(", {}, {}, {}", eval::kVelocityPlot, eval::kJointsPlot, eval::kBasePlot) : "",
                wall);
-    *exit_code = s.fell ? kFailedCheck : kOk;
+    *exit_code = !s.unstable.empty() ? kUnstable : s.fell ? kFailedCheck : kOk;
   });
 }
 

@@ -165,6 +165,9 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     const long ticks = std::lround(a->seconds / dt);
     bool fell = false;
     double fell_at = 0;
+    std::string unstable;  // Why the simulation diverged, if it did.
+    sim::Vec3 final_position{};
+    double final_yaw = 0;
     // Speed tracking after the first 2 s: per-step averages at each switch.
     double sum_ex2 = 0, sum_ey2 = 0, max_ex = 0, max_ey = 0;
     long samples = 0;
@@ -227,6 +230,15 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       }
       sim.SetTorques(torques.data());
       sim.Step();
+      if (sim.Unstable()) {
+        // MuJoCo has reset the state: the run ends at the last state it had (still in m).
+        unstable = sim.InstabilityDescription();
+        fell = true;
+        fell_at = m.time;
+        final_position = m.base_position;
+        final_yaw = m.rpy[2];
+        break;
+      }
       if (video && video->FrameDue(sim.time())) {
         const sim::Measurements& mm = sim.Measure();
         video->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s  step {}  {} stance", asset.description.name, sim.time(),
@@ -238,11 +250,18 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     const control::ControllerStatus& s = controller.status();
+    if (unstable.empty()) {
+      const sim::Measurements& end = sim.Measure();
+      final_position = end.base_position;
+      final_yaw = end.rpy[2];
+    }
     if (csv) {
       std::fclose(csv);
       if (std::rename((a->csv + ".part").c_str(), a->csv.c_str()) != 0) PrintError(a->csv + ": cannot rename");
     }
-    if (fell) {
+    if (!unstable.empty()) {
+      fmt::print("UNSTABLE after {:.4f} s ({} steps): {}\n", fell_at, s.steps, unstable);
+    } else if (fell) {
       fmt::print("FELL after {:.2f} s ({} steps)\n", fell_at, s.steps);
     } else {
       fmt::print("walked {:.1f} s: {} steps (mean {:.3f} s), {} policy queries\n", a->seconds, s.steps,
@@ -261,13 +280,13 @@ void RegisterRun(CLI::App& app, int* exit_code) {
                  std::sqrt(sum_ex2 / static_cast<double>(samples)), std::sqrt(sum_ey2 / static_cast<double>(samples)),
                  max_ex, max_ey, samples);
     }
-    fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", sim.Measure().base_position[0],
-               sim.Measure().base_position[1], sim.Measure().rpy[2], wall);
+    fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", final_position[0],
+               final_position[1], final_yaw, wall);
     if (video && !FinishVideo(video.get())) {
       *exit_code = kError;
       return;
     }
-    *exit_code = fell ? kFailedCheck : kOk;
+    *exit_code = !unstable.empty() ? kUnstable : fell ? kFailedCheck : kOk;
   });
 }
 

@@ -258,6 +258,24 @@ TEST(EvaluationTest, AFallEndsTheRunAtTheFall) {
   EXPECT_EQ(j["pushes"], 1);
 }
 
+// A push that blows the simulation up: MuJoCo resets the state (time too), and the run must
+// end there, reported as unstable, with the time and place of the last sound state.
+TEST(EvaluationTest, ADivergedSimulationEndsTheRunAndSaysSo) {
+  const Scenario scenario = Parse("duration = 3\n[[push]]\nstart = 1.0\nduration = 0.1\nforce = [1e12, 0, 0]\n");
+  const EvalResult r = Evaluate(scenario);
+  const Summary& s = r.summary;
+  ASSERT_TRUE(s.fell);
+  EXPECT_NE(s.unstable.find("MuJoCo: bad q"), std::string::npos) << s.unstable;
+  EXPECT_NEAR(s.time_survived_s, 1.0, 0.01);
+  EXPECT_LE(r.samples.back().t, s.time_survived_s + 1e-9);
+  for (size_t i = 1; i < r.samples.size(); ++i) ASSERT_GT(r.samples[i].t, r.samples[i - 1].t) << "time went back";
+  // The last sound state (within the sample period of the last sample), not MuJoCo's reset.
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(s.final_position[i], r.samples.back().position[i], 0.01) << i;
+  EXPECT_EQ(SummaryJson(r)["unstable"], s.unstable);
+  // A run that does not diverge says so with null.
+  EXPECT_TRUE(SummaryJson(Evaluate(Parse("duration = 0.2\n")))["unstable"].is_null());
+}
+
 // A push in the heading frame: the force is turned by the robot's yaw at the start, lasts
 // its duration, and changes the robot's momentum by about force x duration (the ground
 // also acts meanwhile).

@@ -69,7 +69,7 @@ Sample MakeSample(const sim::Simulation& sim, const Truth& truth, const control:
   return out;
 }
 
-void Summarize(const sim::Simulation& sim, const sim::Vec3& start, const control::CascadeController& controller,
+void Summarize(const sim::Vec3& end, const sim::Vec3& start, const control::CascadeController& controller,
                double tracking_start, EvalResult* r) {
   Summary& s = r->summary;
   s.steps = static_cast<long>(r->step_samples.size());
@@ -77,9 +77,8 @@ void Summarize(const sim::Simulation& sim, const sim::Vec3& start, const control
   s.tracking_start_s = tracking_start;
   SummarizeTracking(r->step_samples, &s);
   s.mean_step_duration_s = s.steps > 0 ? r->step_samples.back().t / static_cast<double>(s.steps) : NAN;
-  const Truth end = TrueState(sim);
-  s.final_position = end.position;
-  s.distance_m = std::hypot(end.position[0] - start[0], end.position[1] - start[1]);
+  s.final_position = end;
+  s.distance_m = std::hypot(end[0] - start[0], end[1] - start[1]);
 }
 
 }  // namespace
@@ -220,6 +219,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   }
   size_t next_push = 0;
   long steps = 0;
+  sim::Vec3 end = start;
   r.samples.reserve(static_cast<size_t>(ticks / every + 2));
   for (long i = 0;; ++i) {
     const double t = sim.time();
@@ -232,6 +232,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
       summary.fell = fell;
       // To the microsecond: the sum of time steps carries round-off in the last digits.
       summary.time_survived_s = std::round(t * 1e6) / 1e6;
+      end = truth.position;
       break;
     }
     // A push starts at the first tick at (or within half a step of) its start time.
@@ -269,9 +270,17 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
     if (i % every == 0) r.samples.push_back(MakeSample(sim, truth, controller, command, steps, torques));
     sim.SetTorques(torques.data());
     sim.Step();
+    if (sim.Unstable()) {
+      // MuJoCo has reset the state (time too): the run ends at the last state it had.
+      summary.fell = true;
+      summary.unstable = sim.InstabilityDescription();
+      summary.time_survived_s = std::round(t * 1e6) / 1e6;
+      end = truth.position;
+      break;
+    }
     if (options.observer) options.observer->AfterStep(sim, controller);
   }
-  Summarize(sim, start, controller, options.tracking_start, &r);
+  Summarize(end, start, controller, options.tracking_start, &r);
   r.summary.gait = gait.Result();
   *result = std::move(r);
   return true;
@@ -311,6 +320,7 @@ nlohmann::ordered_json SummaryJson(const EvalResult& result) {
       {"policy", s.policy},
       {"duration_s", s.duration_s},
       {"fell", s.fell},
+      {"unstable", s.unstable.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(s.unstable)},
       {"time_survived_s", s.time_survived_s},
       {"steps", s.steps},
       {"policy_queries", s.policy_queries},

@@ -58,6 +58,10 @@ struct Summary {
   std::string policy;              ///< EvalOptions::policy_path.
   double duration_s = 0;           ///< The scenario's duration.
   bool fell = false;
+  /// Why the simulation diverged (sim::Simulation::InstabilityDescription), empty when it
+  /// did not. Such a run ends there and counts as fell; time_survived_s and final_position
+  /// are those of the last state before the failing step (MuJoCo resets the state).
+  std::string unstable;
   double time_survived_s = 0;      ///< The fall time, or the duration (to 1 us).
   long steps = 0;                  ///< Walking steps completed (stance switches).
   long policy_queries = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 namespace cascade::sim {
 namespace {
@@ -221,7 +222,10 @@ void Simulation::Step() {
 
 bool Simulation::Unstable() const {
   const mjData* d = data_.get();
-  if (d->warning[mjWARN_BADQACC].number > 0) return true;
+  if (d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
+      d->warning[mjWARN_BADQPOS].number > 0) {
+    return true;
+  }
   for (int i = 0; i < model_->nq; ++i) {
     if (!std::isfinite(d->qpos[i])) return true;
   }
@@ -229,6 +233,18 @@ bool Simulation::Unstable() const {
     if (!std::isfinite(d->qvel[i])) return true;
   }
   return false;
+}
+
+std::string Simulation::InstabilityDescription() const {
+  const mjData* d = data_.get();
+  const std::pair<int, const char*> warnings[] = {
+      {mjWARN_BADQPOS, "qpos"}, {mjWARN_BADQVEL, "qvel"}, {mjWARN_BADQACC, "qacc"}};
+  for (const auto& [kind, name] : warnings) {
+    if (d->warning[kind].number > 0) {
+      return std::string("MuJoCo: bad ") + name + " (the simulation diverged and MuJoCo reset it)";
+    }
+  }
+  return Unstable() ? "NaN or Inf in the state" : "";
 }
 
 const Measurements& Simulation::Measure() {

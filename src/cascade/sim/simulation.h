@@ -139,8 +139,12 @@ class Simulation {
   /// Refreshes and returns the measurements of the current state. Allocation-free.
   const Measurements& Measure();
 
-  /// True when the state holds NaN/Inf or MuJoCo counted an instability.
+  /// True when the state holds NaN/Inf or MuJoCo counted an instability (a bad qpos,
+  /// qvel or qacc: MuJoCo then resets the state to the model's default, time included).
   bool Unstable() const;
+  /// What made the simulation unstable, for a summary: "MuJoCo: bad qacc (the
+  /// simulation diverged and MuJoCo reset it)" or "NaN in the state"; empty when stable.
+  std::string InstabilityDescription() const;
 
   const mjModel* model() const { return model_; }
   mjData* data() { return data_.get(); }
