@@ -285,6 +285,13 @@ void RegisterStand(CLI::App& app, int* exit_code) {
   cmd->add_option("--csv", a->csv, "Write a time series (every 10 ms) to this CSV file");
   cmd->callback([a, exit_code] {
     std::string error;
+    for (const std::string* out : {&a->csv, &a->video}) {
+      if (!out->empty() && !io::CheckOutputFile(*out, {}, true, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+    }
     if (!a->video.empty() && !EnsureDisplayForVideo()) {
       *exit_code = kError;
       return;
@@ -382,13 +389,20 @@ void RegisterPool(CLI::App& app, int* exit_code) {
   auto robot_name = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto options = std::make_shared<control::PoolOptions>();
+  auto force = std::make_shared<bool>(false);
   cmd->add_option("--robot", *robot_name, "Robot name or folder with robot.toml")->required();
-  cmd->add_option("--out", *out, "Pool file to write (JSON)")->required();
+  cmd->add_option("--out", *out, "Pool file to write (JSON; an existing one only with --force)")->required();
+  cmd->add_flag("--force", *force, "Replace --out if it exists");
   cmd->add_option("--count", options->count, "Number of states")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--seed", options->seed, "Seed for the varied targets")->capture_default_str();
   cmd->add_option("--settle", options->settle_seconds, "Balance time per state (s)")->capture_default_str();
-  cmd->callback([robot_name, out, options, exit_code] {
+  cmd->callback([robot_name, out, options, force, exit_code] {
     std::string error;
+    if (!io::CheckOutputFile(*out, {}, *force, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
     robot::RobotAsset asset;
     std::unique_ptr<sim::World> world;
     StandArgs none;

@@ -86,6 +86,13 @@ void RegisterRun(CLI::App& app, int* exit_code) {
   cmd->add_option("--video", a->video, "Record an MP4 (offscreen; no display needed)");
   cmd->callback([a, exit_code] {
     std::string error;
+    for (const std::string* out : {&a->csv, &a->video}) {
+      if (!out->empty() && !io::CheckOutputFile(*out, {a->policy}, true, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+    }
     if (!a->video.empty() && !EnsureDisplayForVideo()) {
       *exit_code = kError;
       return;
@@ -297,12 +304,19 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
   auto robot_name = std::make_shared<std::string>();
   auto coefficients = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
+  auto force = std::make_shared<bool>(false);
   fixed->add_option("--robot", *robot_name, "Robot name or folder with robot.toml")->required();
   fixed->add_option("--coefficients", *coefficients,
                     "TOML file: [coefficients] <role> = [a1, a2, a3, a4] for every planned joint")->required();
-  fixed->add_option("--out", *out, "Policy file to write")->required();
-  fixed->callback([robot_name, coefficients, out, exit_code] {
+  fixed->add_option("--out", *out, "Policy file to write (an existing one only with --force)")->required();
+  fixed->add_flag("--force", *force, "Replace --out if it exists");
+  fixed->callback([robot_name, coefficients, out, force, exit_code] {
     std::string error;
+    if (!io::CheckOutputFile(*out, {*coefficients}, *force, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
     robot::RobotAsset asset;
     if (!robot::LoadRobot(*robot_name, &asset, &error)) {
       PrintError(error);
@@ -347,10 +361,17 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
   auto* init = cmd->add_subcommand("init", "Write an untrained policy (zero weights: every output mid-range)");
   auto init_robot = std::make_shared<std::string>();
   auto init_out = std::make_shared<std::string>();
+  auto init_force = std::make_shared<bool>(false);
   init->add_option("--robot", *init_robot, "Robot name or folder with robot.toml")->required();
-  init->add_option("--out", *init_out, "Policy file to write")->required();
-  init->callback([init_robot, init_out, exit_code] {
+  init->add_option("--out", *init_out, "Policy file to write (an existing one only with --force)")->required();
+  init->add_flag("--force", *init_force, "Replace --out if it exists (a trained policy there would be lost)");
+  init->callback([init_robot, init_out, init_force, exit_code] {
     std::string error;
+    if (!io::CheckOutputFile(*init_out, {}, *init_force, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
     robot::RobotAsset asset;
     if (!robot::LoadRobot(*init_robot, &asset, &error)) {
       PrintError(error);

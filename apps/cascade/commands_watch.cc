@@ -14,6 +14,7 @@
 #include "cascade/control/motion_policy.h"
 #include "cascade/eval/evaluation.h"
 #include "cascade/eval/scenario.h"
+#include "cascade/io/files.h"
 #include "cascade/render/video_recorder.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
@@ -162,6 +163,10 @@ void RegisterRender(CLI::App& app, int* exit_code) {
     std::string error;
     // Everything checkable is checked before EnsureDisplayForVideo, which may re-run the
     // whole process under xvfb-run: bad input fails fast and without Xvfb.
+    if (!io::CheckOutputFile(a->out, {a->policy}, true, &error)) {
+      PrintError(error);
+      return;
+    }
     eval::Scenario scenario;
     if (!a->scenario.empty()) {
       if (vx->count() + vy->count() + heading->count() + seconds->count() > 0) {

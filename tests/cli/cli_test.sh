@@ -109,6 +109,34 @@ case "$case_name" in
     expect_code 1
     expect_output 'missing.toml'
     ;;
+  outputs_protected)
+    run policy init --robot cassie --out "$scratch/p.json"
+    expect_code 0
+    cp "$scratch/p.json" "$scratch/before.json"
+    run policy init --robot cassie --out "$scratch/p.json"
+    expect_code 1
+    expect_output "^cascade: error: $scratch/p.json: exists: pass --force to replace it$"
+    run policy init --robot cassie --out "$scratch/p.json" --force
+    expect_code 0
+    cp "$policies/cassie_step_in_place.toml" "$scratch/c.toml"
+    run policy fixed --robot cassie --coefficients "$scratch/c.toml" --out "$scratch/c.toml" --force
+    expect_code 1
+    expect_output 'is also an input'
+    cmp -s "$scratch/c.toml" "$policies/cassie_step_in_place.toml" || fail "the coefficients file changed"
+    ln -s "$scratch/before.json" "$scratch/link.csv"
+    run run --policy "$policies/cassie.json" --seconds 0.1 --csv "$scratch/link.csv"
+    expect_code 1
+    expect_output 'link.csv: is a symbolic link'
+    [ -L "$scratch/link.csv" ] || fail "the link was replaced"
+    cp "$policies/cassie.json" "$scratch/cassie.json"
+    run run --policy "$scratch/cassie.json" --seconds 0.1 --csv "$scratch/cassie.json"
+    expect_code 1
+    expect_output 'is also an input'
+    cmp -s "$scratch/cassie.json" "$policies/cassie.json" || fail "the policy was overwritten"
+    run pool --robot rabbit --out "$scratch/p.json" --count 1
+    expect_code 1
+    expect_output 'exists: pass --force'
+    ;;
   eval_help)
     run eval --help
     expect_code 0

@@ -6,10 +6,39 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 namespace cascade::io {
+
+bool CheckOutputFile(const std::string& path, const std::vector<std::string>& inputs, bool replace,
+                     std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(path, ec);
+  if (fs::is_symlink(link)) {
+    *error = path + ": is a symbolic link; give the file it points to (a write would replace the link)";
+    return false;
+  }
+  if (fs::is_directory(link)) {
+    *error = path + ": is a directory, not a file";
+    return false;
+  }
+  if (!fs::exists(link)) return true;
+  for (const std::string& input : inputs) {
+    if (!input.empty() && fs::equivalent(path, input, ec)) {
+      *error = path + ": is also an input (" + input + "); write the output elsewhere";
+      return false;
+    }
+  }
+  if (!replace) {
+    *error = path + ": exists: pass --force to replace it";
+    return false;
+  }
+  return true;
+}
 
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());

@@ -3,11 +3,20 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace cascade::io {
 
 /// Writes `content` to `path` atomically. One-line error naming the file on failure.
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error);
+
+/// Checks, before anything is computed, that writing the file `path` destroys nothing by
+/// accident: it is none of `inputs` (the same file under any name), not a directory, not a
+/// symbolic link (an atomic write would replace the link itself, not write through it),
+/// and, unless `replace`, not an existing file. One-line error naming the path and the way
+/// out ("... exists: pass --force to replace it").
+bool CheckOutputFile(const std::string& path, const std::vector<std::string>& inputs, bool replace,
+                     std::string* error);
 
 /// Reads a whole file. One-line error naming the file on failure.
 bool ReadFile(const std::string& path, std::string* content, std::string* error);
