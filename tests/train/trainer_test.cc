@@ -5,6 +5,7 @@
 #include "cascade/train/trainer.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <stdlib.h>
 
 #include <nlohmann/json.hpp>
@@ -691,6 +692,26 @@ TEST(TrainerFolderTest, HoldsEveryFileAndThePoliciesLoad) {
   EXPECT_EQ(header, expected);
   EXPECT_EQ(ProgressColumns().size(), 22u);
   EXPECT_EQ(ProgressColumns().back(), "stage");
+}
+
+TEST(TrainerFolderTest, ASecondTrainerOnTheFolderIsRefusedNamingTheHolder) {
+  test::TempDir dir;
+  std::unique_ptr<Trainer> first = CreateRun(dir / "run", SmallConfig());
+  ASSERT_TRUE(first);
+  std::string error;
+  EXPECT_FALSE(Trainer::Resume(dir / "run", {}, &error));
+  EXPECT_NE(error.find("run: in use by another cascade train (pid " + std::to_string(::getpid()) + ")"),
+            std::string::npos)
+      << error;
+  error.clear();
+  EXPECT_FALSE(Trainer::Create(dir / "run", SmallConfig(), test::LoadAsset("rabbit"), "second", &error));
+  EXPECT_FALSE(error.empty());
+  first.reset();  // The lock goes with the trainer (or with the process, however it ends).
+  EXPECT_TRUE(Trainer::Resume(dir / "run", {}, &error)) << error;
+  // A folder holding only a lock file left by an earlier holder counts as empty.
+  std::filesystem::create_directories(dir / "stale");
+  test::WriteText(dir / "stale/.lock", "12345\n");
+  EXPECT_TRUE(CreateRun(dir / "stale", SmallConfig()));
 }
 
 TEST(TrainerFolderTest, EpisodeStepsDefaultToTheRobots) {

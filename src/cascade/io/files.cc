@@ -1,10 +1,12 @@
 #include "cascade/io/files.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -81,6 +83,47 @@ bool ReadFile(const std::string& path, std::string* content, std::string* error)
   std::ostringstream text;
   text << in.rdbuf();
   *content = text.str();
+  return true;
+}
+
+FileLock::~FileLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+FileLock::FileLock(FileLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+
+FileLock& FileLock::operator=(FileLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = other.fd_;
+    other.fd_ = -1;
+  }
+  return *this;
+}
+
+bool FileLock::Acquire(const std::string& path, long* holder, std::string* error) {
+  *holder = 0;
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    *error = path + ": cannot open the lock file (" + std::strerror(errno) + ")";
+    return false;
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int why = errno;
+    char text[32] = {};
+    const ssize_t n = ::pread(fd, text, sizeof(text) - 1, 0);
+    if (n > 0) *holder = std::strtol(text, nullptr, 10);
+    ::close(fd);
+    if (why != EWOULDBLOCK) *error = path + ": cannot lock (" + std::strerror(why) + ")";
+    return false;
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  // Without the PID the lock still holds; only a refused second process would miss it.
+  const bool recorded =
+      ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
+  (void)recorded;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = fd;
   return true;
 }
 

@@ -21,4 +21,25 @@ bool CheckOutputFile(const std::string& path, const std::vector<std::string>& in
 /// Reads a whole file. One-line error naming the file on failure.
 bool ReadFile(const std::string& path, std::string* content, std::string* error);
 
+/// An exclusive advisory lock (flock) on a file, held for the object's life and released
+/// by the kernel when the process dies, however it dies. The file holds the holder's PID.
+class FileLock {
+ public:
+  FileLock() = default;
+  ~FileLock();
+  FileLock(FileLock&& other) noexcept;
+  FileLock& operator=(FileLock&& other) noexcept;
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+  /// Creates `path` if needed and locks it without waiting. When another process holds
+  /// it, returns false and sets `holder` to its PID as the file records it (0: unknown);
+  /// on other failures `error` says why.
+  bool Acquire(const std::string& path, long* holder, std::string* error);
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace cascade::io

@@ -181,12 +181,26 @@ bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string
     *error = folder + ": exists and is not a folder";
     return false;
   }
-  if (!fs::is_empty(folder, ec)) {
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+    if (e.path().filename() == kLockFile) continue;  // Left by an earlier holder; harmless.
     *error = folder + ": folder exists and is not empty (continue it with `cascade train --resume " + folder +
              "` or choose another --out)";
     return false;
   }
   return true;
+}
+
+// The run folder's lock, held for the Trainer's life: a second `cascade train` on the same
+// folder (a fresh run or a --resume) is refused instead of interleaving its rows.
+bool LockRunFolder(const std::string& folder, io::FileLock* lock, std::string* error) {
+  long holder = 0;
+  std::string problem;
+  if (lock->Acquire(folder + "/" + kLockFile, &holder, &problem)) return true;
+  *error = !problem.empty() ? problem
+                            : folder + ": in use by another cascade train" +
+                                  (holder > 0 ? " (pid " + std::to_string(holder) + ")" : std::string()) +
+                                  "; wait for it to finish or stop it (Ctrl-C) first";
+  return false;
 }
 
 
@@ -320,6 +334,12 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
     *error = folder + ": cannot create the run folder: " + ec.message();
     return nullptr;
   }
+  // Locked before anything is written, and checked again under the lock: of two runs
+  // started into one --out at once, one gets the lock and the other stops here.
+  io::FileLock lock;
+  if (!LockRunFolder(folder, &lock, error)) return nullptr;
+  bool ignored_exists = false;
+  if (!IsEmptyOrMissingFolder(folder, &ignored_exists, error)) return nullptr;
   // A failed start leaves nothing behind, so the same --out can be used again.
   auto fail = [&]() -> std::unique_ptr<Trainer> {
     std::error_code ignored;
@@ -365,6 +385,7 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
   const double pool_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - pool_start).count();
 
   std::unique_ptr<Trainer> t(new Trainer());
+  t->lock_ = std::move(lock);
   t->command_line_ = command_line;
   if (!t->Open(folder, c, error)) return fail();
   t->Log("started: " + command_line);
@@ -384,6 +405,8 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
     *error = folder + ": no such run folder";
     return nullptr;
   }
+  io::FileLock lock;
+  if (!LockRunFolder(folder, &lock, error)) return nullptr;
   TrainConfig c;
   if (!ReadConfigFile(config_path, &c, error)) return nullptr;
   bool rewrite_config = false;
@@ -398,6 +421,7 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
     return nullptr;
   }
   std::unique_ptr<Trainer> t(new Trainer());
+  t->lock_ = std::move(lock);
   if (!t->Open(folder, c, error)) return nullptr;
   if (!t->LoadCheckpoint(error) || !t->TruncateProgress(error)) return nullptr;
   if (options.updates && static_cast<uint64_t>(*options.updates) < t->updates_done()) {

@@ -13,6 +13,7 @@
 //   latest.json         policy of the current theta (at the last checkpoint)
 //   learning_curve.gp   gnuplot script; learning_curve.png its plot of progress.csv
 //   train.log           plain text log lines
+//   .lock               flock-ed by the process running the folder (its PID inside)
 //
 // A run has up to two stages. With gait_search.updates = G > 0 the first G updates search
 // the output biases alone (a gait: what the network plans when the features barely
@@ -46,6 +47,7 @@
 #include "cascade/control/motion_policy.h"
 #include "cascade/control/pool.h"
 #include "cascade/es/evolution_strategy.h"
+#include "cascade/io/files.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/episode.h"
@@ -66,6 +68,8 @@ inline constexpr const char* kLatestPolicyFile = "latest.json";
 inline constexpr const char* kPlotScriptFile = "learning_curve.gp";
 inline constexpr const char* kPlotFile = "learning_curve.png";
 inline constexpr const char* kLogFile = "train.log";
+/// Locked (flock) by the process that runs the folder; records its PID.
+inline constexpr const char* kLockFile = ".lock";
 
 /// Version of checkpoint.json's layout; Resume rejects any other.
 inline constexpr int kCheckpointVersion = 1;
@@ -312,6 +316,7 @@ class Trainer {
 
   // Declared last so its threads stop before the world and pool they read are destroyed.
   std::unique_ptr<RolloutWorkers> workers_;
+  io::FileLock lock_;  // Held for the Trainer's life (LockRunFolder).
 };
 
 }  // namespace cascade::train
