@@ -23,9 +23,12 @@ namespace {
 // Set by SIGINT/SIGTERM; the trainer finishes the current update and checkpoints. A
 // lock-free atomic is safe to store from a signal handler.
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_stop_signal{0};  // Which signal stopped the run (its exit code is 128 + it).
 static_assert(std::atomic<bool>::is_always_lock_free);
+static_assert(std::atomic<int>::is_always_lock_free);
 
-void OnStopSignal(int) {
+void OnStopSignal(int signal) {
+  g_stop_signal.store(signal);
   g_stop.store(true);
   constexpr char kMessage[] = "\ncascade: stopping after this update (press Ctrl-C again to quit at once)\n";
   // write(2) is async-signal-safe; printf is not.
@@ -241,6 +244,7 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
     bool ok = false;
     {
       g_stop.store(false);
+      g_stop_signal.store(0);
       StopSignals signals;
       ok = trainer->RunUpdates(trainer->remaining_updates(), std::ref(printer), &g_stop, &error);
     }
@@ -253,7 +257,8 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
     const std::string best = trainer->Path(train::kBestPolicyFile);
     const std::string plot = trainer->Path(train::kPlotFile);
     std::error_code ec;
-    if (g_stop.load() && trainer->remaining_updates() > 0) {
+    const bool interrupted = g_stop.load() && trainer->remaining_updates() > 0;
+    if (interrupted) {
       fmt::print("stopped after update {}/{}; checkpoint written. Continue with: cascade train --resume {}\n",
                  trainer->updates_done(), c.updates, trainer->folder());
     } else if (first == trainer->updates_done()) {
@@ -275,7 +280,9 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
     } else {
       fmt::print("learning curve   not drawn (see {})\n", trainer->Path(train::kLogFile));
     }
-    *exit_code = kOk;
+    // Stopped by a signal before the end: the shell's convention (130 after Ctrl-C, 143
+    // after SIGTERM), so a script can tell a stopped run from a finished one.
+    *exit_code = interrupted ? 128 + g_stop_signal.load() : kOk;
   });
 }
 
