@@ -503,6 +503,37 @@ void ExpectSameAsUninterrupted(const Trainer& t, const std::string& folder) {
   EXPECT_TRUE(BitEqual(t.best_theta(), ref.best_theta));
 }
 
+TEST(TrainerResumeTest, AStartKilledWhileBuildingThePoolResumesBitIdentically) {
+  test::TempDir dir;
+  const std::string folder = dir / "run";
+  {
+    TrainConfig config = SmallConfig();
+    config.checkpoint_every = 2;
+    ASSERT_TRUE(CreateRun(folder, config));
+  }
+  // What kill -9 during the pool leaves: config and robot copies, a header-only
+  // progress.csv, no pool and no checkpoint; and a half-written temporary.
+  std::filesystem::remove(folder + "/" + kPoolFile);
+  std::filesystem::remove(folder + "/" + kCheckpointFile);
+  test::WriteText(folder + "/pool.json.tmp.99999", "{\"half");
+  std::string error;
+  std::unique_ptr<Trainer> t = Trainer::Resume(folder, {}, &error);
+  ASSERT_NE(t, nullptr) << error;
+  EXPECT_EQ(t->updates_done(), 0u);
+  EXPECT_FALSE(std::filesystem::exists(folder + "/pool.json.tmp.99999")) << "stale temporaries are removed";
+  ASSERT_TRUE(t->RunUpdates(4, nullptr, nullptr, &error)) << error;
+  ExpectSameAsUninterrupted(*t, folder);
+  // Without even the robot copies there is nothing to finish: a clear message.
+  t.reset();
+  std::string header = test::ReadText(folder + "/" + kProgressFile);
+  header.resize(header.find('\n') + 1);  // As before the first update.
+  test::WriteText(folder + "/" + kProgressFile, header);
+  std::filesystem::remove(folder + "/" + kCheckpointFile);
+  std::filesystem::remove(folder + "/" + kRobotFile);
+  EXPECT_FALSE(Trainer::Resume(folder, {}, &error));
+  EXPECT_NE(error.find("stopped before its start was written (no robot.toml)"), std::string::npos) << error;
+}
+
 TEST(TrainerResumeTest, StopAndResumeIsBitIdentical) {
   test::TempDir dir;
   const std::string folder = dir / "run";

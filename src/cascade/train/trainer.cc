@@ -190,6 +190,17 @@ bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string
   return true;
 }
 
+// Atomic writes go through "<file>.tmp.<pid>"; a process killed in the middle of one
+// leaves it behind. Under the folder's lock no other process can be writing there.
+void RemoveStaleTemporaries(const std::string& folder) {
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+    if (e.is_regular_file(ec) && e.path().filename().string().find(".tmp.") != std::string::npos) {
+      fs::remove(e.path(), ec);
+    }
+  }
+}
+
 // The run folder's lock, held for the Trainer's life: a second `cascade train` on the same
 // folder (a fresh run or a --resume) is refused instead of interleaving its rows.
 bool LockRunFolder(const std::string& folder, io::FileLock* lock, std::string* error) {
@@ -372,28 +383,37 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
       return fail();
     }
   }
+  std::unique_ptr<Trainer> t = FinishStart(folder, c, std::move(lock), command_line, "started: ", error);
+  return t ? std::move(t) : fail();
+}
+
+std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const TrainConfig& c, io::FileLock lock,
+                                              const std::string& command_line, const std::string& log_prefix,
+                                              std::string* error) {
+  // From the folder's own robot copy, so a run whose start was interrupted (killed while
+  // building the pool) finishes it exactly as it would have.
   robot::RobotAsset asset;
-  if (!robot::LoadRobot(robot_toml, &asset, error)) return fail();
+  if (!robot::LoadRobot(folder + "/" + kRobotFile, &asset, error)) return nullptr;
   std::unique_ptr<sim::World> world = sim::World::Create(asset, sim::TerrainSpec{}, error);
-  if (!world) return fail();
+  if (!world) return nullptr;
   control::StatePool pool;
   const auto pool_start = std::chrono::steady_clock::now();
   if (!control::BuildPool(*world, c.pool, &pool, error) ||
       !control::SavePool(pool, folder + "/" + kPoolFile, error)) {
-    return fail();
+    return nullptr;
   }
   const double pool_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - pool_start).count();
 
   std::unique_ptr<Trainer> t(new Trainer());
   t->lock_ = std::move(lock);
   t->command_line_ = command_line;
-  if (!t->Open(folder, c, error)) return fail();
-  t->Log("started: " + command_line);
+  if (!t->Open(folder, c, error)) return nullptr;
+  t->Log(log_prefix + command_line);
   t->Log(fmt::format("robot {} ({} policy parameters), {} threads, population {}, {} updates, episode {} steps, "
                      "seed {}; pool of {} states built in {:.1f} s",
                      t->description().name, t->parameter_count(), t->threads_, c.es.population, c.updates,
                      c.episode.steps, c.seed, t->pool_.states.size(), pool_seconds));
-  if (!t->WriteCheckpoint(error)) return fail();
+  if (!t->WriteCheckpoint(error)) return nullptr;
   return t;
 }
 
@@ -419,6 +439,26 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
   if (!ValidateConfig(c, &problem)) {
     *error = problem;
     return nullptr;
+  }
+  RemoveStaleTemporaries(folder);
+  std::string progress;
+  const bool started = fs::exists(folder + "/" + kCheckpointFile, ec) ||
+                       (io::ReadFile(folder + "/" + kProgressFile, &progress, error) &&
+                        std::count(progress.begin(), progress.end(), '\n') > 1);
+  if (!started) {
+    // Stopped before its first checkpoint, with no update done: Create had written the
+    // config and the robot copies and was building the pool. The start is finished as it
+    // would have been.
+    for (const char* file : {kRobotFile, kRobotModelFile, kProgressFile}) {
+      if (!fs::exists(folder + "/" + file, ec)) {
+        *error = folder + ": stopped before its start was written (no " + file +
+                 "); remove the folder and start the run again";
+        return nullptr;
+      }
+    }
+    if (rewrite_config && !io::WriteFileAtomically(config_path, WriteConfig(c), error)) return nullptr;
+    return FinishStart(folder, c, std::move(lock), options.command_line,
+                       "resumed before the first checkpoint (building the pool again): ", error);
   }
   std::unique_ptr<Trainer> t(new Trainer());
   t->lock_ = std::move(lock);

@@ -317,6 +317,13 @@ class Trainer {
   // Declared last so its threads stop before the world and pool they read are destroyed.
   std::unique_ptr<RolloutWorkers> workers_;
   io::FileLock lock_;  // Held for the Trainer's life (LockRunFolder).
+
+  // The second half of a start: the pool from the folder's robot copy, the trainer, and
+  // checkpoint 0. Create runs it after writing the folder; Resume when that is all a
+  // stopped run had.
+  static std::unique_ptr<Trainer> FinishStart(const std::string& folder, const TrainConfig& config,
+                                              io::FileLock lock, const std::string& command_line,
+                                              const std::string& log_prefix, std::string* error);
 };
 
 }  // namespace cascade::train
