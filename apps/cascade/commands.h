@@ -63,6 +63,10 @@ class VideoObserver : public eval::EvalObserver {
   std::unique_ptr<render::VideoRecorder> video_;
 };
 
+/// A CLI check for a number: finite (NaN and infinities are refused, which CLI::Range lets
+/// through) and in [lo, hi]; the message names the range.
+CLI::Validator FiniteIn(double lo, double hi);
+
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);
 

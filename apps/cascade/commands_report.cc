@@ -176,9 +176,10 @@ void RegisterReport(CLI::App& app, int* exit_code) {
   cmd->add_option("--out", a->out, "Folder to write the report into (created; files in it are replaced)");
   cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
   cmd->add_option("--threads", a->threads, "Simulation threads (default: one per hardware thread); results do not "
-                                           "depend on it")->check(CLI::NonNegativeNumber);
+                                           "depend on it")->check(CLI::Range(0, 256));
   cmd->add_option("--vx", a->vx, "Constant forward command (m/s) of the limit cycle, push and terrain walks")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(FiniteIn(-5, 5));
   cmd->add_option("--progress", a->progress, "Training progress.csv for the learning curve (default: the policy "
                                              "metadata's \"progress\", <stem>_progress.csv next to the policy, or a "
                                              "run folder's progress.csv)");

@@ -22,6 +22,18 @@ namespace cascade::app {
 
 void PrintError(const std::string& message) { fmt::print(stderr, "cascade: error: {}\n", message); }
 
+CLI::Validator FiniteIn(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        double value = 0;
+        if (!CLI::detail::lexical_cast(text, value)) return "not a number: " + text;
+        if (!std::isfinite(value)) return "must be a finite number (got " + text + ")";
+        if (value < lo || value > hi) return fmt::format("must be in [{:g}, {:g}] (got {})", lo, hi, text);
+        return std::string();
+      },
+      fmt::format("in [{:g}, {:g}]", lo, hi));
+}
+
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
                         policy::Policy* policy, std::string* error) {
   std::string robot_name = robot_arg;
@@ -272,15 +284,15 @@ void RegisterStand(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("stand", "Balance a robot standing still with the model-based balance controller");
   auto a = std::make_shared<StandArgs>();
   cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml")->required();
-  cmd->add_option("--seconds", a->seconds, "How long to stand (s)")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--slope", a->slope, "Ground slope (degrees; positive rises ahead)")->capture_default_str();
-  cmd->add_option("--slope-heading", a->slope_heading, "Direction of the slope's ascent (rad from +x)");
+  cmd->add_option("--seconds", a->seconds, "How long to stand (s)")->capture_default_str()->check(FiniteIn(1e-3, 3600));
+  cmd->add_option("--slope", a->slope, "Ground slope (degrees; positive rises ahead)")->capture_default_str()->check(FiniteIn(-45, 45));
+  cmd->add_option("--slope-heading", a->slope_heading, "Direction of the slope's ascent (rad from +x)")->check(FiniteIn(-10, 10));
   cmd->add_option("--terrain", a->terrain, "Terrain: flat | slope:DEG[:HEADING] | rough:AMPLITUDE:WAVELENGTH[:SEED]");
   cmd->add_option("--randomize", a->randomize, "Randomize link masses and COMs (Table 5) with this seed");
   cmd->add_option("--pool", a->pool, "Stand from every state of this pool file (see 'cascade pool')");
   cmd->add_option("--state", a->state, "With --pool: only this state index");
   cmd->add_option("--delay", a->delay, "Actuator torque delay (simulation steps)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--tolerance", a->tolerance, "Allowed pelvis height deviation from nominal (m)")->capture_default_str();
+  cmd->add_option("--tolerance", a->tolerance, "Allowed pelvis height deviation from nominal (m)")->capture_default_str()->check(FiniteIn(0, 1));
   cmd->add_option("--video", a->video, "Record an MP4 (rendered offscreen; no display needed)");
   cmd->add_option("--csv", a->csv, "Write a time series (every 10 ms) to this CSV file");
   cmd->callback([a, exit_code] {
@@ -395,7 +407,7 @@ void RegisterPool(CLI::App& app, int* exit_code) {
   cmd->add_flag("--force", *force, "Replace --out if it exists");
   cmd->add_option("--count", options->count, "Number of states")->capture_default_str()->check(CLI::PositiveNumber);
   cmd->add_option("--seed", options->seed, "Seed for the varied targets")->capture_default_str();
-  cmd->add_option("--settle", options->settle_seconds, "Balance time per state (s)")->capture_default_str();
+  cmd->add_option("--settle", options->settle_seconds, "Balance time per state (s)")->capture_default_str()->check(FiniteIn(1e-3, 60));
   cmd->callback([robot_name, out, options, force, exit_code] {
     std::string error;
     if (!io::CheckOutputFile(*out, {}, *force, &error)) {

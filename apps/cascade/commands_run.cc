@@ -72,10 +72,10 @@ void RegisterRun(CLI::App& app, int* exit_code) {
   auto a = std::make_shared<RunArgs>();
   cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
   cmd->add_option("--policy", a->policy, "Policy file (JSON)")->required();
-  cmd->add_option("--vx", a->vx, "Commanded forward velocity v_x^d (m/s)")->capture_default_str();
-  cmd->add_option("--vy", a->vy, "Commanded lateral velocity v_y^d (m/s, left positive)")->capture_default_str();
-  cmd->add_option("--heading", a->heading, "Commanded heading q_phi^d (rad)")->capture_default_str();
-  cmd->add_option("--seconds", a->seconds, "Duration (s)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--vx", a->vx, "Commanded forward velocity v_x^d (m/s)")->capture_default_str()->check(FiniteIn(-5, 5));
+  cmd->add_option("--vy", a->vy, "Commanded lateral velocity v_y^d (m/s, left positive)")->capture_default_str()->check(FiniteIn(-5, 5));
+  cmd->add_option("--heading", a->heading, "Commanded heading q_phi^d (rad)")->capture_default_str()->check(FiniteIn(-100, 100));
+  cmd->add_option("--seconds", a->seconds, "Duration (s)")->capture_default_str()->check(FiniteIn(1e-3, 3600));
   cmd->add_option("--terrain", a->terrain, "flat | slope:DEG[:HEADING] | rough:AMPLITUDE:WAVELENGTH[:SEED]");
   cmd->add_option("--randomize", a->randomize, "Randomize link masses and COMs (Table 5) with this seed");
   cmd->add_option("--delay", a->delay, "Actuator torque delay (simulation steps)")->check(CLI::NonNegativeNumber);

@@ -149,14 +149,14 @@ void RegisterRender(CLI::App& app, int* exit_code) {
                   "Built-in scenario name (see 'cascade eval --list') or scenario file (TOML); its pushes, terrain, "
                   "noise and command profile apply. Without it: a constant command for --seconds");
   cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
-  auto* vx = cmd->add_option("--vx", a->vx, "Constant v_x^d (m/s)")->capture_default_str();
-  auto* vy = cmd->add_option("--vy", a->vy, "Constant v_y^d (m/s, left positive)")->capture_default_str();
-  auto* heading = cmd->add_option("--heading", a->heading, "Constant heading q_phi^d (rad)")->capture_default_str();
+  auto* vx = cmd->add_option("--vx", a->vx, "Constant v_x^d (m/s)")->capture_default_str()->check(FiniteIn(-5, 5));
+  auto* vy = cmd->add_option("--vy", a->vy, "Constant v_y^d (m/s, left positive)")->capture_default_str()->check(FiniteIn(-5, 5));
+  auto* heading = cmd->add_option("--heading", a->heading, "Constant heading q_phi^d (rad)")->capture_default_str()->check(FiniteIn(-100, 100));
   auto* seconds =
-      cmd->add_option("--seconds", a->seconds, "Duration (s)")->capture_default_str()->check(CLI::PositiveNumber);
+      cmd->add_option("--seconds", a->seconds, "Duration (s)")->capture_default_str()->check(FiniteIn(1e-3, 600));
   cmd->add_option("--width", a->width, "Frame width (pixels, even)")->capture_default_str();
   cmd->add_option("--height", a->height, "Frame height (pixels, even)")->capture_default_str();
-  cmd->add_option("--fps", a->fps, "Frame rate")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--fps", a->fps, "Frame rate")->capture_default_str()->check(FiniteIn(1, 240));
   cmd->footer("Exit code: 0 walked to the end, 3 fell (the video shows the fall), 1 bad input.");
   cmd->callback([a, exit_code, vx, vy, heading, seconds] {
     *exit_code = kError;

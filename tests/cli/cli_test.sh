@@ -137,6 +137,21 @@ case "$case_name" in
     expect_code 1
     expect_output 'exists: pass --force'
     ;;
+  numbers_checked)
+    run run --policy "$policies/cassie.json" --vx nan
+    expect_code 1
+    expect_output '^cascade: error: --vx: must be a finite number \(got nan\)'
+    run run --policy "$policies/cassie.json" --seconds -1
+    expect_code 1
+    expect_output '^cascade: error: --seconds: must be in \[0.001, 3600\] \(got -1\)'
+    run stand --robot cassie --slope 89
+    expect_code 1
+    expect_output 'slope: must be in \[-45, 45\]'
+    run render --policy "$policies/cassie.json" --out "$scratch/r.mp4" --fps 1e9
+    expect_code 1
+    expect_output 'fps: must be in \[1, 240\]'
+    [ ! -e "$scratch/r.mp4" ] && [ ! -e "$scratch/r.mp4.part" ] || fail "a refused render left a file"
+    ;;
   eval_help)
     run eval --help
     expect_code 0
