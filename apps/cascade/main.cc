@@ -1,10 +1,13 @@
 // cascade: learn, run and evaluate cascade walking controllers for bipeds in MuJoCo.
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <new>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 
@@ -18,6 +21,72 @@ void MujocoError(const char* message) {
 
 // Instabilities are detected through mjData warnings and reported by the caller.
 void MujocoWarning(const char*) {}
+
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The closest of `names` to `typed`, if it is close enough to be what was meant.
+std::string Nearest(const std::string& typed, const std::vector<std::string>& names) {
+  std::string best;
+  size_t best_distance = std::max<size_t>(2, typed.size() / 3) + 1;
+  for (const std::string& name : names) {
+    const size_t d = EditDistance(typed, name);
+    if (d < best_distance) {
+      best = name;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+// " (did you mean 'train'?)" for a mistyped subcommand or option, else "".
+std::string Suggestion(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2) return "";
+  const CLI::App* command = &app;
+  int first_option = 1;
+  for (int level = 0; level < 2 && first_option < argc; ++level) {
+    const std::string word = argv[first_option];
+    if (word.rfind("-", 0) == 0) break;
+    std::vector<std::string> names;
+    const CLI::App* found = nullptr;
+    for (const CLI::App* sub : command->get_subcommands([](const CLI::App*) { return true; })) {
+      names.push_back(sub->get_name());
+      if (sub->get_name() == word) found = sub;
+    }
+    if (names.empty()) break;
+    if (!found) {
+      const std::string near = Nearest(word, names);
+      return near.empty() ? "" : " (did you mean '" + near + "'?)";
+    }
+    command = found;
+    ++first_option;
+  }
+  std::vector<std::string> options;
+  for (const CLI::Option* o : command->get_options()) {
+    for (const std::string& n : o->get_lnames()) options.push_back("--" + n);
+  }
+  for (int i = first_option; i < argc; ++i) {
+    std::string word = argv[i];
+    if (word.rfind("--", 0) != 0) continue;
+    word = word.substr(0, word.find('='));
+    if (std::find(options.begin(), options.end(), word) != options.end()) continue;
+    const std::string near = Nearest(word, options);
+    if (!near.empty()) return " (did you mean " + near + " for " + word + "?)";
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -49,7 +118,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "cascade: error: %s (see 'cascade --help')\n", e.what());
+    std::fprintf(stderr, "cascade: error: %s%s (see 'cascade --help')\n", e.what(), Suggestion(app, argc, argv).c_str());
     return cascade::app::kError;
   } catch (const std::bad_alloc&) {
     // Sizes are checked against bounds before anything large is allocated; this is the

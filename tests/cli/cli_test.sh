@@ -137,6 +137,17 @@ case "$case_name" in
     expect_code 1
     expect_output 'exists: pass --force'
     ;;
+  typo_suggests)
+    run trian --robot rabbit
+    expect_code 1
+    expect_output "did you mean 'train'\?"
+    run run --policy "$policies/cassie.json" --secnds 3
+    expect_code 1
+    expect_output 'did you mean --seconds for --secnds\?'
+    run policy int --robot cassie
+    expect_code 1
+    expect_output "did you mean 'init'\?"
+    ;;
   numbers_checked)
     run run --policy "$policies/cassie.json" --vx nan
     expect_code 1
