@@ -167,7 +167,12 @@ bool BuildConfig(const TrainArgs& a, const CLI::App& cmd, train::TrainConfig* c,
     return false;
   };
   train::TrainConfig probe;
-  if (!layer(&probe) || !valid(probe) || !robot::LoadRobot(probe.robot, asset, error)) return false;
+  if (!layer(&probe) || !valid(probe)) return false;
+  if (cmd.count("--robot") && probe.robot != a.robot) {
+    *error = "--robot " + a.robot + " and --set robot=" + probe.robot + " disagree: give the robot once";
+    return false;
+  }
+  if (!robot::LoadRobot(probe.robot, asset, error)) return false;
   *c = train::RobotTrainDefaults(asset->description);
   c->robot = probe.robot;
   return layer(c) && valid(*c);

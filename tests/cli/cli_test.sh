@@ -63,6 +63,10 @@ case "$case_name" in
     run train --robot rabbit --out "$scratch/run" --set es.population=7
     expect_code 1
     expect_output 'es.population must be even'
+    run train --robot rabbit --out "$scratch/run" --set robot=cassie
+    expect_code 1
+    expect_output '^cascade: error: --robot rabbit and --set robot=cassie disagree: give the robot once$'
+    [ ! -e "$scratch/run" ] || fail "a rejected config must not create the run folder"
     ;;
   train_tiny_and_resume)
     run train --robot rabbit --out "$scratch/run" --threads 2 --updates 1 --set es.population=4 \
