@@ -62,6 +62,7 @@ class StopSignals {
 struct TrainArgs {
   std::string robot;
   std::string config;
+  bool accept_edited = false;
   std::string out;
   std::string resume;
   int threads = 0;
@@ -188,6 +189,9 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
   cmd->add_option("--config", a->config, "Training config (TOML); keys as in a run folder's config.toml");
   cmd->add_option("--out", a->out, "Run folder to create (default: runs/<robot>-<YYYYmmdd-HHMMSS>)");
   cmd->add_option("--resume", a->resume, "Continue the run in this folder from its last checkpoint");
+  cmd->add_flag("--accept-edited", a->accept_edited,
+                "With --resume: continue even though checkpoint.json or progress.csv was edited (their checksums "
+                "disagree)");
   cmd->add_option("--threads", a->threads, "Rollout threads (default: one per hardware thread); results do not "
                                            "depend on it")->check(CLI::Range(0, train::kMaxTrainThreads));
   cmd->add_option("--seed", a->seed, "Run seed: fixes every perturbation and episode (default 1)");
@@ -212,6 +216,7 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
       if (cmd->count("--threads")) options.threads = a->threads;
       if (cmd->count("--updates")) options.updates = a->updates;
       options.command_line = command;
+      options.accept_edited = a->accept_edited;
       trainer = train::Trainer::Resume(a->resume, options, &error);
       if (!trainer) {
         PrintError(error);
@@ -219,6 +224,10 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
         return;
       }
       fmt::print("resuming {} at update {}/{}\n", a->resume, trainer->updates_done(), trainer->config().updates);
+      if (trainer->dropped_rows() > 0) {
+        fmt::print("progress.csv: {} row{} after the last checkpoint dropped; they are recomputed, identically\n",
+                   trainer->dropped_rows(), trainer->dropped_rows() == 1 ? "" : "s");
+      }
     } else {
       train::TrainConfig config;
       robot::RobotAsset asset;

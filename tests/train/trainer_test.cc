@@ -581,6 +581,7 @@ TEST(TrainerResumeTest, RowsAfterTheCheckpointAreRecomputed) {
   std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, {}, &error);
   ASSERT_NE(resumed, nullptr) << error;
   EXPECT_EQ(RowsWithoutWallTime(folder).size(), 2u) << "rows after the checkpoint are dropped";
+  EXPECT_EQ(resumed->dropped_rows(), 1u) << "and said so";
   ASSERT_TRUE(resumed->RunUpdates(2, nullptr, nullptr, &error)) << error;
   ExpectSameAsUninterrupted(*resumed, folder);
 }
@@ -650,22 +651,49 @@ TEST_F(DamagedCheckpointTest, EmptyOrMissingFileIsRejected) {
 TEST_F(DamagedCheckpointTest, WrongVersionOrSizeIsRejected) {
   nlohmann::json j = nlohmann::json::parse(text_);
   j["version"] = kCheckpointVersion + 1;
+  j.erase("checksum");  // As a checkpoint from before checksums: the content checks still apply.
   test::WriteText(checkpoint_, j.dump());
   std::string error = ResumeError();
   EXPECT_NE(error.find(checkpoint_), std::string::npos) << error;
   EXPECT_NE(error.find("version"), std::string::npos) << error;
   j = nlohmann::json::parse(text_);
   j["es"]["theta"].erase(0);
+  j.erase("checksum");
   test::WriteText(checkpoint_, j.dump());
   error = ResumeError();
   EXPECT_NE(error.find(checkpoint_), std::string::npos) << error;
   EXPECT_NE(error.find("theta"), std::string::npos) << error;
   j = nlohmann::json::parse(text_);
   j.erase("sim_steps");
+  j.erase("checksum");
   test::WriteText(checkpoint_, j.dump());
   error = ResumeError();
   EXPECT_NE(error.find(checkpoint_), std::string::npos) << error;
   EXPECT_NE(error.find("sim_steps"), std::string::npos) << error;
+}
+
+TEST_F(DamagedCheckpointTest, AHandEditIsDetectedAndCanBeAccepted) {
+  nlohmann::json j = nlohmann::json::parse(text_);
+  j["episodes"] = j["episodes"].get<long>() + 1;  // Still valid JSON, still plausible.
+  test::WriteText(checkpoint_, j.dump());
+  const std::string error = ResumeError();
+  EXPECT_NE(error.find(checkpoint_ + ": its checksum does not match its content"), std::string::npos) << error;
+  EXPECT_NE(error.find("--accept-edited"), std::string::npos) << error;
+  ResumeOptions accept;
+  accept.accept_edited = true;
+  std::string ignored;
+  EXPECT_TRUE(Trainer::Resume(folder_, accept, &ignored)) << ignored;
+}
+
+TEST_F(DamagedCheckpointTest, ProgressRowsFromElsewhereAreDetected) {
+  const std::string path = folder_ + "/" + kProgressFile;
+  std::string rows = test::ReadText(path);
+  const size_t digit = rows.find_first_of("123456789", rows.find('\n') + 3);  // Inside row 1, after "1,".
+  rows[digit] = rows[digit] == '9' ? '8' : static_cast<char>(rows[digit] + 1);
+  test::WriteText(path, rows);
+  const std::string error = ResumeError();
+  EXPECT_NE(error.find(path + ": its first 1 rows are not the ones checkpoint.json recorded"), std::string::npos)
+      << error;
 }
 
 TEST_F(DamagedCheckpointTest, MissingProgressRowsAreRejected) {

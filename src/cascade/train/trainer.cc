@@ -190,6 +190,18 @@ bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string
   return true;
 }
 
+// FNV-1a, 64 bit: a checksum to notice edits and mismatched files, not a defence against
+// someone forging them.
+constexpr uint64_t kFnvOffset = 14695981039346656037ULL;
+uint64_t Fnv1a(const std::string& text, uint64_t hash = kFnvOffset) {
+  for (const unsigned char c : text) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+std::string Hex(uint64_t x) { return fmt::format("{:016x}", x); }
+
 // Atomic writes go through "<file>.tmp.<pid>"; a process killed in the middle of one
 // leaves it behind. Under the folder's lock no other process can be writing there.
 void RemoveStaleTemporaries(const std::string& folder) {
@@ -407,6 +419,7 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
   std::unique_ptr<Trainer> t(new Trainer());
   t->lock_ = std::move(lock);
   t->command_line_ = command_line;
+  t->progress_hash_ = Fnv1a(JoinColumns() + "\n");  // progress.csv as Create wrote it.
   if (!t->Open(folder, c, error)) return nullptr;
   t->Log(log_prefix + command_line);
   t->Log(fmt::format("robot {} ({} policy parameters), {} threads, population {}, {} updates, episode {} steps, "
@@ -462,6 +475,7 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
   }
   std::unique_ptr<Trainer> t(new Trainer());
   t->lock_ = std::move(lock);
+  t->accept_edited_ = options.accept_edited;
   if (!t->Open(folder, c, error)) return nullptr;
   if (!t->LoadCheckpoint(error) || !t->TruncateProgress(error)) return nullptr;
   if (options.updates && static_cast<uint64_t>(*options.updates) < t->updates_done()) {
@@ -551,11 +565,25 @@ bool Trainer::LoadCheckpoint(std::string* error) {
   const std::string path = Path(kCheckpointFile);
   std::string text;
   if (!io::ReadFile(path, &text, error)) return false;
-  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   if (j.is_discarded()) {
     *error = path + ": not valid JSON (truncated or corrupt checkpoint)";
     return false;
   }
+  // Checkpoints written before checksums existed have none; they resume as before.
+  if (j.is_object() && j.contains("checksum") && j["checksum"].is_string()) {
+    const std::string recorded = j["checksum"].get<std::string>();
+    j.erase("checksum");
+    if (Hex(Fnv1a(j.dump())) != recorded && !accept_edited_) {
+      *error = path + ": its checksum does not match its content (edited by hand, or damaged); resume with "
+                      "--accept-edited to use it anyway";
+      return false;
+    }
+  }
+  expected_progress_checksum_ =
+      j.is_object() && j.contains("progress_checksum") && j["progress_checksum"].is_string()
+          ? j["progress_checksum"].get<std::string>()
+          : std::string();
   try {
     if (!j.is_object() || j.value("format", "") != "cascade-checkpoint") {
       *error = path + ": not a cascade checkpoint (format is not \"cascade-checkpoint\")";
@@ -636,6 +664,20 @@ bool Trainer::TruncateProgress(std::string* error) {
   if (rows < wanted) {
     *error = fmt::format("{}: has {} rows, but {} is at update {}", path, rows, kCheckpointFile, wanted);
     return false;
+  }
+  progress_hash_ = Fnv1a(kept);
+  if (!expected_progress_checksum_.empty() && Hex(progress_hash_) != expected_progress_checksum_ && !accept_edited_) {
+    *error = fmt::format("{}: its first {} rows are not the ones {} recorded (edited, or from another run); resume "
+                         "with --accept-edited to use them anyway",
+                         path, wanted, kCheckpointFile);
+    return false;
+  }
+  size_t dropped = 0;
+  while (std::getline(in, line)) ++dropped;
+  if (dropped > 0) {
+    Log(fmt::format("{}: {} row{} after the checkpoint at update {} dropped; they are recomputed", path, dropped,
+                    dropped == 1 ? "" : "s", wanted));
+    dropped_rows_ = dropped;
   }
   return kept == text || io::WriteFileAtomically(path, kept, error);
 }
@@ -824,7 +866,9 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
     row.wall_seconds = wall_seconds_;
     {
       std::ofstream csv(Path(kProgressFile), std::ios::app);
-      csv << FormatProgressRow(row) << "\n";
+      const std::string line = FormatProgressRow(row) + "\n";
+      csv << line;
+      progress_hash_ = Fnv1a(line, progress_hash_);
       csv.flush();
       if (!csv) {
         *error = Path(kProgressFile) + ": cannot append a row";
@@ -880,6 +924,10 @@ bool Trainer::WriteCheckpoint(std::string* error) {
   j["command"] = command_line_;
   j["es"] = EsStateJson(s);
   if (gait_es_) j["gait_search"] = EsStateJson(gait_es_->state());
+  // progress.csv's header and rows up to this update, and then the checkpoint itself: a
+  // resume notices a hand-edited checkpoint or a progress.csv from elsewhere.
+  j["progress_checksum"] = Hex(progress_hash_);
+  j["checksum"] = Hex(Fnv1a(j.dump()));
   if (!io::WriteFileAtomically(Path(kCheckpointFile), j.dump() + "\n", error) ||
       !SavePolicyFile(kLatestPolicyFile, theta(), update, NAN, error)) {
     return false;

@@ -153,6 +153,9 @@ struct ResumeOptions {
   /// New total number of updates (to extend a finished run); rewrites config.toml.
   std::optional<int> updates;
   std::string command_line;    ///< Logged in train.log.
+  /// Resume even when checkpoint.json's checksum does not match its content or
+  /// progress.csv's rows are not the ones the checkpoint recorded (a deliberate edit).
+  bool accept_edited = false;
 };
 
 class RolloutWorkers;
@@ -245,6 +248,8 @@ class Trainer {
   void SetTiming(bool on);
   /// The episode times summed since SetTiming(true).
   const RolloutTiming& timing() const { return timing_; }
+  /// Rows of progress.csv after the checkpoint that Resume dropped (to recompute them).
+  size_t dropped_rows() const { return dropped_rows_; }
   /// Wall time spent in updates, summed across resumes (s).
   double wall_seconds() const { return wall_seconds_; }
   /// Highest evaluation return of theta so far; -infinity before the first evaluation.
@@ -305,6 +310,10 @@ class Trainer {
   uint64_t best_eval_update_ = 0;
   std::vector<double> best_theta_;
   uint64_t checkpoint_update_ = 0;  // Update of the last checkpoint written or loaded.
+  uint64_t progress_hash_ = 0;      // FNV-1a of progress.csv as written so far.
+  std::string expected_progress_checksum_;  // What the loaded checkpoint recorded ("" if none).
+  bool accept_edited_ = false;
+  size_t dropped_rows_ = 0;         // Rows after the checkpoint that Resume dropped.
   bool plot_warned_ = false;
   std::string last_warning_;  // DiagnoseUpdate's last warning, logged once.
   // Updates at the start of a run that DiagnoseUpdate looks at.
