@@ -2,6 +2,7 @@
 #include "cascade/io/files.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -77,6 +78,46 @@ TEST(ReadFileTest, MissingFileFailsNamingIt) {
   EXPECT_FALSE(ReadFile(path, &read, &error));
   EXPECT_EQ(error.rfind(path + ": ", 0), 0u) << error;
   EXPECT_EQ(read, "unchanged");
+}
+
+TEST(ReadFileTest, ADirectoryIsNamedAsOne) {
+  test::TempDir dir;
+  std::string read, error;
+  EXPECT_FALSE(ReadFile(dir.path().string(), &read, &error));
+  EXPECT_EQ(error, dir.path().string() + ": is a directory, not a file");
+}
+
+TEST(CheckOutputFileTest, RefusesInputsLinksDirectoriesAndUnforcedReplacement) {
+  test::TempDir dir;
+  const std::string out = dir / "out.json", input = dir / "in.json";
+  std::string error;
+  EXPECT_TRUE(CheckOutputFile(out, {input}, false, &error)) << "a new file is always fine";
+  test::WriteText(out, "old");
+  test::WriteText(input, "input");
+  EXPECT_FALSE(CheckOutputFile(out, {}, false, &error));
+  EXPECT_EQ(error, out + ": exists: pass --force to replace it");
+  EXPECT_TRUE(CheckOutputFile(out, {input}, true, &error));
+  EXPECT_FALSE(CheckOutputFile(dir / "./in.json", {input}, true, &error)) << "the same file by another name";
+  EXPECT_NE(error.find("is also an input (" + input + ")"), std::string::npos) << error;
+  fs::create_symlink(input, dir / "link.json");
+  EXPECT_FALSE(CheckOutputFile(dir / "link.json", {}, true, &error));
+  EXPECT_NE(error.find("is a symbolic link"), std::string::npos) << error;
+  EXPECT_FALSE(CheckOutputFile(dir.path().string(), {}, true, &error));
+  EXPECT_NE(error.find("is a directory"), std::string::npos) << error;
+}
+
+TEST(FileLockTest, ASecondHolderIsRefusedWithTheFirstOnesPid) {
+  test::TempDir dir;
+  const std::string path = dir / ".lock";
+  FileLock first, second;
+  long holder = -1;
+  std::string error;
+  ASSERT_TRUE(first.Acquire(path, &holder, &error)) << error;
+  EXPECT_FALSE(second.Acquire(path, &holder, &error));
+  EXPECT_EQ(holder, static_cast<long>(::getpid()));
+  first = FileLock();  // Released.
+  EXPECT_TRUE(second.Acquire(path, &holder, &error)) << error;
+  EXPECT_TRUE(second.held());
 }
 
 }  // namespace

@@ -75,6 +75,11 @@ bool WriteFileAtomically(const std::string& path, const std::string& content, st
 }
 
 bool ReadFile(const std::string& path, std::string* content, std::string* error) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    *error = path + ": is a directory, not a file";
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = path + ": cannot open (" + std::strerror(errno) + ")";
