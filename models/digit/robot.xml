@@ -369,7 +369,8 @@
     <!-- IMU at the torso origin (section 3.4) -->
     <framequat name="imu_quat" objtype="site" objname="imu"/>
     <gyro name="imu_gyro" site="imu" noise="0.00173" cutoff="34.9"/>
-    <accelerometer name="imu_accel" site="imu" noise="0.0396" cutoff="157"/>
+    <!-- No accelerometer: nothing reads it, and an acceleration-stage sensor makes every
+         mj_step run mj_sensorAcc and mj_rnePostConstraint (3.6 % of a training profile). -->
   </sensor>
 
   <keyframe>
