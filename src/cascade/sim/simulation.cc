@@ -277,7 +277,7 @@ const Measurements& Simulation::Measure() {
 
   // Center of mass of the whole robot (the base's subtree).
   for (int i = 0; i < 3; ++i) s.com[i] = d->subtree_com[3 * base + i];
-  {
+  if (options_.measure_com_velocity) {
     // COM velocity: mass-weighted body COM velocities.
     double total = 0, cv[3] = {0, 0, 0};
     for (int b = 1; b < m->nbody; ++b) {

@@ -58,6 +58,9 @@ struct SimOptions {
   double noise_gyro = 0;        ///< Std-dev of angular rate noise (rad/s).
   double noise_velocity = 0;    ///< Std-dev of base linear velocity noise (m/s).
   uint64_t noise_seed = 0;
+  /// Measure the COM velocity (Measurements::com_velocity, a loop over every body each
+  /// tick). Only the standing balance controller reads it; training's episodes skip it.
+  bool measure_com_velocity = true;
 
   /// Table 5 ranges: mass x[0.85, 1.15], COM x[0.95, 1.05].
   static SimOptions Table5() {

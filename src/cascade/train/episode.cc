@@ -17,6 +17,12 @@ double Uniform(std::mt19937_64& rng, double lo, double hi) {
 
 double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
 
+sim::SimOptions EpisodeSimOptions(const EpisodeConfig& config) {
+  sim::SimOptions o = config.randomize ? sim::SimOptions::Table5() : sim::SimOptions{};
+  o.measure_com_velocity = false;  // Nothing in a walking episode reads it.
+  return o;
+}
+
 }  // namespace
 
 void MeasureRewardInputs(const robot::RobotDescription& d, const sim::Measurements& s,
@@ -49,7 +55,7 @@ EpisodeRunner::EpisodeRunner(const sim::World& world, const control::StatePool& 
     : world_(world),
       pool_(pool),
       config_(config),
-      sim_(world, config.randomize ? sim::SimOptions::Table5() : sim::SimOptions{}),
+      sim_(world, EpisodeSimOptions(config)),
       controller_(sim_, structure),
       torques_(world.model()->nu) {}
 
