@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <mujoco/mujoco.h>
 
+#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -66,6 +67,24 @@ class VideoObserver : public eval::EvalObserver {
 /// A CLI check for a number: finite (NaN and infinities are refused, which CLI::Range lets
 /// through) and in [lo, hi]; the message names the range.
 CLI::Validator FiniteIn(double lo, double hi);
+
+/// An output file written as "<path>.part" and renamed over <path> by Commit(): an error
+/// or an exception on the way (a full disk) leaves any old <path> as it was and no .part.
+class PartialFile {
+ public:
+  PartialFile() = default;
+  ~PartialFile();
+  PartialFile(const PartialFile&) = delete;
+  PartialFile& operator=(const PartialFile&) = delete;
+  bool Open(const std::string& path, std::string* error);
+  std::FILE* get() const { return file_; }
+  /// Flushes, closes and renames; on failure removes the .part and names the file.
+  bool Commit(std::string* error);
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+};
 
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);

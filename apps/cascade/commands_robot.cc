@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include "cascade/control/balance.h"
@@ -21,6 +24,34 @@
 namespace cascade::app {
 
 void PrintError(const std::string& message) { fmt::print(stderr, "cascade: error: {}\n", message); }
+
+PartialFile::~PartialFile() {
+  if (file_) {
+    std::fclose(file_);
+    std::remove((path_ + ".part").c_str());
+  }
+}
+
+bool PartialFile::Open(const std::string& path, std::string* error) {
+  path_ = path;
+  file_ = std::fopen((path + ".part").c_str(), "w");
+  if (!file_) *error = path + ": cannot write (" + std::strerror(errno) + ")";
+  return file_ != nullptr;
+}
+
+bool PartialFile::Commit(std::string* error) {
+  const std::string part = path_ + ".part";
+  const bool written = std::fflush(file_) == 0 && !std::ferror(file_);
+  const int saved = errno;
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!written || !closed || std::rename(part.c_str(), path_.c_str()) != 0) {
+    *error = path_ + ": write failed (" + std::strerror(written ? errno : saved) + "); the old file, if any, is kept";
+    std::remove(part.c_str());
+    return false;
+  }
+  return true;
+}
 
 CLI::Validator FiniteIn(double lo, double hi) {
   return CLI::Validator(
@@ -358,11 +389,12 @@ void RegisterStand(CLI::App& app, int* exit_code) {
                sim::DescribeTerrain(world->terrain()),
                a->randomize >= 0 ? fmt::format(", randomized (seed {})", a->randomize) : "", runs,
                runs == 1 ? "" : "s");
+    PartialFile csv_file;
     std::FILE* csv = nullptr;
     if (!a->csv.empty()) {
-      csv = std::fopen(a->csv.c_str(), "w");
+      if (csv_file.Open(a->csv, &error)) csv = csv_file.get();
       if (!csv) {
-        PrintError(a->csv + ": cannot write");
+        PrintError(error);
         *exit_code = kError;
         return;
       }
@@ -384,7 +416,11 @@ void RegisterStand(CLI::App& app, int* exit_code) {
                  r.seconds, r.min_height, r.max_height, r.max_height_error, r.max_tilt, r.drift);
       std::fflush(stdout);
     }
-    if (csv) std::fclose(csv);
+    if (csv && !csv_file.Commit(&error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     fmt::print("{}: worst pelvis height error {:.4f} m (tolerance {} m); {:.1f} s wall\n",
                all_ok ? "OK" : "FAILED", worst, a->tolerance, wall);

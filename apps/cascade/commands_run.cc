@@ -143,11 +143,12 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       *exit_code = kError;
       return;
     }
+    PartialFile csv_file;
     std::FILE* csv = nullptr;
     if (!a->csv.empty()) {
-      csv = std::fopen((a->csv + ".part").c_str(), "w");
+      if (csv_file.Open(a->csv, &error)) csv = csv_file.get();
       if (!csv) {
-        PrintError(a->csv + ": cannot write");
+        PrintError(error);
         *exit_code = kError;
         return;
       }
@@ -262,9 +263,10 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       final_position = end.base_position;
       final_yaw = end.rpy[2];
     }
-    if (csv) {
-      std::fclose(csv);
-      if (std::rename((a->csv + ".part").c_str(), a->csv.c_str()) != 0) PrintError(a->csv + ": cannot rename");
+    if (csv && !csv_file.Commit(&error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
     }
     if (!unstable.empty()) {
       fmt::print("UNSTABLE after {:.4f} s ({} steps): {}\n", fell_at, s.steps, unstable);

@@ -2,6 +2,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -93,6 +94,9 @@ std::string Suggestion(const CLI::App& app, int argc, char** argv) {
 int main(int argc, char** argv) {
   mju_user_error = MujocoError;
   mju_user_warning = MujocoWarning;
+  // Past a file size limit, a write should fail (EFBIG) and be reported like a full disk,
+  // not kill the process with a half-written .part left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"cascade: learn robust velocity-commanded walking controllers for bipeds (MuJoCo)"};
   app.set_version_flag("--version", std::string("cascade ") + CASCADE_VERSION + " (MuJoCo " + mj_versionString() + ")");
   app.require_subcommand(1);

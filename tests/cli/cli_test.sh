@@ -141,6 +141,21 @@ case "$case_name" in
     expect_code 1
     expect_output 'exists: pass --force'
     ;;
+  full_disk_keeps_old)
+    # A 1-block file size limit stands in for a full disk: the write fails, the old CSV stays.
+    echo old >"$scratch/keep.csv"
+    (ulimit -f 1; "$cascade" run --policy "$policies/cassie.json" --seconds 3 --csv "$scratch/keep.csv") >"$out" 2>&1
+    code=$?
+    expect_code 1
+    expect_output '^cascade: error: .*File too large'
+    [ "$(cat "$scratch/keep.csv")" = old ] || fail "the old CSV was changed"
+    [ ! -e "$scratch/keep.csv.part" ] || fail "a .part was left behind"
+    (ulimit -f 1; "$cascade" stand --robot rabbit --seconds 3 --csv "$scratch/keep.csv") >"$out" 2>&1
+    code=$?
+    expect_code 1
+    [ "$(cat "$scratch/keep.csv")" = old ] || fail "stand changed the old CSV"
+    [ ! -e "$scratch/keep.csv.part" ] || fail "stand left a .part behind"
+    ;;
   typo_suggests)
     run trian --robot rabbit
     expect_code 1
