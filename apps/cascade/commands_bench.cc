@@ -62,11 +62,13 @@ class ScratchFolder {
 struct PhysicsSpeed {
   long steps = 0;
   Spread raw, tick;
+  Spread raw_parallel;  // All threads replaying at once: the sum of their rates.
+  int threads = 1;
 };
 
 // Raw physics: the standing controller's torques recorded once, then replayed with only
 // mj_step timed; and the full standing tick (measure, balance, step) for comparison.
-PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetitions) {
+PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetitions, int threads) {
   sim::Simulation sim(world);
   control::StandingController controller(sim);
   const mjModel* m = sim.model();
@@ -103,6 +105,34 @@ PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetit
   }
   out.raw = Summarize(raw);
   out.tick = Summarize(tick);
+
+  // The same replay on every thread at once, each with its own data: how far the physics
+  // alone scales on this machine (shared caches and memory bandwidth), the ceiling for training.
+  out.threads = threads;
+  if (threads > 1) {
+    std::vector<double> parallel;
+    for (int r = 0; r < repetitions; ++r) {
+      std::vector<double> rates(static_cast<size_t>(threads));
+      std::vector<std::thread> pool;
+      for (int t = 0; t < threads; ++t) {
+        pool.emplace_back([&, t] {
+          sim::Simulation own(world);
+          own.ResetToStand();
+          const auto t0 = std::chrono::steady_clock::now();
+          for (long i = 0; i < out.steps; ++i) {
+            std::copy(ctrl.begin() + i * m->nu, ctrl.begin() + (i + 1) * m->nu, own.data()->ctrl);
+            mj_step(m, own.data());
+          }
+          rates[static_cast<size_t>(t)] = rate(t0);
+        });
+      }
+      for (std::thread& t : pool) t.join();
+      double sum = 0;
+      for (double x : rates) sum += x;
+      parallel.push_back(sum);
+    }
+    out.raw_parallel = Summarize(parallel);
+  }
   return out;
 }
 
@@ -111,7 +141,7 @@ PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetit
 // and evaluation episodes; the time is the updates' own wall time (progress.csv's).
 struct TrainingSpeed {
   double steps_per_s = 0;     // Training + evaluation steps over the updates' wall time.
-  double physics_per_s = 0;   // The same steps over the time spent inside mj_step (one core).
+  double physics_per_s = 0;   // The same steps over the time spent inside mj_step, per thread.
   double in_physics = 0;      // Share of the episodes' thread time spent inside mj_step.
   double thread_busy = 0;     // Share of threads x wall time spent inside episodes.
 };
@@ -212,13 +242,18 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       return;
     }
     const double timestep = world->model()->opt.timestep;
-    const PhysicsSpeed physics = MeasurePhysics(*world, a->seconds, a->repetitions);
+    const PhysicsSpeed physics = MeasurePhysics(*world, a->seconds, a->repetitions, threads);
     fmt::print("{}: {} steps of {} ms, {} repetitions, one core\n", asset.description.name, physics.steps,
                timestep * 1e3, a->repetitions);
     fmt::print("  mj_step, standing robot          {}  ({:.1f} us/step, {:.1f}x real time)\n", SpreadText(physics.raw),
                1e6 / physics.raw.median, physics.raw.median * timestep);
     fmt::print("  full tick (measure+balance+step) {}  ({:.1f} us/step)\n", SpreadText(physics.tick),
                1e6 / physics.tick.median);
+    if (physics.threads > 1) {
+      fmt::print("  {:<33}{}  ({:.2f}x one core: the physics' own scaling here)\n",
+                 fmt::format("mj_step, standing, {} threads", physics.threads), SpreadText(physics.raw_parallel),
+                 physics.raw_parallel.median / physics.raw.median);
+    }
     if (!a->training) return;
 
     const fs::path prepared = scratch.path() / "prepared";
@@ -230,7 +265,7 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       *exit_code = kError;
       return;
     }
-    std::vector<double> one, many, physics_rate, in_physics, busy1, busyn;
+    std::vector<double> one, many, physics_rate, physics_rate_n, in_physics, busy1, busyn;
     for (int r = 0; r < a->repetitions; ++r) {
       TrainingSpeed s1, sn;
       if (!MeasureTraining(prepared, scratch.path() / "work", 1, a->updates, &s1, &error) ||
@@ -242,6 +277,7 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       one.push_back(s1.steps_per_s);
       many.push_back(sn.steps_per_s);
       physics_rate.push_back(s1.physics_per_s);
+      physics_rate_n.push_back(sn.physics_per_s * threads);
       in_physics.push_back(s1.in_physics);
       busy1.push_back(s1.thread_busy);
       busyn.push_back(sn.thread_busy);
@@ -256,6 +292,12 @@ void RegisterBench(CLI::App& app, int* exit_code) {
     fmt::print("  {:<33}{}\n", fmt::format("{} threads", threads), SpreadText(tn));
     fmt::print("  mj_step inside those episodes    {}  (1 thread: the physics of the training states)\n",
                SpreadText(phys));
+    if (threads > 1) {
+      const Spread physn = Summarize(physics_rate_n);
+      fmt::print("  {:<33}{}  ({:.2f}x one thread's: {:.1f} % per thread)\n",
+                 fmt::format("mj_step inside, {} threads", threads), SpreadText(physn), physn.median / phys.median,
+                 100 * physn.median / (threads * phys.median));
+    }
     fmt::print("  1 thread / raw mj_step           {:.1f} %  (of the standing robot's; {:.1f} % of the training "
                "states')\n",
                100 * t1.median / physics.raw.median, 100 * t1.median / phys.median);

@@ -107,6 +107,8 @@ case "$case_name" in
     expect_output '^  1 thread / raw mj_step +[0-9.]+ %  \(of the standing robot.s; [0-9.]+ % of the training states.\)$'
     expect_output '^  where 1 thread.s time goes +[0-9.]+ % inside mj_step'
     expect_output '^  2 threads / \(2 x 1 thread\) +[0-9.]+ %'
+    expect_output '^  mj_step, standing, 2 threads +[0-9]+ steps/s.*x one core'
+    expect_output '^  mj_step inside, 2 threads +[0-9]+ steps/s.*% per thread\)$'
     tmp=$(grep -o '/[^ ]*cascade-bench-[A-Za-z0-9]*' "$out" | head -1)
     [ -n "$tmp" ] && [ ! -e "$tmp" ] || fail "the temporary run folder $tmp was not removed"
     run bench --robot rabbit --training --config "$scratch/missing.toml"

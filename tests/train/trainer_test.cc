@@ -432,6 +432,34 @@ TEST(TrainerTest, OneAndTwoThreadsGiveIdenticalResults) {
   EXPECT_LT(two->timing().episode_seconds, 2 * two->wall_seconds() + 1e-9);
 }
 
+// Within one RunUpdates call an update's evaluation runs in the next update's batch; a call
+// of one update evaluates alone before it returns. Both give the same rows, in order, and
+// best.json names the update whose theta scored best.
+TEST(TrainerTest, EvaluationInTheNextBatchScoresTheSameTheta) {
+  test::TempDir dir;
+  TrainConfig config = SmallConfig();
+  config.updates = 4;
+  config.threads = 2;
+  config.checkpoint_every = 100;
+  std::unique_ptr<Trainer> folded = CreateRun(dir / "folded", config);
+  std::unique_ptr<Trainer> alone = CreateRun(dir / "alone", config);
+  ASSERT_TRUE(folded && alone);
+  std::vector<uint64_t> reported;
+  std::string error;
+  ASSERT_TRUE(folded->RunUpdates(4, [&](const UpdateRow& r) { reported.push_back(r.update); }, nullptr, &error))
+      << error;
+  for (int k = 0; k < 4; ++k) ASSERT_TRUE(alone->RunUpdates(1, nullptr, nullptr, &error)) << error;
+  EXPECT_EQ(reported, (std::vector<uint64_t>{1, 2, 3, 4}));
+  const std::vector<std::string> rows = RowsWithoutWallTime(dir / "folded");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows, RowsWithoutWallTime(dir / "alone"));
+  EXPECT_TRUE(BitEqual(folded->best_theta(), alone->best_theta()));
+  EXPECT_EQ(folded->best_eval_update(), alone->best_eval_update());
+  const nlohmann::json best = nlohmann::json::parse(test::ReadText(dir / "folded" + "/" + kBestPolicyFile));
+  EXPECT_EQ(best["metadata"]["update"].get<uint64_t>(), folded->best_eval_update());
+  EXPECT_EQ(best["metadata"]["eval_return"].get<double>(), folded->best_eval_return());
+}
+
 TEST(TrainerTest, ThreadsNeverExceedTheEpisodesOfAnUpdate) {
   test::TempDir dir;
   TrainConfig config = SmallConfig();  // 8 candidates x 1 episode, 4 evaluation episodes.

@@ -730,30 +730,30 @@ void Trainer::StartFullSearch() {
   es_ = std::make_unique<es::EvolutionStrategy>(std::move(start), options);
 }
 
-void Trainer::RunCandidates(const std::vector<std::vector<double>>& candidates, int per, int steps, bool fall_only,
-                            UpdateRow* row) {
+void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int per, int steps,
+                               bool fall_only) {
   const uint64_t u = updates_done();
-  const int population = config_.es.population;
   std::vector<RolloutJob>& jobs = workers_->jobs();
-  jobs.clear();
-  for (int i = 0; i < population; ++i) {
+  for (int i = 0; i < config_.es.population; ++i) {
     const int pair = CandidatePair(config_.es, i);
     for (int e = 0; e < per; ++e) {
       jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), std::nullopt,
                       steps, fall_only});
     }
   }
-  workers_->Run();
+}
 
+void Trainer::ScoreCandidates(size_t first, int per, bool fall_only, UpdateRow* row) {
   // Reduced in job order: the sums do not depend on the thread that ran each episode.
   const std::vector<EpisodeResult>& results = workers_->results();
+  const int population = config_.es.population;
   RewardVector terms{};
   double error_sum = 0;
   long error_count = 0;
   for (int i = 0; i < population; ++i) {
     double sum = 0;
     for (int e = 0; e < per; ++e) {
-      const EpisodeResult& r = results[static_cast<size_t>(i * per + e)];
+      const EpisodeResult& r = results[first + static_cast<size_t>(i * per + e)];
       // The gait search scores how long a gait stays up, and how long it keeps within (27);
       // the reward is for later.
       sum += fall_only ? static_cast<double>(r.sim_steps + r.steps_within_termination) : r.total;
@@ -783,21 +783,22 @@ void Trainer::RunCandidates(const std::vector<std::vector<double>>& candidates, 
 
 void Trainer::SetTiming(bool on) { workers_->set_timing(on); }
 
-bool Trainer::EvaluateTheta(UpdateRow* row, std::string* error) {
-  // The new mean, on the same fixed episodes every time.
-  const std::vector<double>& current = theta();
-  std::copy(current.begin(), current.end(), eval_theta_.begin());
+size_t Trainer::AddEvaluationJobs() {
   std::vector<RolloutJob>& jobs = workers_->jobs();
-  jobs.clear();
   const bool stratified = config_.eval_commands == "stratified";
   for (int k = 0; k < config_.eval_episodes; ++k) {
     std::optional<CommandOverride> command;
     if (stratified) command = StratifiedCommand(config_.episode, k, config_.eval_episodes);
     jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k), command});
   }
-  workers_->Run();
+  return static_cast<size_t>(config_.eval_episodes);
+}
+
+bool Trainer::ScoreEvaluation(size_t first, UpdateRow* row, std::string* error) {
+  const std::vector<EpisodeResult>& results = workers_->results();
   double sum = 0;
-  for (const EpisodeResult& r : workers_->results()) {
+  for (int k = 0; k < config_.eval_episodes; ++k) {
+    const EpisodeResult& r = results[first + static_cast<size_t>(k)];
     sum += r.total;
     eval_sim_steps_ += r.sim_steps;
     timing_.episode_seconds += r.wall_seconds;
@@ -807,23 +808,50 @@ bool Trainer::EvaluateTheta(UpdateRow* row, std::string* error) {
   row->eval_return = sum / config_.eval_episodes;
   if (row->eval_return > best_eval_return_) {
     best_eval_return_ = row->eval_return;
-    best_eval_update_ = updates_done();
+    best_eval_update_ = row->update;
     best_theta_ = eval_theta_;
     if (!SavePolicyFile(kBestPolicyFile, best_theta_, best_eval_update_, best_eval_return_, error)) return false;
   }
   return true;
 }
 
-bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
+bool Trainer::FlushEvaluation(std::optional<UpdateRow>* finished, std::string* error) {
+  if (!pending_row_) return true;
+  workers_->jobs().clear();
+  AddEvaluationJobs();
+  workers_->Run();
+  if (!ScoreEvaluation(0, &*pending_row_, error)) return false;
+  *finished = std::move(pending_row_);
+  pending_row_.reset();
+  return true;
+}
+
+bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, std::string* error) {
   const uint64_t u = updates_done();
   row->gait_search = in_gait_search();
   es::EvolutionStrategy& search = row->gait_search ? *gait_es_ : *es_;
   const std::vector<std::vector<double>>& asked = search.Ask();
+  // One batch: the previous theta's evaluation episodes first (they are the longest), then
+  // this update's candidates, so the evaluation does not leave a core idle at a barrier of
+  // its own. Every result lands at its job's index: the numbers are those of separate runs.
+  workers_->jobs().clear();
+  const size_t first = pending_row_ ? AddEvaluationJobs() : 0;
   if (row->gait_search) {
     FillGaitCandidates(asked);
-    RunCandidates(gait_candidates_, config_.gait_search.episodes, config_.gait_search.steps, true, row);
+    AddCandidateJobs(gait_candidates_, config_.gait_search.episodes, config_.gait_search.steps, true);
   } else {
-    RunCandidates(asked, config_.episodes_per_candidate, 0, false, row);
+    AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false);
+  }
+  workers_->Run();
+  if (row->gait_search) {
+    ScoreCandidates(first, config_.gait_search.episodes, true, row);
+  } else {
+    ScoreCandidates(first, config_.episodes_per_candidate, false, row);
+  }
+  if (pending_row_) {
+    if (!ScoreEvaluation(0, &*pending_row_, error)) return false;
+    *finished = std::move(pending_row_);
+    pending_row_.reset();
   }
   es::UpdateStats stats;
   try {
@@ -842,7 +870,6 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
     Log(fmt::format("gait search done after update {}: the whole network's ES starts from its biases",
                     updates_done()));
   }
-  if (updates_done() % static_cast<uint64_t>(config_.eval_every) == 0 && !EvaluateTheta(row, error)) return false;
   row->update = updates_done();
   row->episodes = episodes_;
   row->sim_steps = sim_steps_;
@@ -850,10 +877,56 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::string* error) {
   return true;
 }
 
+bool Trainer::EmitRow(UpdateRow& row, const ProgressCallback& progress, std::string* error) {
+  row.wall_seconds = wall_seconds_;
+  {
+    std::ofstream csv(Path(kProgressFile), std::ios::app);
+    const std::string line = FormatProgressRow(row) + "\n";
+    csv << line;
+    progress_hash_ = Fnv1a(line, progress_hash_);
+    csv.flush();
+    if (!csv) {
+      *error = Path(kProgressFile) + ": cannot append a row";
+      return false;
+    }
+  }
+  const bool evaluated = !std::isnan(row.eval_return);
+  Log(fmt::format("{}update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {}, sigma {:.6g}, "
+                  "learning rate {:.6g}, {} sim steps; training episodes: {}; {}{}",
+                  row.gait_search ? "gait search " : "", row.update, row.return_mean, row.return_max, row.return_min,
+                  evaluated ? fmt::format("{:.2f}", row.eval_return) : "-", row.sigma, row.learning_rate,
+                  row.sim_steps, DescribeEndings(row.endings), DescribeStepEnds(row),
+                  evaluated ? "; evaluation: " + DescribeEndings(row.eval_endings) : ""));
+  // The first updates tell whether the configuration can learn at all.
+  if (row.update <= kDiagnosedUpdates) {
+    const int episodes =
+        config_.es.population * (row.gait_search ? config_.gait_search.episodes : config_.episodes_per_candidate);
+    std::string warning = DiagnoseUpdate(row, episodes, asset_.description);
+    if (!warning.empty() && warning != last_warning_) {
+      last_warning_ = warning;
+      row.warning = warning;
+      Log("warning: " + warning);
+    }
+  }
+  if (progress) progress(row);
+  return true;
+}
+
 bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std::atomic<bool>* stop,
                          std::string* error) {
   const auto start = std::chrono::steady_clock::now();
   const double wall_before = wall_seconds_;
+  const auto clock = [&] {
+    wall_seconds_ = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  // An update's row waits for its evaluation, which runs in the next update's batch; the
+  // rows still go out in update order, and every checkpoint and stop flushes the wait.
+  const auto flush = [&]() -> bool {
+    std::optional<UpdateRow> finished;
+    if (!FlushEvaluation(&finished, error)) return false;
+    clock();
+    return !finished || EmitRow(*finished, progress, error);
+  };
   bool stopped = false;
   for (int k = 0; k < count; ++k) {
     if (stop != nullptr && stop->load()) {
@@ -861,43 +934,21 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
       break;
     }
     UpdateRow row;
-    if (!RunOneUpdate(&row, error)) return false;
-    wall_seconds_ = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    row.wall_seconds = wall_seconds_;
-    {
-      std::ofstream csv(Path(kProgressFile), std::ios::app);
-      const std::string line = FormatProgressRow(row) + "\n";
-      csv << line;
-      progress_hash_ = Fnv1a(line, progress_hash_);
-      csv.flush();
-      if (!csv) {
-        *error = Path(kProgressFile) + ": cannot append a row";
-        return false;
-      }
-    }
-    const bool evaluated = !std::isnan(row.eval_return);
-    Log(fmt::format("{}update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {}, sigma {:.6g}, "
-                    "learning rate {:.6g}, {} sim steps; training episodes: {}; {}{}",
-                    row.gait_search ? "gait search " : "", row.update, row.return_mean, row.return_max, row.return_min,
-                    evaluated ? fmt::format("{:.2f}", row.eval_return) : "-", row.sigma, row.learning_rate,
-                    row.sim_steps, DescribeEndings(row.endings), DescribeStepEnds(row),
-                    evaluated ? "; evaluation: " + DescribeEndings(row.eval_endings) : ""));
-    // The first updates tell whether the configuration can learn at all.
-    if (row.update <= kDiagnosedUpdates) {
-      const int episodes = config_.es.population *
-                           (row.gait_search ? config_.gait_search.episodes : config_.episodes_per_candidate);
-      std::string warning = DiagnoseUpdate(row, episodes, asset_.description);
-      if (!warning.empty() && warning != last_warning_) {
-        last_warning_ = warning;
-        row.warning = warning;
-        Log("warning: " + warning);
-      }
-    }
-    if (progress) progress(row);
-    if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0 && !WriteCheckpoint(error)) {
+    std::optional<UpdateRow> finished;
+    if (!RunOneUpdate(&row, &finished, error)) return false;
+    clock();
+    if (finished && !EmitRow(*finished, progress, error)) return false;
+    if (updates_done() % static_cast<uint64_t>(config_.eval_every) == 0) {
+      std::copy(theta().begin(), theta().end(), eval_theta_.begin());
+      pending_row_ = std::move(row);
+    } else if (!EmitRow(row, progress, error)) {
       return false;
     }
+    if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0) {
+      if (!flush() || !WriteCheckpoint(error)) return false;
+    }
   }
+  if (!flush()) return false;
   if (stop != nullptr && stop->load()) stopped = true;
   if (checkpoint_update_ != updates_done() && !WriteCheckpoint(error)) return false;
   if (stopped) Log(fmt::format("stopped after update {}", updates_done()));

@@ -272,11 +272,21 @@ class Trainer {
   bool SavePolicyFile(const char* file, const std::vector<double>& params, uint64_t update, double eval_return,
                       std::string* error) const;
   void WriteLearningCurve();
-  bool RunOneUpdate(UpdateRow* row, std::string* error);
-  // Runs the candidates' training episodes and fills the row's statistics and fitness_.
-  void RunCandidates(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only,
-                     UpdateRow* row);
-  bool EvaluateTheta(UpdateRow* row, std::string* error);
+  // Runs one update's batch: the pending row's evaluation (if any, then moved to
+  // `finished`) and the candidates' training episodes; fills `row` but its evaluation.
+  bool RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, std::string* error);
+  // Appends the candidates' training episodes to the workers' jobs.
+  void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only);
+  // Fills the row's statistics and fitness_ from the results from index `first` on.
+  void ScoreCandidates(size_t first, int episodes, bool fall_only, UpdateRow* row);
+  // Appends the evaluation episodes of eval_theta_ to the workers' jobs; returns how many.
+  size_t AddEvaluationJobs();
+  // Fills row->eval_return from the results from index `first` on; saves best.json.
+  bool ScoreEvaluation(size_t first, UpdateRow* row, std::string* error);
+  // Evaluates the pending row's theta on its own (before a checkpoint or a stop).
+  bool FlushEvaluation(std::optional<UpdateRow>* finished, std::string* error);
+  // Appends a finished row to progress.csv and train.log and reports it.
+  bool EmitRow(UpdateRow& row, const ProgressCallback& progress, std::string* error);
   // The gait search's candidates as whole parameter vectors (theta0_ with their biases).
   void FillGaitCandidates(const std::vector<std::vector<double>>& biases);
   // Starts the whole network's ES from theta0_ with the gait search's biases.
@@ -322,6 +332,8 @@ class Trainer {
   // Per-update scratch, sized once: candidate fitness and the copy of theta evaluated.
   std::vector<double> fitness_;
   std::vector<double> eval_theta_;
+  // The last update's row while its evaluation (of eval_theta_) waits for the next batch.
+  std::optional<UpdateRow> pending_row_;
 
   // Declared last so its threads stop before the world and pool they read are destroyed.
   std::unique_ptr<RolloutWorkers> workers_;
