@@ -30,6 +30,8 @@
 namespace cascade::policy {
 
 inline constexpr int kPolicyFormatVersion = 1;
+/// Widest layer a policy file may declare (robot.toml's policy.hidden has the same bound).
+inline constexpr int kMaxLayerWidth = 4096;
 
 /// One fully connected layer: y = act(W x + b), W row-major (outputs x inputs).
 struct Layer {
@@ -199,6 +201,10 @@ class JsonParser {
         Space();
         if (pos_ >= s_.size() || s_[pos_] != ':') return false;
         ++pos_;
+        if (v->Find(member.first) != nullptr) {
+          problem_ = "duplicate key \"" + member.first + "\"";
+          return false;
+        }
         if (!Value(&member.second, depth + 1)) return false;
         v->members.push_back(std::move(member));
         Space();
@@ -276,8 +282,17 @@ inline bool Numbers(const Json* j, std::vector<double>* out) {
 }
 
 inline bool Number(const Json* j, double* out) {
-  if (!j || j->kind != Json::kNumber) return false;
+  if (!j || j->kind != Json::kNumber || !std::isfinite(j->number)) return false;
   *out = j->number;
+  return true;
+}
+
+// A whole number in [lo, hi]; checked before any conversion (a cast of a double out of
+// int's range is undefined).
+inline bool Integer(const Json* j, int lo, int hi, int* out) {
+  double x = 0;
+  if (!Number(j, &x) || x != std::floor(x) || x < lo || x > hi) return false;
+  *out = static_cast<int>(x);
   return true;
 }
 
@@ -298,10 +313,10 @@ inline bool ParsePolicy(const std::string& text, Policy* out, std::string* error
   if (!format || format->kind != Json::kString || format->text != "cascade-policy") {
     return fail("not a cascade policy file (\"format\" is not \"cascade-policy\")");
   }
-  double version = 0;
-  if (!detail::Number(root.Find("version"), &version)) return fail("missing \"version\"");
-  if (static_cast<int>(version) != kPolicyFormatVersion) {
-    return fail("unsupported policy version " + std::to_string(static_cast<int>(version)) + " (this reader knows " +
+  int version = 0;
+  if (!detail::Integer(root.Find("version"), 0, 1 << 20, &version)) return fail("missing or bad \"version\"");
+  if (version != kPolicyFormatVersion) {
+    return fail("unsupported policy version " + std::to_string(version) + " (this reader knows " +
                 std::to_string(kPolicyFormatVersion) + ")");
   }
   Policy p;
@@ -324,28 +339,27 @@ inline bool ParsePolicy(const std::string& text, Policy* out, std::string* error
   for (const Json& o : outputs->items) {
     OutputSpec spec;
     const Json* joint = o.Find("joint");
-    double coefficient = 0;
-    if (!joint || joint->kind != Json::kString || !detail::Number(o.Find("coefficient"), &coefficient) ||
+    const std::string where = "output " + std::to_string(p.outputs.size());
+    if (!joint || joint->kind != Json::kString || !detail::Integer(o.Find("coefficient"), 0, 5, &spec.coefficient) ||
         !detail::Number(o.Find("lo"), &spec.lo) || !detail::Number(o.Find("hi"), &spec.hi)) {
-      return fail("output " + std::to_string(p.outputs.size()) + " needs joint, coefficient, lo and hi");
+      return fail(where + " needs joint, coefficient (0..5), lo and hi (finite numbers)");
     }
+    if (!(spec.lo < spec.hi)) return fail(where + ": lo must be below hi");
     spec.joint = joint->text;
-    spec.coefficient = static_cast<int>(coefficient);
     p.outputs.push_back(spec);
   }
   const Json* layers = root.Find("layers");
   if (!layers || layers->kind != Json::kArray || layers->items.empty()) return fail("missing \"layers\"");
   for (const Json& l : layers->items) {
     Layer layer;
-    double inputs = 0, outputs_n = 0;
     const Json* activation = l.Find("activation");
     const std::string where = "layer " + std::to_string(p.layers.size());
-    if (!detail::Number(l.Find("inputs"), &inputs) || !detail::Number(l.Find("outputs"), &outputs_n) || !activation ||
+    if (!detail::Integer(l.Find("inputs"), 1, kMaxLayerWidth, &layer.inputs) ||
+        !detail::Integer(l.Find("outputs"), 1, kMaxLayerWidth, &layer.outputs) || !activation ||
         activation->kind != Json::kString) {
-      return fail(where + " needs inputs, outputs and activation");
+      return fail(where + " needs inputs and outputs (whole numbers 1.." + std::to_string(kMaxLayerWidth) +
+                  ") and activation");
     }
-    layer.inputs = static_cast<int>(inputs);
-    layer.outputs = static_cast<int>(outputs_n);
     if (activation->text != "relu" && activation->text != "sigmoid") return fail(where + ": unknown activation");
     layer.relu = activation->text == "relu";
     if (!detail::Numbers(l.Find("weights"), &layer.weights) || !detail::Numbers(l.Find("biases"), &layer.biases)) {

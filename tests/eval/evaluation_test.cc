@@ -261,7 +261,9 @@ TEST(EvaluationTest, AFallEndsTheRunAtTheFall) {
 // A push that blows the simulation up: MuJoCo resets the state (time too), and the run must
 // end there, reported as unstable, with the time and place of the last sound state.
 TEST(EvaluationTest, ADivergedSimulationEndsTheRunAndSaysSo) {
-  const Scenario scenario = Parse("duration = 3\n[[push]]\nstart = 1.0\nduration = 0.1\nforce = [1e12, 0, 0]\n");
+  // A file may not ask for it (push forces are bounded), so the struct is edited after parsing.
+  Scenario scenario = Parse("duration = 3\n[[push]]\nstart = 1.0\nduration = 0.1\nforce = [1, 0, 0]\n");
+  scenario.pushes[0].force[0] = 1e12;
   const EvalResult r = Evaluate(scenario);
   const Summary& s = r.summary;
   ASSERT_TRUE(s.fell);
@@ -357,6 +359,9 @@ TEST(EvaluationTest, PushActsOnTheNamedBody) {
   std::string error;
   EXPECT_FALSE(RunScenario(Cassie(), StepInPlace(), scenario, {}, &ignored, &error));
   EXPECT_EQ(error, "test.toml: push[0].body: robot cassie has no body 'no_such_body'");
+  scenario.pushes[0].body = "world";  // MuJoCo's body 0: pushing it would move nothing.
+  EXPECT_FALSE(RunScenario(Cassie(), StepInPlace(), scenario, {}, &ignored, &error));
+  EXPECT_EQ(error, "test.toml: push[0].body: 'world' is not part of robot cassie (a push acts on one of its bodies)");
 }
 
 // Rays cast down at the terrain geom only (group 0; the robots' geoms are in groups 1, 3).

@@ -34,6 +34,12 @@ TEST(LoadXmlStringTest, MalformedXmlFailsNamingTheFile) {
   EXPECT_EQ(r.error.find('\n'), std::string::npos) << "not one line: " << r.error;
 }
 
+TEST(LoadXmlStringTest, EmptyFileFailsNamingTheFile) {
+  LoadResult r = LoadXmlString("", "/some/dir/robot.xml");
+  EXPECT_EQ(r.model, nullptr);
+  EXPECT_EQ(r.error, "/some/dir/robot.xml: the model file is empty (expected MJCF XML)");
+}
+
 TEST(LoadXmlStringTest, CompilerErrorFailsNamingTheFile) {
   // A joint on a massless body does not compile.
   LoadResult r = LoadXmlString(

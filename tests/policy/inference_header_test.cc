@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "cascade/control/motion_policy.h"
+#include "support/policies.h"
 #include "support/robots.h"
+#include "support/test_support.h"
 
 namespace cascade::policy {
 namespace {
@@ -128,6 +130,52 @@ TEST(InferenceHeaderTest, ParsePolicyReportsProblems) {
   EXPECT_NE(error.find("trailing"), std::string::npos) << error;
   EXPECT_FALSE(ParsePolicy("{\"format\": \"cascade-policy\", \"version\": 7}", &p, &error));
   EXPECT_NE(error.find("version 7"), std::string::npos) << error;
+}
+
+// Hostile edits of a real policy file: each one is refused with its reason, none crashes
+// or is read as something else.
+TEST(InferenceHeaderTest, ParsePolicyRefusesHostileEdits) {
+  const std::string text = test::ReadText(test::PoliciesDir() + "/rabbit.json");
+  Policy p;
+  std::string error;
+  ASSERT_TRUE(ParsePolicy(text, &p, &error)) << error;
+  const nlohmann::json good = nlohmann::json::parse(text);
+  const auto refused = [&](nlohmann::json j, const std::string& expected) {
+    Policy q;
+    std::string why;
+    EXPECT_FALSE(ParsePolicy(j.dump(), &q, &why)) << "accepted: " << expected;
+    EXPECT_NE(why.find(expected), std::string::npos) << why;
+  };
+  nlohmann::json j = good;
+  std::swap(j["outputs"][0]["lo"], j["outputs"][0]["hi"]);
+  refused(j, "output 0: lo must be below hi");
+  j = good;
+  j["outputs"][1]["coefficient"] = 2147483653.0;
+  refused(j, "output 1 needs joint, coefficient (0..5)");
+  j = good;
+  j["outputs"][1]["coefficient"] = 1.5;
+  refused(j, "output 1 needs joint, coefficient (0..5)");
+  j = good;
+  j["layers"][0]["outputs"] = 2147483653.0;
+  refused(j, "layer 0 needs inputs and outputs (whole numbers 1..4096)");
+  j = good;
+  j["layers"][0]["inputs"] = -3;
+  refused(j, "layer 0 needs inputs and outputs");
+  j = good;
+  j["version"] = 1e300;
+  refused(j, "bad \"version\"");
+  // Out of double's range in the text: strtod gives infinity, which no field may hold.
+  j = good;
+  j["step_duration"] = 0.4242424242;
+  std::string huge = j.dump();
+  huge.replace(huge.find("0.4242424242"), 12, "1e999");
+  EXPECT_FALSE(ParsePolicy(huge, &p, &error));
+  EXPECT_NE(error.find("step_duration"), std::string::npos) << error;
+  // A key given twice: the JSON is ambiguous, so it is refused rather than read either way.
+  std::string twice = text;
+  twice.insert(twice.rfind('}'), ", \"version\": 1");
+  EXPECT_FALSE(ParsePolicy(twice, &p, &error));
+  EXPECT_NE(error.find("duplicate key \"version\""), std::string::npos) << error;
 }
 
 }  // namespace

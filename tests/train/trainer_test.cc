@@ -222,9 +222,15 @@ TEST(TrainConfigTest, RejectsValuesOfTheWrongType) {
   EXPECT_FALSE(ParseConfig("updates = \"many\"\n", "run.toml", &c, &error));
   EXPECT_EQ(error, "run.toml: updates: expected an integer");
   EXPECT_FALSE(ParseConfig("updates = 2.5\n", "run.toml", &c, &error));
-  EXPECT_EQ(error, "run.toml: updates: expected an integer");
+  EXPECT_EQ(error, "run.toml: updates: expected an integer (got the floating-point number 2.5; write whole numbers "
+                   "without a decimal point or exponent)");
+  EXPECT_FALSE(ParseConfig("[episode]\nsteps = 1e12\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: episode.steps: expected an integer (got the floating-point number 1e+12; write whole "
+                   "numbers without a decimal point or exponent)");
+  EXPECT_FALSE(ParseConfig("updates = 30000000000\n", "run.toml", &c, &error));
+  EXPECT_EQ(error, "run.toml: updates: expected an integer within +-2147483647 (got 30000000000)");
   EXPECT_FALSE(ParseConfig("seed = -1\n", "run.toml", &c, &error));
-  EXPECT_EQ(error, "run.toml: seed: expected an integer >= 0");
+  EXPECT_EQ(error, "run.toml: seed: expected an integer >= 0 (got -1)");
   EXPECT_FALSE(ParseConfig("[es]\noptimizer = \"rmsprop\"\n", "run.toml", &c, &error));
   EXPECT_EQ(error, "run.toml: es.optimizer: expected \"adam\" or \"sgd\"");
   EXPECT_FALSE(ParseConfig("[episode]\nrandomize = 1\n", "run.toml", &c, &error));

@@ -186,6 +186,12 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
                            name);
       return false;
     }
+    const mjModel* m = world->model();
+    if (body == 0 || m->body_rootid[body] != m->body_rootid[world->index().base_body]) {
+      *error = fmt::format("{}: push[{}].body: '{}' is not part of robot {} (a push acts on one of its bodies)",
+                           scenario.source, i, name, robot.description.name);
+      return false;
+    }
     push_bodies.push_back(body);
     if (name.empty()) r.scenario.pushes[i].body = robot.description.base_body;
   }

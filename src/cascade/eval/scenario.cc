@@ -16,6 +16,7 @@ namespace {
 
 constexpr double kMaxDuration = 3600;   // s: longer is a typo, not an evaluation.
 constexpr int kMaxDelay = 1000;         // Simulation steps (0.5 s at 2 kHz).
+constexpr double kMaxPushForce = 1e5;  // N: a hundred times any push of the paper.
 constexpr double kMaxHalfSize = 50;     // m: a rough height field of 2500 x 2500 samples.
 
 // The shared field reader, plus the scenario's two enumerations.
@@ -149,7 +150,9 @@ bool Validate(const Reader& r, const Scenario& s, std::string* problem) {
       }
     }
     for (double f : push.force) {
-      if (!std::isfinite(f)) return Bad(problem, p + "force", "must be finite");
+      if (!(std::abs(f) <= kMaxPushForce)) {
+        return Bad(problem, p + "force", fmt::format("each component must be within +-{:g} N (got {})", kMaxPushForce, f));
+      }
     }
   }
   const sim::TerrainSpec& t = s.terrain;

@@ -13,6 +13,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -42,20 +43,31 @@ class TomlFieldReader {
     }, "a number");
   }
   void operator()(const std::string& key, int& out) {
+    std::string expected = "an integer";
     Read(key, [&](const toml::node& n) {
       const std::optional<int64_t> i = n.value_exact<int64_t>();
-      if (!i || *i < std::numeric_limits<int>::min() || *i > std::numeric_limits<int>::max()) return false;
+      if (!i) {
+        expected += NotAnInteger(n);
+        return false;
+      }
+      if (*i < std::numeric_limits<int>::min() || *i > std::numeric_limits<int>::max()) {
+        expected += " within +-" + std::to_string(std::numeric_limits<int>::max()) + " (got " + std::to_string(*i) + ")";
+        return false;
+      }
       out = static_cast<int>(*i);
       return true;
-    }, "an integer");
+    }, expected);
   }
   void operator()(const std::string& key, uint64_t& out) {
+    std::string expected = "an integer >= 0";
     Read(key, [&](const toml::node& n) {
       const std::optional<int64_t> i = n.value_exact<int64_t>();
+      if (!i) expected += NotAnInteger(n);
+      if (i && *i < 0) expected += " (got " + std::to_string(*i) + ")";
       if (!i || *i < 0) return false;
       out = static_cast<uint64_t>(*i);
       return true;
-    }, "an integer >= 0");
+    }, expected);
   }
   void operator()(const std::string& key, bool& out) {
     Read(key, [&](const toml::node& n) {
@@ -149,6 +161,15 @@ class TomlFieldReader {
   const std::string& error() const { return error_; }
 
  protected:
+  // Why a number was not taken as an integer: TOML reads 1e12 and 3.0 as floats.
+  static std::string NotAnInteger(const toml::node& n) {
+    const std::optional<double> x = n.value_exact<double>();
+    if (!x) return "";
+    std::ostringstream text;
+    text << *x;
+    return " (got the floating-point number " + text.str() +
+           "; write whole numbers without a decimal point or exponent)";
+  }
   /// Reads `key` when present: `parse` converts the node and returns false on a bad value.
   template <class F>
   void Read(const std::string& key, F parse, const std::string& expected) {

@@ -29,6 +29,7 @@ std::string FirstLine(const char* text) {
 }  // namespace
 
 LoadResult LoadXmlString(const std::string& xml, const std::string& name) {
+  if (xml.empty()) return {nullptr, name + ": the model file is empty (expected MJCF XML)"};
   std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());
   const char* kVirtualName = "cascade_scene.xml";
