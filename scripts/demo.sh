@@ -8,5 +8,5 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh" "$root/build"
 cascade="$root/build/apps/cascade/cascade"
 mkdir -p "$root/out"
-"$cascade" report --policy "$root/policies/cassie.json" --out "$root/out/report" "$@"
+"$cascade" report --policy "$root/policies/cassie.json" --out "$root/out/report" --force "$@"
 echo "demo: open out/report/report.html (numbers in out/report/report.json, video out/report/walk.mp4)"

@@ -86,6 +86,15 @@ class PartialFile {
   std::FILE* file_ = nullptr;
 };
 
+/// Creates the output folder `out` of eval or report. An earlier run's output in it (its
+/// `marker` file, e.g. summary.json) is replaced only with `force`; other files are left
+/// alone. One-line error naming the folder and the way out.
+bool PrepareOutputFolder(const std::string& out, const char* marker, bool force, std::string* error);
+
+/// Removes `path` if an earlier run left it there (an output this run does not write, such
+/// as a video recorded before, would otherwise pass for this run's); says so on stderr.
+void RemoveStaleOutput(const std::string& path);
+
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);
 

@@ -25,6 +25,7 @@ struct EvalArgs {
   std::string out;
   std::string show;
   bool video = false;
+  bool force = false;
   bool list = false;
 };
 
@@ -78,9 +79,10 @@ void RegisterEval(CLI::App& app, int* exit_code) {
   cmd->add_option("--policy", a->policy, "Policy file (JSON)");
   cmd->add_option("--scenario", a->scenario,
                   "Built-in scenario name (see --list) or scenario file (TOML; see scenarios/README.md)");
-  cmd->add_option("--out", a->out, "Folder to write the evaluation into (created; files in it are replaced)");
+  cmd->add_option("--out", a->out, "Folder to write the evaluation into (created; an earlier one there only with --force)");
   cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
   cmd->add_flag("--video", a->video, "Also record OUT/video.mp4 (offscreen; no display needed)");
+  cmd->add_flag("--force", a->force, "Replace an earlier evaluation in --out (its summary.json, CSVs, plots, video)");
   cmd->add_flag("--list", a->list, "List the built-in scenarios and exit");
   cmd->add_option("--show", a->show, "Print a built-in scenario's TOML (a template for your own) and exit");
   cmd->footer(
@@ -126,10 +128,8 @@ void RegisterEval(CLI::App& app, int* exit_code) {
       PrintError(error);
       return;
     }
-    std::error_code ec;
-    std::filesystem::create_directories(a->out, ec);
-    if (ec) {
-      PrintError(a->out + ": cannot create the folder (" + ec.message() + ")");
+    if (!PrepareOutputFolder(a->out, eval::kSummaryFile, a->force, &error)) {
+      PrintError(error);
       return;
     }
     std::unique_ptr<VideoObserver> video;
@@ -156,6 +156,7 @@ void RegisterEval(CLI::App& app, int* exit_code) {
     const bool plotted = eval::WritePlots(result, a->out, &error);
     if (!plotted) fmt::print(stderr, "cascade: warning: plots not drawn: {}\n", error);
     if (video && !FinishVideo(video->video())) return;
+    if (!video) RemoveStaleOutput(a->out + "/video.mp4");
 
     const eval::Summary& s = result.summary;
     fmt::print("scenario {} ({}), robot {}, {} s\n", s.scenario, s.scenario_source, s.robot, s.duration_s);

@@ -32,6 +32,7 @@ struct ReportArgs {
   double vx = 0.3;
   bool quick = false;
   bool no_video = false;
+  bool force = false;
   std::vector<std::string> grid_vx, grid_vy;  // As typed; empty: the robot's default grid.
   double grid_seconds = 0;                     // Used when given.
   double grid_tolerance = 0;                   // Used when given.
@@ -173,7 +174,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
                                            "HTML report (plots, tables, video) plus report.json");
   auto a = std::make_shared<ReportArgs>();
   cmd->add_option("--policy", a->policy, "Policy file (JSON)");
-  cmd->add_option("--out", a->out, "Folder to write the report into (created; files in it are replaced)");
+  cmd->add_option("--out", a->out, "Folder to write the report into (created; an earlier report there only with --force)");
   cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
   cmd->add_option("--threads", a->threads, "Simulation threads (default: one per hardware thread); results do not "
                                            "depend on it")->check(CLI::Range(0, 256));
@@ -197,6 +198,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
   cmd->add_flag("--quick", a->quick, "Shrunk sweeps and short runs (3 forces, slopes 0/5/10 deg, 2 rough terrains, "
                                      "a 2 x 2 command grid, 3-12 s runs; for tests and CI)");
   cmd->add_flag("--no-video", a->no_video, "Do not record walk.mp4 (no display or xvfb-run needed)");
+  cmd->add_flag("--force", a->force, "Replace an earlier report in --out");
   cmd->footer(
       "Writes into OUT: report.html (self-contained: PNG plots and the walk video embedded), report.json (every "
       "number), walk.mp4, and one folder per experiment with its CSVs, gnuplot scripts and PNGs: speed_tracking/ "
@@ -242,10 +244,8 @@ void RegisterReport(CLI::App& app, int* exit_code) {
       PrintError(error);
       return;
     }
-    std::error_code ec;
-    std::filesystem::create_directories(a->out, ec);
-    if (ec || !std::filesystem::is_directory(a->out, ec)) {
-      PrintError(a->out + ": cannot create the folder" + (ec ? " (" + ec.message() + ")" : std::string()));
+    if (!PrepareOutputFolder(a->out, eval::kReportHtml, a->force, &error)) {
+      PrintError(error);
       return;
     }
 
@@ -300,6 +300,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     } else {
       extras.video_note = "not recorded (--no-video)";
     }
+    if (extras.video_path.empty()) RemoveStaleOutput(video_path);
     fmt::print(stderr, "writing {}/{} and the suite folders...\n", a->out, eval::kReportHtml);
     std::vector<std::string> warnings;
     if (!eval::WriteReport(results, a->out, extras, &warnings, &error)) {
@@ -311,6 +312,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
 
     PrintHeadlines(results);
     const std::string html = a->out + "/" + eval::kReportHtml;
+    std::error_code ec;
     const auto bytes = std::filesystem::file_size(html, ec);
     fmt::print("report           {} ({:.1f} MB), {}/{}{} ({} wall)\n", html, static_cast<double>(ec ? 0 : bytes) / 1e6,
                a->out, eval::kReportJson, extras.video_path.empty() ? "" : ", " + extras.video_path, Duration(wall));

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 
 #include "cascade/control/balance.h"
@@ -22,6 +23,33 @@
 #include "commands.h"
 
 namespace cascade::app {
+
+bool PrepareOutputFolder(const std::string& out, const char* marker, bool force, std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path earlier = fs::path(out) / marker;
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec)) {
+    *error = out + ": exists and is not a folder";
+    return false;
+  }
+  if (!force && fs::exists(earlier, ec)) {
+    *error = out + ": holds an earlier run's output (" + marker + "): pass --force to replace it, or choose another --out";
+    return false;
+  }
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out, ec)) {
+    *error = out + ": cannot create the folder" + (ec ? " (" + ec.message() + ")" : std::string());
+    return false;
+  }
+  return true;
+}
+
+void RemoveStaleOutput(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec) && std::filesystem::remove(path, ec)) {
+    fmt::print(stderr, "cascade: removed {}: an earlier run's, not this one's\n", path);
+  }
+}
 
 void PrintError(const std::string& message) { fmt::print(stderr, "cascade: error: {}\n", message); }
 

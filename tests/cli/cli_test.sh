@@ -228,6 +228,21 @@ case "$case_name" in
     grep -q '"fell": false' "$scratch/out/summary.json" || fail "summary.json: fell is not false"
     grep -q '"robot": "cassie"' "$scratch/out/summary.json" || fail "summary.json: robot is not cassie"
     grep -q '"pushes": 1' "$scratch/out/summary.json" || fail "summary.json: pushes is not 1"
+    # An earlier evaluation is replaced only with --force; a video it left is removed.
+    printf 'not this run'"'"'s video' >"$scratch/out/video.mp4"
+    cp "$scratch/out/summary.json" "$scratch/summary_before.json"
+    run eval --policy "$policies/cassie_step_in_place.json" --scenario "$scratch/short.toml" --out "$scratch/out"
+    expect_code 1
+    expect_output "^cascade: error: $scratch/out: holds an earlier run's output \\(summary.json\\): pass --force"
+    cmp -s "$scratch/out/summary.json" "$scratch/summary_before.json" || fail "the refused eval changed summary.json"
+    [ -e "$scratch/out/video.mp4" ] || fail "the refused eval removed video.mp4"
+    run eval --policy "$policies/cassie_step_in_place.json" --scenario "$scratch/short.toml" --out "$scratch/out" --force
+    expect_code 0
+    [ ! -e "$scratch/out/video.mp4" ] || fail "the earlier run's video.mp4 is still there"
+    expect_output "removed $scratch/out/video.mp4: an earlier run.s, not this one.s"
+    run eval --policy "$policies/cassie_step_in_place.json" --scenario "$scratch/short.toml" --out "$scratch/short.toml"
+    expect_code 1
+    expect_output "short.toml: exists and is not a folder"
     ;;
   report_help)
     run report --help
