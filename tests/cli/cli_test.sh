@@ -157,6 +157,15 @@ case "$case_name" in
     expect_code 1
     [ "$(cat "$scratch/keep.csv")" = old ] || fail "stand changed the old CSV"
     [ ! -e "$scratch/keep.csv.part" ] || fail "stand left a .part behind"
+    # An evaluation cut short by the disk names the file and leaves no summary.json (the
+    # mark of a whole evaluation) and no temporary file.
+    (ulimit -f 20; "$cascade" eval --policy "$policies/cassie_step_in_place.json" --scenario step_in_place \
+      --out "$scratch/ev") >"$out" 2>&1
+    code=$?
+    expect_code 1
+    expect_output "^cascade: error: $scratch/ev/timeseries.csv: write failed \\(File too large\\)"
+    [ ! -e "$scratch/ev/summary.json" ] || fail "summary.json written for a cut-short evaluation"
+    [ -z "$(find "$scratch/ev" -name '*.tmp.*' -o -name '*.part')" ] || fail "temporary files left in $scratch/ev"
     ;;
   typo_suggests)
     run trian --robot rabbit

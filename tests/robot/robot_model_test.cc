@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "cascade/mj/handles.h"
 #include "cascade/sim/simulation.h"
 #include "support/robots.h"
 #include "support/stand.h"
+#include "support/test_support.h"
 
 namespace cascade::robot {
 namespace {
@@ -135,6 +137,34 @@ TEST(LoadRobotTest, FindsRobotsByNameFolderOrToml) {
     EXPECT_EQ(a->model_xml, by_folder.model_xml);
     EXPECT_NE(a->model_path.find("robot.xml"), std::string::npos);
   }
+}
+
+// A robot found by name must carry its folder's name: a copied robot.toml that kept
+// "cassie" would let Cassie's policies drive another robot.
+TEST(LoadRobotTest, ARobotFoundByNameMustCarryItsFoldersName) {
+  test::TempDir models;
+  std::filesystem::create_directories(models / "mybot");
+  std::filesystem::copy_file(test::RobotDir("rabbit") + "/robot.xml", models / "mybot/robot.xml");
+  std::string toml = test::ReadText(test::RobotDir("rabbit") + "/robot.toml");
+  toml.replace(toml.find("name = \"rabbit\""), 15, "name = \"cassie\"");
+  test::WriteText(models / "mybot/robot.toml", toml);
+  const char* saved = std::getenv("CASCADE_MODELS");
+  const std::string saved_value = saved ? saved : "";
+  setenv("CASCADE_MODELS", models.path().c_str(), 1);
+  RobotAsset asset;
+  std::string error;
+  EXPECT_FALSE(LoadRobot("mybot", &asset, &error));
+  if (saved) {
+    setenv("CASCADE_MODELS", saved_value.c_str(), 1);
+  } else {
+    unsetenv("CASCADE_MODELS");
+  }
+  EXPECT_EQ(error, (models / "mybot/robot.toml") +
+                       ": robot.name is 'cassie', but this folder is robot 'mybot' (a robot found by name must carry "
+                       "its folder's name)");
+  // Given as a folder, the name is the file's own business.
+  EXPECT_TRUE(LoadRobot(models / "mybot", &asset, &error)) << error;
+  EXPECT_EQ(asset.description.name, "cassie");
 }
 
 TEST(RobotIndexTest, DigitLocksItsArmJoints) {

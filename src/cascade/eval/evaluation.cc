@@ -404,9 +404,11 @@ bool WriteEvaluation(const EvalResult& result, const std::string& folder, std::s
     return false;
   }
   const std::string dir = folder + "/";
-  return io::WriteFileAtomically(dir + kSummaryFile, SummaryJson(result).dump(2) + "\n", error) &&
-         io::WriteFileAtomically(dir + kTimeseriesFile, TimeseriesCsv(result), error) &&
-         io::WriteFileAtomically(dir + kStepsFile, StepsCsv(result), error);
+  // summary.json last: a folder holding it holds the whole evaluation (a full disk on the
+  // way leaves the earlier summary, if any, and says which file failed).
+  return io::WriteFileAtomically(dir + kTimeseriesFile, TimeseriesCsv(result), error) &&
+         io::WriteFileAtomically(dir + kStepsFile, StepsCsv(result), error) &&
+         io::WriteFileAtomically(dir + kSummaryFile, SummaryJson(result).dump(2) + "\n", error);
 }
 
 bool WritePlots(const EvalResult& result, const std::string& folder, std::string* error) {

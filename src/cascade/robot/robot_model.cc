@@ -396,6 +396,7 @@ std::vector<std::string> ModelSearchPath() {
 bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* error) {
   fs::path toml_path;
   std::error_code ec;
+  bool by_name = false;
   if (fs::is_directory(name_or_path, ec)) {
     toml_path = fs::path(name_or_path) / "robot.toml";
   } else if (fs::is_regular_file(name_or_path, ec)) {
@@ -405,6 +406,7 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
     for (const std::string& dir : ModelSearchPath()) {
       if (fs::is_regular_file(fs::path(dir) / name_or_path / "robot.toml", ec)) {
         toml_path = fs::path(dir) / name_or_path / "robot.toml";
+        by_name = true;
         break;
       }
       for (const auto& entry : fs::directory_iterator(dir, ec)) {
@@ -429,6 +431,13 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
   RobotAsset asset;
   asset.description_path = toml_path.string();
   if (!ReadDescription(asset.description_path, &asset.description, error)) return false;
+  if (by_name && asset.description.name != name_or_path) {
+    // A policy names its robot: a copied robot.toml that kept another robot's name would
+    // let that robot's policies run on this one.
+    *error = asset.description_path + ": robot.name is '" + asset.description.name + "', but this folder is robot '" +
+             name_or_path + "' (a robot found by name must carry its folder's name)";
+    return false;
+  }
   asset.model_path = (toml_path.parent_path() / asset.description.model_file).string();
   std::ifstream in(asset.model_path, std::ios::binary);
   if (!in) {
