@@ -75,6 +75,15 @@ add_test(NAME cli.report_quick COMMAND bash ${cli_script} $<TARGET_FILE:cascade>
 set_tests_properties(cli.report_quick PROPERTIES LABELS cli TIMEOUT 180
                      ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 
+# Robustness (tests/robustness/): hostile files generated for every file argument, and a
+# training run killed (SIGKILL) at named crash points, then resumed to the same bits.
+add_test(NAME robustness.hostile_inputs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness/hostile_inputs.sh $<TARGET_FILE:cascade> ${PROJECT_SOURCE_DIR})
+add_test(NAME robustness.kill_and_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robustness/kill_and_resume.sh $<TARGET_FILE:cascade>)
+set_tests_properties(robustness.hostile_inputs robustness.kill_and_resume PROPERTIES LABELS robustness TIMEOUT 300
+                     ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
+
 # The shipped, trained policies walk (a short real simulation each).
 cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_control)
 

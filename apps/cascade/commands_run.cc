@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -326,6 +327,12 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
       return;
     }
     toml::table t;
+    std::error_code ec;
+    if (std::filesystem::is_directory(*coefficients, ec)) {
+      PrintError(*coefficients + ": is a directory, not a coefficients file");
+      *exit_code = kError;
+      return;
+    }
     try {
       t = toml::parse_file(*coefficients);
     } catch (const toml::parse_error& e) {

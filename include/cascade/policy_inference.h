@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -392,6 +393,11 @@ inline bool ParsePolicy(const std::string& text, Policy* out, std::string* error
 
 /// Reads and parses a policy file; errors name the file.
 inline bool LoadPolicyFile(const std::string& path, Policy* out, std::string* error) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    *error = path + ": is a directory, not a policy file";
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = path + ": cannot open policy file";

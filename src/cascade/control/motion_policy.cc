@@ -105,8 +105,8 @@ bool MakeFixedPolicy(const robot::RobotDescription& d, const std::vector<double>
     const policy::OutputSpec& spec = p.outputs[o];
     const double u = (coefficients[o] - spec.lo) / (spec.hi - spec.lo);
     if (!(u > 0 && u < 1)) {
-      *error = spec.joint + " coefficient " + std::to_string(spec.coefficient) + " = " + std::to_string(coefficients[o]) +
-               " lies outside its range (" + std::to_string(spec.lo) + ", " + std::to_string(spec.hi) + ")";
+      *error = fmt::format("{} coefficient {} = {:g} lies outside its range ({:g}, {:g})", spec.joint, spec.coefficient,
+                           coefficients[o], spec.lo, spec.hi);
       return false;
     }
     last.biases[o] = std::log(u / (1 - u));  // sigmoid^-1

@@ -165,8 +165,9 @@ bool LoadPool(const std::string& path, StatePool* pool, std::string* error) {
       *error = path + ": not a cascade pool file (format is not \"cascade-pool\")";
       return false;
     }
-    if (j.at("version").get<int>() != kPoolVersion) {
-      *error = path + ": unsupported pool version " + std::to_string(j.at("version").get<int>());
+    const nlohmann::json& version = j.at("version");
+    if (!version.is_number_integer() || version.get<int64_t>() != kPoolVersion) {
+      *error = path + ": unsupported pool version " + version.dump();
       return false;
     }
     StatePool p;

@@ -4,7 +4,10 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -42,6 +45,36 @@ bool CheckOutputFile(const std::string& path, const std::vector<std::string>& in
   return true;
 }
 
+namespace {
+
+struct CrashPlan {
+  std::string point;  // Empty: no crash planned.
+  long count = 1;
+};
+
+const CrashPlan& PlannedCrash() {
+  static const CrashPlan plan = [] {
+    CrashPlan p;
+    const char* env = std::getenv("CASCADE_CRASH_AT");
+    if (env == nullptr || *env == '\0') return p;
+    std::string text(env);
+    const size_t colon = text.find(':');
+    p.point = text.substr(0, colon);
+    if (colon != std::string::npos) p.count = std::max(1L, std::strtol(text.c_str() + colon + 1, nullptr, 10));
+    return p;
+  }();
+  return plan;
+}
+
+}  // namespace
+
+void CrashPoint(const char* point) {
+  const CrashPlan& plan = PlannedCrash();
+  if (plan.point.empty() || plan.point != point) return;
+  static std::atomic<long> passes{0};
+  if (++passes == plan.count) ::kill(::getpid(), SIGKILL);
+}
+
 bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -49,9 +82,17 @@ bool WriteFileAtomically(const std::string& path, const std::string& content, st
     *error = path + ": cannot write (" + std::strerror(errno) + ")";
     return false;
   }
+  // Written in two halves, with a crash point between them (a torn temporary file).
+  const size_t half = content.size() / 2;
   size_t written = 0;
+  bool halfway = false;
   while (written < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (!halfway && written >= half) {
+      halfway = true;
+      CrashPoint("atomic-write-half");
+    }
+    const size_t chunk = halfway ? content.size() - written : half - written;
+    const ssize_t n = ::write(fd, content.data() + written, chunk);
     if (n < 0) {
       if (errno == EINTR) continue;
       *error = path + ": write failed (" + std::strerror(errno) + ")";
@@ -66,6 +107,7 @@ bool WriteFileAtomically(const std::string& path, const std::string& content, st
     ::unlink(tmp.c_str());
     return false;
   }
+  CrashPoint("atomic-write");  // Whole temporary file, not yet renamed.
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     *error = path + ": cannot replace (" + std::strerror(errno) + ")";
     ::unlink(tmp.c_str());

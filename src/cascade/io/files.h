@@ -21,6 +21,12 @@ bool CheckOutputFile(const std::string& path, const std::vector<std::string>& in
 /// Reads a whole file. One-line error naming the file on failure.
 bool ReadFile(const std::string& path, std::string* content, std::string* error);
 
+/// A fault-injection hook for the robustness tests (tests/robustness/): when the
+/// environment variable CASCADE_CRASH_AT is "<point>" or "<point>:<n>", the n-th pass (the
+/// first by default) through CrashPoint(point) kills the process with SIGKILL, as kill -9
+/// or a power cut would at that moment. Unset, it costs one comparison.
+void CrashPoint(const char* point);
+
 /// An exclusive advisory lock (flock) on a file, held for the object's life and released
 /// by the kernel when the process dies, however it dies. The file holds the holder's PID.
 class FileLock {

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -51,6 +52,8 @@ LoadResult LoadXmlString(const std::string& xml, const std::string& name) {
 }
 
 LoadResult LoadXmlFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return {nullptr, path + ": is a directory, not a model file"};
   std::ifstream in(path, std::ios::binary);
   if (!in) return {nullptr, path + ": cannot open model file"};
   std::ostringstream text;

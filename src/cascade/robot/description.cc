@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 
 #include <fstream>
+#include <filesystem>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -212,6 +213,11 @@ bool ParseDescription(const std::string& text, const std::string& name, RobotDes
 }
 
 bool ReadDescription(const std::string& path, RobotDescription* out, std::string* error) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    *error = path + ": is a directory, not a robot description";
+    return false;
+  }
   std::ifstream in(path);
   if (!in) {
     *error = path + ": cannot open robot description";

@@ -397,6 +397,10 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
   fs::path toml_path;
   std::error_code ec;
   bool by_name = false;
+  if (fs::is_directory(name_or_path, ec) && fs::path(name_or_path).extension() == ".toml") {
+    *error = name_or_path + ": is a directory, not a robot description";
+    return false;
+  }
   if (fs::is_directory(name_or_path, ec)) {
     toml_path = fs::path(name_or_path) / "robot.toml";
   } else if (fs::is_regular_file(name_or_path, ec)) {
@@ -439,6 +443,10 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
     return false;
   }
   asset.model_path = (toml_path.parent_path() / asset.description.model_file).string();
+  if (fs::is_directory(asset.model_path, ec)) {
+    *error = asset.model_path + ": is a directory, not a model file";
+    return false;
+  }
   std::ifstream in(asset.model_path, std::ios::binary);
   if (!in) {
     *error = asset.description_path + ": robot.model: cannot open '" + asset.model_path + "'";

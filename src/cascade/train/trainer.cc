@@ -11,6 +11,7 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -173,6 +174,30 @@ es::EsState EsStateFromJson(const nlohmann::json& e) {
   return s;
 }
 
+// A run killed while Create was writing its first files: no checkpoint, no progress row,
+// and nothing but the files a start writes. Nothing of value is in it; a new start into
+// the same --out reuses it.
+bool IsUnfinishedStart(const std::string& folder) {
+  std::error_code ec;
+  if (fs::exists(folder + "/" + kCheckpointFile, ec)) return false;
+  const std::set<std::string> start_files = {kConfigFile, kRobotFile,    kRobotModelFile, kProgressFile,
+                                             kPoolFile,   kInitGaitFile, kLogFile,        kLockFile};
+  bool any = false;
+  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+    const std::string name = e.path().filename().string();
+    const bool temporary = name.find(".tmp.") != std::string::npos;
+    if (!e.is_regular_file(ec) || (!temporary && start_files.count(name) == 0)) return false;
+    any = any || name != kLockFile;
+  }
+  std::string progress, ignored;
+  if (fs::exists(folder + "/" + kProgressFile, ec) &&
+      (!io::ReadFile(folder + "/" + kProgressFile, &progress, &ignored) ||
+       std::count(progress.begin(), progress.end(), '\n') > 1)) {
+    return false;
+  }
+  return any && !ec;
+}
+
 bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string* error) {
   std::error_code ec;
   *exists = fs::exists(folder, ec);
@@ -181,6 +206,7 @@ bool IsEmptyOrMissingFolder(const std::string& folder, bool* exists, std::string
     *error = folder + ": exists and is not a folder";
     return false;
   }
+  if (IsUnfinishedStart(folder)) return true;
   for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
     if (e.path().filename() == kLockFile) continue;  // Left by an earlier holder; harmless.
     *error = folder + ": folder exists and is not empty (continue it with `cascade train --resume " + folder +
@@ -363,6 +389,12 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
   if (!LockRunFolder(folder, &lock, error)) return nullptr;
   bool ignored_exists = false;
   if (!IsEmptyOrMissingFolder(folder, &ignored_exists, error)) return nullptr;
+  const bool reused = existed && IsUnfinishedStart(folder);
+  if (reused) {
+    for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+      if (e.path().filename() != kLockFile) fs::remove(e.path(), ec);
+    }
+  }
   // A failed start leaves nothing behind, so the same --out can be used again.
   auto fail = [&]() -> std::unique_ptr<Trainer> {
     std::error_code ignored;
@@ -395,7 +427,10 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
       return fail();
     }
   }
-  std::unique_ptr<Trainer> t = FinishStart(folder, c, std::move(lock), command_line, "started: ", error);
+  std::unique_ptr<Trainer> t = FinishStart(folder, c, std::move(lock), command_line,
+                                           reused ? "started again (an earlier start here was cut short): "
+                                                  : "started: ",
+                                           error);
   return t ? std::move(t) : fail();
 }
 
@@ -410,8 +445,9 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
   if (!world) return nullptr;
   control::StatePool pool;
   const auto pool_start = std::chrono::steady_clock::now();
-  if (!control::BuildPool(*world, c.pool, &pool, error) ||
-      !control::SavePool(pool, folder + "/" + kPoolFile, error)) {
+  if (!control::BuildPool(*world, c.pool, &pool, error)) return nullptr;
+  io::CrashPoint("pool-built");
+  if (!control::SavePool(pool, folder + "/" + kPoolFile, error)) {
     return nullptr;
   }
   const double pool_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - pool_start).count();
@@ -440,6 +476,12 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
   }
   io::FileLock lock;
   if (!LockRunFolder(folder, &lock, error)) return nullptr;
+  const std::string restart =
+      "; nothing was trained yet: run the same `cascade train` command with --out " + folder + " to start it again";
+  if (!fs::exists(config_path, ec) && IsUnfinishedStart(folder)) {
+    *error = folder + ": stopped before its start was written (no " + kConfigFile + ")" + restart;
+    return nullptr;
+  }
   TrainConfig c;
   if (!ReadConfigFile(config_path, &c, error)) return nullptr;
   bool rewrite_config = false;
@@ -464,8 +506,7 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
     // would have been.
     for (const char* file : {kRobotFile, kRobotModelFile, kProgressFile}) {
       if (!fs::exists(folder + "/" + file, ec)) {
-        *error = folder + ": stopped before its start was written (no " + file +
-                 "); remove the folder and start the run again";
+        *error = folder + ": stopped before its start was written (no " + file + ")" + restart;
         return nullptr;
       }
     }
@@ -843,6 +884,7 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
     AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false);
   }
   workers_->Run();
+  io::CrashPoint("rollouts-done");
   if (row->gait_search) {
     ScoreCandidates(first, config_.gait_search.episodes, true, row);
   } else {
@@ -890,6 +932,7 @@ bool Trainer::EmitRow(UpdateRow& row, const ProgressCallback& progress, std::str
       return false;
     }
   }
+  io::CrashPoint("progress-row");
   const bool evaluated = !std::isnan(row.eval_return);
   Log(fmt::format("{}update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {}, sigma {:.6g}, "
                   "learning rate {:.6g}, {} sim steps; training episodes: {}; {}{}",
