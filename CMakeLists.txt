@@ -12,6 +12,12 @@ endif()
 option(CASCADE_WERROR "Treat compiler warnings as errors" ON)
 option(CASCADE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CASCADE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(CASCADE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
+if(CASCADE_SANITIZE)
+  # Every target, third-party code compiled here included; UB stops the program.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_library(cascade_warnings INTERFACE)
 target_compile_options(cascade_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cascade needs (only the missing ones) and builds it.
 # Usage: scripts/setup.sh [build-dir]     (default: build)
+#        scripts/setup.sh --deps-only       (install the packages, build nothing)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-"$root/build"}
@@ -26,6 +27,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo apt-get update -q
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
+
+[ "$build" = "--deps-only" ] && exit 0
 
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCASCADE_WERROR=ON >/dev/null

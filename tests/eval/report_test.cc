@@ -10,7 +10,6 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -291,14 +290,21 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
 
   // Every file the page lists is there.
   const std::string files = html.substr(html.find("<h2 id=\"files\">"));
-  const std::regex item("<li><code>([a-z_]+/)</code>: ([^<]*)</li>");
+  // Items "<li><code>FOLDER/</code>: a, b, c</li>" (found by hand: GCC 12 warns falsely
+  // inside std::regex in a sanitizer build).
   int folders = 0;
-  for (auto it = std::sregex_iterator(files.begin(), files.end(), item); it != std::sregex_iterator(); ++it) {
+  const std::string open = "<li><code>", middle = "/</code>: ", close = "</li>";
+  for (size_t at = files.find(open); at != std::string::npos; at = files.find(open, at + 1)) {
+    const size_t code_end = files.find(middle, at);
+    const size_t item_end = files.find(close, at);
+    if (code_end == std::string::npos || item_end == std::string::npos || code_end > item_end) continue;
+    const std::string folder = files.substr(at + open.size(), code_end - at - open.size()) + "/";
+    if (folder.find_first_not_of("abcdefghijklmnopqrstuvwxyz_/") != std::string::npos) continue;
     ++folders;
-    std::stringstream names((*it)[2].str());
+    std::stringstream names(files.substr(code_end + middle.size(), item_end - code_end - middle.size()));
     for (std::string name; std::getline(names, name, ',');) {
       if (name.front() == ' ') name.erase(0, 1);
-      EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + (*it)[1].str() + name)) << (*it)[1].str() + name;
+      EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + folder + name)) << folder + name;
     }
   }
   EXPECT_EQ(folders, 7);

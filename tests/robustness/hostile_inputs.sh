@@ -106,20 +106,24 @@ for v in $structural $numeric; do
     --out "$scratch/fixed-$v.json"
 done
 
-# A run folder with one of its files replaced.
+# copy_with <good folder> <file> <hostile version> <new folder>: the folder with one file replaced.
+copy_with() {
+  rm -rf "$4"
+  cp -r "$1" "$4"
+  rm -rf "${4:?}/$2"
+  cp -r "$3" "$4/$2"
+}
+
+# A run folder with one of its files replaced. A progress.csv whose rows were replaced is
+# refused by its checksum, and a truncated one is short of the checkpoint's rows; -1 may
+# stay legal in robot.toml and config.toml.
 for file in checkpoint.json config.toml progress.csv pool.json robot.toml robot.xml; do
   variants "$keep/run/$file" "$scratch/run-$file"
   for v in $structural $numeric; do
-    run="$scratch/resume-$file-$v"
-    rm -rf "$run"
-    cp -r "$keep/run" "$run"
-    rm -rf "${run:?}/$file"
-    cp -r "$scratch/run-$file/$v" "$run/$file"
+    copy_with "$keep/run" "$file" "$scratch/run-$file/$v" "$scratch/resume-$file-$v"
     accept=0
-    # A progress.csv whose rows were replaced is refused by its checksum, and a truncated
-    # one is short of the checkpoint's rows; numbers in robot.toml or config.toml may stay legal.
     case "$file:$v" in robot.toml:negative | config.toml:negative) accept=1 ;; esac
-    check "train --resume with $v $file" "$accept" "$file" train --resume "$run" --updates 3
+    check "train --resume with $v $file" "$accept" "$file" train --resume "$scratch/resume-$file-$v" --updates 3
   done
 done
 
@@ -127,14 +131,10 @@ done
 for file in robot.toml robot.xml; do
   variants "$keep/robot/$file" "$scratch/robot-$file"
   for v in $structural $numeric; do
-    robot="$scratch/robot-$file-$v"
-    rm -rf "$robot"
-    cp -r "$keep/robot" "$robot"
-    rm -rf "${robot:?}/$file"
-    cp -r "$scratch/robot-$file/$v" "$robot/$file"
+    copy_with "$keep/robot" "$file" "$scratch/robot-$file/$v" "$scratch/robot-$file-$v"
     accept=0
     [ "$file:$v" = robot.toml:negative ] && accept=1
-    check "stand --robot with $v $file" "$accept" "$file" stand --robot "$robot" --seconds 0.3
+    check "stand --robot with $v $file" "$accept" "$file" stand --robot "$scratch/robot-$file-$v" --seconds 0.3
   done
 done
 
