@@ -40,6 +40,22 @@ const Built& PoolFor(const std::string& robot) {
 
 class PoolTest : public ::testing::TestWithParam<const char*> {};
 
+// A pool that cannot be built says why its last attempt failed and which settings to look at.
+TEST(PoolFailureTest, NamesTheLastReasonAndTheSettings) {
+  std::unique_ptr<World> world = test::MakeWorld(test::LoadAsset("cassie"), "flat");
+  ASSERT_TRUE(world);
+  PoolOptions options;
+  options.count = 1;
+  options.settle_seconds = 0.001;  // Dropped from the keyframe, nothing settles in 2 ms.
+  StatePool pool;
+  std::string error;
+  ASSERT_FALSE(BuildPool(*world, options, &pool, &error));
+  EXPECT_EQ(error.rfind("could not balance the robot for the pool: only 0 of 1 states after 4 attempts; the last: ", 0),
+            0u) << error;
+  EXPECT_NE(error.find("after settling 0.001 s (check pool.settle_seconds"), std::string::npos) << error;
+  EXPECT_NE(error.find("[stand] gains"), std::string::npos) << error;
+}
+
 TEST_P(PoolTest, BuildsTheRequestedNumberOfStates) {
   const Built& b = PoolFor(GetParam());
   ASSERT_TRUE(b.ok) << b.error;

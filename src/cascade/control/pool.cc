@@ -1,5 +1,6 @@
 #include "cascade/control/pool.h"
 
+#include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -108,10 +109,15 @@ bool BuildPool(const World& world, const PoolOptions& o, StatePool* pool, std::s
   std::vector<double> torques(sim.model()->nu);
   const bool planar = world.description().planar;
   int attempts = 0;
+  std::string last_reason;  // Why the last rejected attempt was not balanced.
   while (static_cast<int>(out.states.size()) < o.count) {
     if (++attempts > 4 * o.count) {
-      *error = "could not balance the robot for the pool: only " + std::to_string(out.states.size()) +
-               " of " + std::to_string(o.count) + " states after " + std::to_string(attempts - 1) + " attempts";
+      *error = fmt::format(
+          "could not balance the robot for the pool: only {} of {} states after {} attempts; the last: {} after "
+          "settling {:g} s (check pool.settle_seconds, the perturbations pool.height_range {:g} m, com_range {:g} m, "
+          "tilt_range {:g} rad, and the robot's stand keyframe and [stand] gains)",
+          out.states.size(), o.count, attempts - 1, last_reason, o.settle_seconds, o.height_range, o.com_range,
+          o.tilt_range);
       return false;
     }
     const double yaw = planar ? 0 : o.yaw_range * u(rng);
@@ -130,7 +136,15 @@ bool BuildPool(const World& world, const PoolOptions& o, StatePool* pool, std::s
       sim.SetTorques(torques.data());
       sim.Step();
     }
-    if (sim.Unstable() || !CheckBalanced(sim).balanced) continue;
+    if (sim.Unstable()) {
+      last_reason = "the simulation diverged (check the robot's timestep)";
+      continue;
+    }
+    const BalanceCheck check = CheckBalanced(sim);
+    if (!check.balanced) {
+      last_reason = check.reason;
+      continue;
+    }
     State state = sim.Save();
     state.time = 0;
     out.states.push_back(std::move(state));
