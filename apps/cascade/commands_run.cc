@@ -1,5 +1,6 @@
 // Subcommands that drive a robot with the cascade controller: run, policy.
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -339,6 +340,24 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
       PrintError(fmt::format("{}:{}: {}", *coefficients, e.source().begin.line, e.description()));
       *exit_code = kError;
       return;
+    }
+    // A key nobody reads is a typo (a misspelt role would otherwise be reported as missing
+    // only when the right one is absent, and an extra one never).
+    std::vector<std::string> roles;
+    for (const robot::PolicyJointSpec& j : asset.description.policy.joints) roles.push_back(j.role);
+    const auto unknown = [&](const std::string& key) {
+      PrintError(fmt::format("{}: {}: unknown key (the roles of {}: {})", *coefficients, key, asset.description.name,
+                             fmt::join(roles, ", ")));
+      *exit_code = kError;
+    };
+    for (const auto& [key, node] : t) {
+      if (key.str() != "coefficients") return unknown(std::string(key.str()));
+    }
+    const toml::table* given = t["coefficients"].as_table();
+    for (const auto& [key, node] : given ? *given : toml::table{}) {
+      if (std::find(roles.begin(), roles.end(), key.str()) == roles.end()) {
+        return unknown("coefficients." + std::string(key.str()));
+      }
     }
     std::vector<double> values;
     for (const robot::PolicyJointSpec& j : asset.description.policy.joints) {

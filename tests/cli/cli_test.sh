@@ -179,6 +179,12 @@ case "$case_name" in
     expect_output "did you mean 'init'\?"
     ;;
   numbers_checked)
+    # A coefficients file with a key nobody reads (a misspelt role) is refused, naming it.
+    sed 's/^swing_knee =/swing_kneee =/' "$policies/cassie_step_in_place.toml" >"$scratch/typo.toml"
+    run policy fixed --robot cassie --coefficients "$scratch/typo.toml" --out "$scratch/typo.json"
+    expect_code 1
+    expect_output 'typo.toml: coefficients.swing_kneee: unknown key \(the roles of cassie: swing_hip_roll, '
+    [ ! -e "$scratch/typo.json" ] || fail "a policy was written from a file with a typo"
     run run --policy "$policies/cassie.json" --vx nan
     expect_code 1
     expect_output '^cascade: error: --vx: must be a finite number \(got nan\)'

@@ -222,6 +222,8 @@ const BadCase kBadCases[] = {
     {"pushes_out_of_order", "[[push]]\nstart = 3\n[[push]]\nstart = 1\n", "push[1].start: 1 s overlaps push[0]"},
     {"unknown_frame", "[[push]]\nframe = \"body\"\n", "push[0].frame: expected \"world\" or \"heading\""},
     {"body_type", "[[push]]\nbody = 1\n", "push[0].body: expected a string"},
+    {"huge_speed", "[[command]]\nt = 0\nvx = 1e308\n", "command[0].vx: must be within +-10 m/s (got 1e+308)"},
+    {"nan_speed", "[[command]]\nt = 0\nvy = nan\n", "command[0].vy: must be within +-10 m/s (got nan)"},
     {"huge_force", "[[push]]\nforce = [1e300, 0, 0]\n", "push[0].force: each component must be within +-100000 N"},
     {"nan_force", "[[push]]\nforce = [0, nan, 0]\n", "push[0].force: each component must be within +-100000 N"},
     {"unknown_kind", "[terrain]\nkind = \"stairs\"\n", "terrain.kind: expected \"flat\", \"slope\" or \"rough\""},

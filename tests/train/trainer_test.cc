@@ -252,6 +252,12 @@ TEST(TrainConfigTest, RejectsOutOfRangeValuesNamingFileKeyAndValue) {
   test::WriteText(dir / "sigma.toml", "robot = \"rabbit\"\n[es]\nsigma = -0.1\n");
   EXPECT_FALSE(ReadConfigFile(dir / "sigma.toml", &c, &error));
   EXPECT_EQ(error, dir / "sigma.toml" + ": es.sigma must be finite and > 0 (got -0.1)");
+  test::WriteText(dir / "big.toml", "robot = \"rabbit\"\n[es]\nlearning_rate = 1e308\n");
+  EXPECT_FALSE(ReadConfigFile(dir / "big.toml", &c, &error));
+  EXPECT_EQ(error, dir / "big.toml" + ": es.learning_rate must be <= 10 (got 1e+308)");
+  test::WriteText(dir / "fast.toml", "robot = \"rabbit\"\n[episode]\nvx_max = 1e308\n");
+  EXPECT_FALSE(ReadConfigFile(dir / "fast.toml", &c, &error));
+  EXPECT_EQ(error, dir / "fast.toml" + ": episode.vx_max must be within +-10 m/s (got 1e+308)");
   test::WriteText(dir / "range.toml", "robot = \"rabbit\"\n[episode]\nvx_min = 1.0\nvx_max = 0.5\n");
   EXPECT_FALSE(ReadConfigFile(dir / "range.toml", &c, &error));
   EXPECT_EQ(error, dir / "range.toml" + ": episode.vx_max must be finite and >= episode.vx_min (got 0.5)");

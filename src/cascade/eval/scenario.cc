@@ -16,7 +16,8 @@ namespace {
 
 constexpr double kMaxDuration = 3600;   // s: longer is a typo, not an evaluation.
 constexpr int kMaxDelay = 1000;         // Simulation steps (0.5 s at 2 kHz).
-constexpr double kMaxPushForce = 1e5;  // N: a hundred times any push of the paper.
+constexpr double kMaxPushForce = 1e5;
+constexpr double kMaxSpeed = 10;  // m/s: a commanded walking speed beyond it is a typo.  // N: a hundred times any push of the paper.
 constexpr double kMaxHalfSize = 50;     // m: a rough height field of 2500 x 2500 samples.
 
 // The shared field reader, plus the scenario's two enumerations.
@@ -123,8 +124,12 @@ bool Validate(const Reader& r, const Scenario& s, std::string* problem) {
       return Bad(problem, p + "t",
                  fmt::format("{:g} s is after the end of the scenario (duration {:g} s)", k.t, s.duration));
     }
-    if (!std::isfinite(k.vx)) return Bad(problem, p + "vx", "must be finite");
-    if (!std::isfinite(k.vy)) return Bad(problem, p + "vy", "must be finite");
+    if (!(std::abs(k.vx) <= kMaxSpeed)) {
+      return Bad(problem, p + "vx", fmt::format("must be within +-{:g} m/s (got {})", kMaxSpeed, k.vx));
+    }
+    if (!(std::abs(k.vy) <= kMaxSpeed)) {
+      return Bad(problem, p + "vy", fmt::format("must be within +-{:g} m/s (got {})", kMaxSpeed, k.vy));
+    }
     if (!std::isfinite(k.heading)) return Bad(problem, p + "heading", "must be finite");
   }
   for (size_t i = 0; i < s.pushes.size(); ++i) {

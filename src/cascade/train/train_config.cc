@@ -2,6 +2,7 @@
 
 #include "cascade/io/toml_fields.h"
 
+#include <fmt/core.h>
 #include <toml++/toml.h>
 
 #include <charconv>
@@ -237,7 +238,19 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
     *error = es_error.rfind(prefix, 0) == 0 ? "es." + es_error.substr(prefix.size()) : es_error;
     return false;
   }
+  // The policy's parameters are network weights of order 1: larger steps are typos that
+  // would blow the weights up to infinity within a few updates.
+  if (c.es.sigma > kMaxStepSize) return Bad(error, "es.sigma", "must be <= " + fmt::format("{:g}", kMaxStepSize), c.es.sigma);
+  if (c.es.learning_rate > kMaxStepSize) {
+    return Bad(error, "es.learning_rate", "must be <= " + fmt::format("{:g}", kMaxStepSize), c.es.learning_rate);
+  }
   const EpisodeConfig& e = c.episode;
+  for (const auto& [key, v] : {std::pair<const char*, double>{"episode.vx_min", e.vx_min}, {"episode.vx_max", e.vx_max},
+                               {"episode.vy_min", e.vy_min}, {"episode.vy_max", e.vy_max}}) {
+    if (std::abs(v) > kMaxCommandSpeed) {
+      return Bad(error, key, "must be within +-" + fmt::format("{:g}", kMaxCommandSpeed) + " m/s", v);
+    }
+  }
   if (e.steps < 0) return Bad(error, "episode.steps", "must be >= 0 (0: the robot's default)", e.steps);
   if (!Finite(e.vx_min)) return Bad(error, "episode.vx_min", "must be finite", e.vx_min);
   if (!(Finite(e.vx_max) && e.vx_max >= e.vx_min)) {
@@ -269,9 +282,11 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   }
   if (g.steps < 1) return Bad(error, "gait_search.steps", "must be >= 1", g.steps);
   if (g.episodes < 1) return Bad(error, "gait_search.episodes", "must be >= 1", g.episodes);
-  if (!(Finite(g.sigma) && g.sigma > 0)) return Bad(error, "gait_search.sigma", "must be finite and > 0", g.sigma);
-  if (!(Finite(g.learning_rate) && g.learning_rate > 0)) {
-    return Bad(error, "gait_search.learning_rate", "must be finite and > 0", g.learning_rate);
+  if (!(Finite(g.sigma) && g.sigma > 0 && g.sigma <= kMaxStepSize)) {
+    return Bad(error, "gait_search.sigma", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.sigma);
+  }
+  if (!(Finite(g.learning_rate) && g.learning_rate > 0 && g.learning_rate <= kMaxStepSize)) {
+    return Bad(error, "gait_search.learning_rate", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.learning_rate);
   }
   return true;
 }

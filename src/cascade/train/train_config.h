@@ -88,6 +88,11 @@ struct TrainConfig {
 /// The most rollout threads a run may ask for (more than any machine this runs on has
 /// cores; a run also never uses more threads than one update has episodes).
 inline constexpr int kMaxTrainThreads = 256;
+/// The largest es.sigma, es.learning_rate and gait-search step: the parameters are network
+/// weights of order one.
+inline constexpr double kMaxStepSize = 10;
+/// The largest commanded speed of a training episode (m/s).
+inline constexpr double kMaxCommandSpeed = 10;
 
 /// Episode length when the config says 0: 15000 steps (7.5 s) for a robot with arms (its
 /// description names a shoulder pitch joint, as Digit's does), else 10000 (5 s), as in V-C.
