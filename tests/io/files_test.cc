@@ -41,6 +41,24 @@ TEST(WriteFileAtomicallyTest, ReplacesExistingFile) {
   EXPECT_EQ(Listing(dir.path()), std::vector<std::string>{"out.txt"});
 }
 
+// A symbolic link is written through (its target replaced atomically), never replaced by
+// a file; a link to something that is not a file is refused.
+TEST(WriteFileAtomicallyTest, WritesThroughASymbolicLink) {
+  test::TempDir dir;
+  fs::create_directories(dir / "data");
+  test::WriteText(dir / "data/target.json", "old\n");
+  fs::create_symlink(dir / "data/target.json", dir / "link.json");
+  std::string error;
+  ASSERT_TRUE(WriteFileAtomically(dir / "link.json", "new\n", &error)) << error;
+  EXPECT_TRUE(fs::is_symlink(dir / "link.json"));
+  EXPECT_EQ(test::ReadText(dir / "data/target.json"), "new\n");
+  EXPECT_EQ(Listing(dir / "data"), std::vector<std::string>{"target.json"});
+  fs::create_symlink(dir / "data", dir / "folder_link");
+  EXPECT_FALSE(WriteFileAtomically(dir / "folder_link", "x", &error));
+  EXPECT_EQ(error, dir / "folder_link" + ": is a symbolic link to something other than a file; give a file");
+  EXPECT_TRUE(fs::is_symlink(dir / "folder_link"));
+}
+
 TEST(WriteFileAtomicallyTest, WritesEmptyFile) {
   test::TempDir dir;
   const std::string path = dir / "empty";

@@ -69,5 +69,35 @@ for plan in pool-built atomic-write:1 atomic-write:2 atomic-write:3 atomic-write
   left=$(find "$run" -name '*.tmp.*' -o -name '*.part')
   [ -z "$left" ] || fail "$plan: temporary files left: $left"
 done
+# A full disk (a file size limit stands in for it, SIGXFSZ ignored by cascade) at two sizes:
+# the run stops with one line naming the file it could not write, keeps its last
+# checkpoint, and resumes to the uninterrupted result.
+for blocks in 40 200; do
+  run="$scratch/full-$blocks"
+  (ulimit -f "$blocks"; exec "$cascade" train --config "$scratch/tiny.toml" --out "$run") >"$run.log" 2>&1
+  code=$?
+  if [ "$code" -ne 1 ] || ! grep -q '^cascade: error: .*: write failed (File too large)' "$run.log"; then
+    cat "$run.log"
+    fail "full disk ($blocks KiB): exit $code: $(tail -1 "$run.log")"
+    continue
+  fi
+  if [ ! -d "$run" ]; then
+    # The start itself failed, and a failed start leaves nothing behind: run it again.
+    "$cascade" train --config "$scratch/tiny.toml" --out "$run" >"$run.restart.log" 2>&1 ||
+      { fail "full disk ($blocks KiB): the new start failed"; continue; }
+  elif ! "$cascade" train --resume "$run" >"$run.resume.log" 2>&1; then
+    if grep -q 'stopped before its start was written' "$run.resume.log"; then
+      "$cascade" train --config "$scratch/tiny.toml" --out "$run" >"$run.restart.log" 2>&1 ||
+        { fail "full disk ($blocks KiB): the restart failed"; continue; }
+    else
+      fail "full disk ($blocks KiB): --resume failed: $(tail -1 "$run.resume.log")"
+      continue
+    fi
+  fi
+  fingerprint "$run" >"$run.txt"
+  cmp -s "$run.txt" "$scratch/reference.txt" || fail "full disk ($blocks KiB): the resumed run differs"
+  left=$(find "$run" -name '*.tmp.*' -o -name '*.part')
+  [ -z "$left" ] || fail "full disk ($blocks KiB): temporary files left: $left"
+done
 [ "$failures" -eq 0 ] || exit 1
 echo "all interrupted runs resumed to the uninterrupted result"

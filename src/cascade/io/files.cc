@@ -75,7 +75,18 @@ void CrashPoint(const char* point) {
   if (++passes == plan.count) ::kill(::getpid(), SIGKILL);
 }
 
-bool WriteFileAtomically(const std::string& path, const std::string& content, std::string* error) {
+bool WriteFileAtomically(const std::string& link_or_path, const std::string& content, std::string* error) {
+  // Through a symbolic link to the file it names: renaming over the link would replace the
+  // link itself (and, as root, a link to /dev/stdout would replace /dev/stdout).
+  std::error_code ec;
+  std::string path = link_or_path;
+  if (std::filesystem::is_symlink(link_or_path, ec)) {
+    path = std::filesystem::weakly_canonical(link_or_path, ec).string();
+    if (ec || !(std::filesystem::is_regular_file(path, ec) || !std::filesystem::exists(path, ec))) {
+      *error = link_or_path + ": is a symbolic link to something other than a file; give a file";
+      return false;
+    }
+  }
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) {
