@@ -90,7 +90,12 @@ TEST_F(BadCassieTest, WrongTypeIsRejected) {
   const std::string error2 = Load({{"planar = false", "planar = 0"}});
   ExpectMessage(error2, "robot.planar", "expected true or false");
   const std::string error3 = Load({{"weights = [0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0]", "weights = [0.8, 0.2]"}});
-  ExpectMessage(error3, "reward.weights", "expected an array of 9 numbers");
+  ExpectMessage(error3, "reward.weights", "expected an array of 9 finite numbers");
+  // No number of a robot description may be nan or infinite, whichever layer reads it.
+  ExpectMessage(Load({{"kp_torso_roll = 2500", "kp_torso_roll = nan"}}), "regulator.kp_torso_roll",
+                "expected a finite number (got nan)");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = -inf"}}), "reward.rho_v", "expected a finite number (got -inf)");
+  ExpectMessage(Load({{"kp_com = 40", "kp_com = inf"}}), "stand.kp_com", "expected a finite number (got inf)");
 }
 
 TEST_F(BadCassieTest, JointNotInModelIsRejected) {

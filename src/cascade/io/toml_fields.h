@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -35,12 +36,19 @@ class TomlFieldReader {
       return false;
     }, "a string");
   }
+  // No key of any file takes nan or an infinity: they are refused where they are read.
   void operator()(const std::string& key, double& out) {
+    std::string expected = "a number";
     Read(key, [&](const toml::node& n) {
       if (!n.is_number()) return false;
-      out = *n.value<double>();
+      const double x = *n.value<double>();
+      if (!std::isfinite(x)) {
+        expected = NotFinite(x);
+        return false;
+      }
+      out = x;
       return true;
-    }, "a number");
+    }, expected);
   }
   void operator()(const std::string& key, int& out) {
     std::string expected = "an integer";
@@ -98,12 +106,12 @@ class TomlFieldReader {
       if (!a) return false;
       std::vector<double> values;
       for (const toml::node& e : *a) {
-        if (!e.is_number()) return false;
+        if (!e.is_number() || !std::isfinite(*e.value<double>())) return false;
         values.push_back(*e.value<double>());
       }
       out = std::move(values);
       return true;
-    }, "an array of numbers");
+    }, "an array of finite numbers");
   }
   template <size_t N>
   void operator()(const std::string& key, std::array<double, N>& out) {
@@ -111,11 +119,11 @@ class TomlFieldReader {
       const toml::array* a = n.as_array();
       if (!a || a->size() != N) return false;
       for (size_t i = 0; i < N; ++i) {
-        if (!(*a)[i].is_number()) return false;
+        if (!(*a)[i].is_number() || !std::isfinite(*(*a)[i].value<double>())) return false;
         out[i] = *(*a)[i].value<double>();
       }
       return true;
-    }, "an array of " + std::to_string(N) + " numbers");
+    }, "an array of " + std::to_string(N) + " finite numbers");
   }
   void Map(const std::string& key, std::map<std::string, double>& out) {
     const toml::table* t = Table(key);
@@ -161,6 +169,11 @@ class TomlFieldReader {
   const std::string& error() const { return error_; }
 
  protected:
+  static std::string NotFinite(double x) {
+    std::ostringstream text;
+    text << x;
+    return "a finite number (got " + text.str() + ")";
+  }
   // Why a number was not taken as an integer: TOML reads 1e12 and 3.0 as floats.
   static std::string NotAnInteger(const toml::node& n) {
     const std::optional<double> x = n.value_exact<double>();
