@@ -193,7 +193,7 @@ void RegisterBench(CLI::App& app, int* exit_code) {
   cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml")->required();
   cmd->add_option("--seconds", a->seconds, "Simulated seconds per raw repetition")
       ->capture_default_str()
-      ->check(CLI::Range(1e-3, 600.0));
+      ->check(FiniteIn(1e-3, 600.0));
   cmd->add_option("--repetitions", a->repetitions, "Repetitions (the median and the range are reported)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));

@@ -179,6 +179,9 @@ case "$case_name" in
     expect_output "did you mean 'init'\?"
     ;;
   numbers_checked)
+    run bench --robot rabbit --seconds nan
+    expect_code 1
+    expect_output '^cascade: error: --seconds: must be a finite number \(got nan\)'
     # A coefficients file with a key nobody reads (a misspelt role) is refused, naming it.
     sed 's/^swing_knee =/swing_kneee =/' "$policies/cassie_step_in_place.toml" >"$scratch/typo.toml"
     run policy fixed --robot cassie --coefficients "$scratch/typo.toml" --out "$scratch/typo.json"
