@@ -41,6 +41,33 @@ fingerprint "$scratch/reference" >"$scratch/reference.txt"
 [ "$(grep -c '"weights"' "$scratch/reference.txt")" -ge 2 ] || { echo "FAIL: no policy weights in the fingerprint"; exit 1; }
 [ "$(wc -l <"$scratch/reference/progress.csv")" -eq 7 ] || { echo "FAIL: the reference has no 6 rows"; exit 1; }
 
+# continue_run <label> <folder>: takes an interrupted run to its end the way a user would,
+# then compares it with the uninterrupted one. A start that left nothing behind, or was
+# stopped before its first files were written (nothing trained), is started again with the
+# same command; anything else is resumed.
+continue_run() {
+  local label="$1" run="$2" restart=1
+  if [ -d "$run" ]; then
+    restart=0
+    if ! "$cascade" train --resume "$run" >"$run.resume.log" 2>&1; then
+      if ! grep -q 'stopped before its start was written.*run the same `cascade train` command' "$run.resume.log"; then
+        fail "$label: --resume failed: $(tail -1 "$run.resume.log")"
+        return
+      fi
+      restart=1
+    fi
+  fi
+  if [ "$restart" -eq 1 ]; then
+    "$cascade" train --config "$scratch/tiny.toml" --out "$run" >"$run.restart.log" 2>&1 ||
+      { fail "$label: the new start failed: $(tail -1 "$run.restart.log")"; return; }
+  fi
+  fingerprint "$run" >"$run.txt"
+  cmp -s "$run.txt" "$scratch/reference.txt" || fail "$label: the resumed run differs from the uninterrupted one"
+  local left
+  left=$(find "$run" -name '*.tmp.*' -o -name '*.part')
+  [ -z "$left" ] || fail "$label: temporary files left: $left"
+}
+
 for plan in pool-built atomic-write:1 atomic-write:2 atomic-write:3 atomic-write:4 atomic-write:6 atomic-write:9 \
             atomic-write-half:1 atomic-write-half:2 atomic-write-half:3 atomic-write-half:5 atomic-write-half:8 \
             rollouts-done:1 rollouts-done:4 progress-row:1 progress-row:2 progress-row:5; do
@@ -51,23 +78,7 @@ for plan in pool-built atomic-write:1 atomic-write:2 atomic-write:3 atomic-write
     fail "$plan: the crash point was not reached (exit $code)"
     continue
   fi
-  "$cascade" train --resume "$run" >"$run.resume.log" 2>&1
-  code=$?
-  if [ "$code" -ne 0 ] && grep -q 'stopped before its start was written.*run the same `cascade train` command' \
-      "$run.resume.log"; then
-    # Killed while the start wrote its first files: nothing trained, so the same command
-    # starts it again in the same folder.
-    "$cascade" train --config "$scratch/tiny.toml" --out "$run" >"$run.restart.log" 2>&1
-    code=$?
-  fi
-  if [ "$code" -ne 0 ]; then
-    fail "$plan: --resume exited $code: $(tail -1 "$run.resume.log")"
-    continue
-  fi
-  fingerprint "$run" >"$run.txt"
-  cmp -s "$run.txt" "$scratch/reference.txt" || fail "$plan: the resumed run differs from the uninterrupted one"
-  left=$(find "$run" -name '*.tmp.*' -o -name '*.part')
-  [ -z "$left" ] || fail "$plan: temporary files left: $left"
+  continue_run "$plan" "$run"
 done
 # A full disk (a file size limit stands in for it, SIGXFSZ ignored by cascade) at two sizes:
 # the run stops with one line naming the file it could not write, keeps its last
@@ -81,23 +92,7 @@ for blocks in 40 200; do
     fail "full disk ($blocks KiB): exit $code: $(tail -1 "$run.log")"
     continue
   fi
-  if [ ! -d "$run" ]; then
-    # The start itself failed, and a failed start leaves nothing behind: run it again.
-    "$cascade" train --config "$scratch/tiny.toml" --out "$run" >"$run.restart.log" 2>&1 ||
-      { fail "full disk ($blocks KiB): the new start failed"; continue; }
-  elif ! "$cascade" train --resume "$run" >"$run.resume.log" 2>&1; then
-    if grep -q 'stopped before its start was written' "$run.resume.log"; then
-      "$cascade" train --config "$scratch/tiny.toml" --out "$run" >"$run.restart.log" 2>&1 ||
-        { fail "full disk ($blocks KiB): the restart failed"; continue; }
-    else
-      fail "full disk ($blocks KiB): --resume failed: $(tail -1 "$run.resume.log")"
-      continue
-    fi
-  fi
-  fingerprint "$run" >"$run.txt"
-  cmp -s "$run.txt" "$scratch/reference.txt" || fail "full disk ($blocks KiB): the resumed run differs"
-  left=$(find "$run" -name '*.tmp.*' -o -name '*.part')
-  [ -z "$left" ] || fail "full disk ($blocks KiB): temporary files left: $left"
+  continue_run "full disk ($blocks KiB)" "$run"
 done
 [ "$failures" -eq 0 ] || exit 1
 echo "all interrupted runs resumed to the uninterrupted result"
