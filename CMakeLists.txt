@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 
-option(CASCADE_WERROR "Treat compiler warnings as errors" ON)
+option(CASCADE_WERROR "Treat compiler warnings as errors (CI turns it on)" OFF)
 option(CASCADE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CASCADE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CASCADE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)

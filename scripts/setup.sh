@@ -31,5 +31,5 @@ fi
 [ "$build" = "--deps-only" ] && exit 0
 
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCASCADE_WERROR=ON >/dev/null
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCASCADE_WERROR="${CASCADE_WERROR:-OFF}" >/dev/null
 cmake --build "$build" -j "$jobs"

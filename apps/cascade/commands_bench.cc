@@ -14,6 +14,7 @@
 
 #include "cascade/control/balance.h"
 #include "cascade/io/files.h"
+#include "cascade/mj/handles.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/trainer.h"
@@ -136,6 +137,93 @@ PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetit
   return out;
 }
 
+// Every `every`-th state a timed training episode stepped from, in a buffer reserved up
+// front (nothing is allocated while the episodes run): the training workload's own states,
+// for a replay that times mj_step on them with nothing else around it.
+class TrainingStates : public train::StateRecorder {
+ public:
+  TrainingStates(const mjModel* m, long every, size_t capacity)
+      : every_(every), capacity_(capacity), size_(Size(m)), buffer_(capacity * size_) {}
+
+  void Record(const mjModel* m, const mjData* d) override {
+    if (seen_++ % every_ != 0 || count_ == capacity_) return;
+    double* out = buffer_.data() + count_ * size_;
+    out = Copy(&d->time, 1, out);
+    out = Copy(d->qpos, m->nq, out);
+    out = Copy(d->qvel, m->nv, out);
+    out = Copy(d->act, m->na, out);
+    out = Copy(d->ctrl, m->nu, out);
+    out = Copy(d->qacc_warmstart, m->nv, out);
+    out = Copy(d->qfrc_applied, m->nv, out);
+    out = Copy(d->xfrc_applied, 6 * m->nbody, out);
+    // The episode's randomized masses (sim::Simulation::Randomize): the warm start of the
+    // constraint solver fits them, and on the nominal model it needs more iterations.
+    out = Copy(m->body_mass, m->nbody, out);
+    out = Copy(m->body_inertia, 3 * m->nbody, out);
+    Copy(m->body_ipos, 3 * m->nbody, out);
+    ++count_;
+  }
+  void Restore(size_t i, mjModel* m, mjData* d) const {
+    const double* in = buffer_.data() + i * size_;
+    in = Paste(in, 1, &d->time);
+    in = Paste(in, m->nq, d->qpos);
+    in = Paste(in, m->nv, d->qvel);
+    in = Paste(in, m->na, d->act);
+    in = Paste(in, m->nu, d->ctrl);
+    in = Paste(in, m->nv, d->qacc_warmstart);
+    in = Paste(in, m->nv, d->qfrc_applied);
+    in = Paste(in, 6 * m->nbody, d->xfrc_applied);
+    in = Paste(in, m->nbody, m->body_mass);
+    in = Paste(in, 3 * m->nbody, m->body_inertia);
+    Paste(in, 3 * m->nbody, m->body_ipos);
+  }
+  size_t count() const { return count_; }
+
+ private:
+  static size_t Size(const mjModel* m) {
+    return static_cast<size_t>(1 + m->nq + 4 * m->nv + m->na + m->nu + 13 * m->nbody);
+  }
+  static double* Copy(const double* from, int n, double* to) { return std::copy(from, from + n, to); }
+  static const double* Paste(const double* from, int n, double* to) {
+    std::copy(from, from + n, to);
+    return from + n;
+  }
+  long every_;
+  size_t capacity_, size_;
+  std::vector<double> buffer_;
+  long seen_ = 0;
+  size_t count_ = 0;
+};
+
+// mj_step alone on the recorded training states: each state restored, then stepped once;
+// on `threads` threads at once (each its own data over the whole set), the sum of their rates.
+double ReplayTrainingStates(const sim::World& world, const TrainingStates& states, int threads) {
+  std::vector<double> rates(static_cast<size_t>(threads));
+  const auto replay = [&](int t) {
+    const mj::ModelPtr own(mj_copyModel(nullptr, world.model()));  // Its masses are the states'.
+    mjModel* m = own.get();
+    const mj::DataPtr data = mj::MakeData(m);
+    mjData* d = data.get();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t i = 0; i < states.count(); ++i) {
+      states.Restore(i, m, d);
+      mj_step(m, d);
+    }
+    rates[static_cast<size_t>(t)] =
+        static_cast<double>(states.count()) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  if (threads == 1) {
+    replay(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(replay, t);
+    for (std::thread& t : pool) t.join();
+  }
+  double sum = 0;
+  for (double r : rates) sum += r;
+  return sum;
+}
+
 // `updates` updates of the run prepared in `prepared` (at update 0), on `threads` threads,
 // in a copy of it so every measurement starts from the same state. Steps count training
 // and evaluation episodes; the time is the updates' own wall time (progress.csv's).
@@ -146,8 +234,8 @@ struct TrainingSpeed {
   double thread_busy = 0;     // Share of threads x wall time spent inside episodes.
 };
 
-bool MeasureTraining(const fs::path& prepared, const fs::path& work, int threads, int updates, TrainingSpeed* out,
-                     std::string* error) {
+bool MeasureTraining(const fs::path& prepared, const fs::path& work, int threads, int updates,
+                     TrainingStates* recorder, TrainingSpeed* out, std::string* error) {
   std::error_code ec;
   fs::remove_all(work, ec);
   fs::copy(prepared, work, fs::copy_options::recursive, ec);
@@ -160,7 +248,7 @@ bool MeasureTraining(const fs::path& prepared, const fs::path& work, int threads
   options.command_line = "cascade bench --training";
   std::unique_ptr<train::Trainer> trainer = train::Trainer::Resume(work.string(), options, error);
   if (!trainer) return false;
-  trainer->SetTiming(true);
+  trainer->SetTiming(true, recorder);
   const long steps0 = trainer->sim_steps() + trainer->eval_sim_steps();
   const double wall0 = trainer->wall_seconds();
   if (!trainer->RunUpdates(updates, nullptr, nullptr, error)) return false;
@@ -266,10 +354,20 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       return;
     }
     std::vector<double> one, many, physics_rate, physics_rate_n, in_physics, busy1, busyn;
+    // The first 1-thread measurement records up to 20000 of the states its episodes step
+    // from, evenly spaced over the most steps the updates can take.
+    const long most_steps = static_cast<long>(a->updates) *
+                            (static_cast<long>(config.es.population) * config.episodes_per_candidate +
+                             config.eval_episodes) *
+                            config.episode.steps;
+    constexpr long kRecordedStates = 20000;
+    TrainingStates states(world->model(), std::max(1L, (most_steps + kRecordedStates - 1) / kRecordedStates),
+                          static_cast<size_t>(kRecordedStates));
     for (int r = 0; r < a->repetitions; ++r) {
       TrainingSpeed s1, sn;
-      if (!MeasureTraining(prepared, scratch.path() / "work", 1, a->updates, &s1, &error) ||
-          !MeasureTraining(prepared, scratch.path() / "work", threads, a->updates, &sn, &error)) {
+      if (!MeasureTraining(prepared, scratch.path() / "work", 1, a->updates, r == 0 ? &states : nullptr, &s1,
+                           &error) ||
+          !MeasureTraining(prepared, scratch.path() / "work", threads, a->updates, nullptr, &sn, &error)) {
         PrintError(error);
         *exit_code = kError;
         return;
@@ -285,6 +383,12 @@ void RegisterBench(CLI::App& app, int* exit_code) {
                  s1.steps_per_s, sn.steps_per_s, threads);
       std::fflush(stdout);
     }
+    std::vector<double> replay1, replayn;
+    for (int r = 0; r < a->repetitions; ++r) {
+      replay1.push_back(ReplayTrainingStates(*world, states, 1));
+      if (threads > 1) replayn.push_back(ReplayTrainingStates(*world, states, threads));
+    }
+    const Spread raw_training = Summarize(replay1);
     const Spread t1 = Summarize(one), tn = Summarize(many), phys = Summarize(physics_rate);
     fmt::print("training, {} updates from update 0 (evaluation included), {} repetitions:\n", a->updates,
                a->repetitions);
@@ -298,9 +402,18 @@ void RegisterBench(CLI::App& app, int* exit_code) {
                  fmt::format("mj_step inside, {} threads", threads), SpreadText(physn), physn.median / phys.median,
                  100 * physn.median / (threads * phys.median));
     }
-    fmt::print("  1 thread / raw mj_step           {:.1f} %  (of the standing robot's; {:.1f} % of the training "
-               "states')\n",
-               100 * t1.median / physics.raw.median, 100 * t1.median / phys.median);
+    fmt::print("  raw mj_step, training states     {}  ({} states of those episodes, each restored and stepped "
+               "alone)\n",
+               SpreadText(raw_training), states.count());
+    if (threads > 1) {
+      const Spread raw_training_n = Summarize(replayn);
+      fmt::print("  {:<33}{}  ({:.2f}x one core)\n", fmt::format("raw mj_step, training, {} threads", threads),
+                 SpreadText(raw_training_n), raw_training_n.median / raw_training.median);
+    }
+    fmt::print("  1 thread / raw mj_step           {:.1f} % of the training states', {:.1f} % of the standing "
+               "robot's ({:.1f} % of mj_step timed inside the episodes)\n",
+               100 * t1.median / raw_training.median, 100 * t1.median / physics.raw.median,
+               100 * t1.median / phys.median);
     fmt::print("  {:<33}{:.1f} %  ({:.2f}x one thread)\n", fmt::format("{} threads / ({} x 1 thread)", threads, threads),
                100 * tn.median / (threads * t1.median), tn.median / t1.median);
     fmt::print("  where 1 thread's time goes       {:.1f} % inside mj_step, {:.1f} % elsewhere in episodes, {:.1f} % "

@@ -16,6 +16,7 @@
 #include "cascade/control/pool.h"
 #include "cascade/control/regulator.h"
 #include "cascade/io/files.h"
+#include "cascade/math/angle.h"
 #include "cascade/render/display.h"
 #include "cascade/render/video_recorder.h"
 #include "cascade/robot/robot_model.h"
@@ -158,7 +159,7 @@ bool FinishVideo(render::VideoRecorder* video) {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 
 std::string RoleList(const robot::SideJoints& s) {
   std::string out;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "cascade/math/angle.h"
 #include "cascade/mj/handles.h"
 #include "support/robots.h"
 #include "support/stand.h"
@@ -19,7 +20,7 @@
 namespace cascade::control {
 namespace {
 
-constexpr double kDeg = M_PI / 180;
+constexpr double kDeg = math::kDegree;
 
 double Sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 

@@ -2,6 +2,7 @@
 // Rastrigin) and for the properties training relies on: determinism from the seed alone,
 // regenerable perturbations, fitness shaping, decay schedules and exact resume.
 #include "cascade/es/evolution_strategy.h"
+#include "cascade/math/angle.h"
 
 #include <gtest/gtest.h>
 
@@ -19,7 +20,7 @@ namespace {
 using Vec = std::vector<double>;
 using Objective = std::function<double(const Vec&)>;
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 
 // Maximized forms (the ES maximizes): each has its optimum value 0.
 double Sphere(const Vec& x) { return -std::inner_product(x.begin(), x.end(), x.begin(), 0.0); }

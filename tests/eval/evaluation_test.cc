@@ -21,13 +21,14 @@
 #include <vector>
 
 #include "cascade/control/motion_policy.h"
+#include "cascade/math/angle.h"
 #include "support/policies.h"
 #include "support/robots.h"
 
 namespace cascade::eval {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 
 using test::Cassie;
 using test::StepInPlace;

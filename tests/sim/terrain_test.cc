@@ -1,5 +1,6 @@
 // Tests for terrain: the text forms, and that TerrainHeight matches what the compiled model
 // collides with (rays cast straight down onto the "terrain" geom).
+#include "cascade/math/angle.h"
 #include "cascade/sim/terrain.h"
 
 #include <gtest/gtest.h>
@@ -16,7 +17,7 @@
 namespace cascade::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 
 TerrainSpec Parse(const std::string& text) {
   TerrainSpec t;

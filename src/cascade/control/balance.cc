@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cascade/math/angle.h"
 #include "cascade/mj/handles.h"
 
 namespace cascade::control {
@@ -11,7 +12,7 @@ namespace {
 
 constexpr double kGravity = 9.81;
 
-double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
+using math::WrapAngle;
 
 void Skew(const Eigen::Vector3d& r, Eigen::Ref<Eigen::Matrix3d> out) {
   out << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cascade/math/angle.h"
 #include "cascade/mj/handles.h"
 
 namespace cascade::control {
@@ -41,7 +42,7 @@ std::array<double, 3> RotationVector(const Mat3& r) {
 
 double Sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
-double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
+using math::WrapAngle;
 
 }  // namespace
 

@@ -12,11 +12,12 @@
 
 #include "cascade/io/files.h"
 #include "cascade/io/plot.h"
+#include "cascade/math/angle.h"
 
 namespace cascade::eval {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 
 // The robot's true base state, read from mjData directly so that the sensor noise the
 // controller sees (and its random stream) does not touch what is measured.
@@ -38,7 +39,7 @@ Truth TrueState(const sim::Simulation& sim) {
   return s;
 }
 
-double WrapAngle(double a) { return std::remainder(a, 2 * kPi); }
+using math::WrapAngle;
 
 Sample MakeSample(const sim::Simulation& sim, const Truth& truth, const control::CascadeController& controller,
                   const control::VelocityCommand& command, long steps, const std::vector<double>& torques) {

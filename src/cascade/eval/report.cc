@@ -12,6 +12,7 @@
 #include "cascade/io/files.h"
 #include "cascade/io/html.h"
 #include "cascade/io/plot.h"
+#include "cascade/math/angle.h"
 
 namespace cascade::eval {
 namespace {
@@ -19,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 
 // The sub-folders of a report, one per suite.
 constexpr const char* kSpeedFolder = "speed_tracking";

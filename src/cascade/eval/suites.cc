@@ -14,11 +14,12 @@
 #include <thread>
 
 #include "cascade/io/files.h"
+#include "cascade/math/angle.h"
 
 namespace cascade::eval {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 constexpr double kMaxRunSeconds = 3600;  // As a scenario file's duration.
 
 std::vector<CommandKeyframe> ConstantCommand(double vx, double vy) { return {{.t = 0, .vx = vx, .vy = vy}}; }

@@ -5,10 +5,12 @@
 #include <random>
 #include <sstream>
 
+#include "cascade/math/angle.h"
+
 namespace cascade::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using math::kPi;
 constexpr double kGridStep = 0.04;  // Height field resolution (m): finer than any foot.
 
 std::vector<std::string> Split(const std::string& s, char sep) {

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <random>
 
+#include "cascade/math/angle.h"
+
 namespace cascade::train {
 namespace {
 
@@ -15,7 +17,7 @@ double Uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo + (hi - lo) * u;
 }
 
-double WrapAngle(double a) { return std::remainder(a, 2 * M_PI); }
+using math::WrapAngle;
 
 sim::SimOptions EpisodeSimOptions(const EpisodeConfig& config) {
   sim::SimOptions o = config.randomize ? sim::SimOptions::Table5() : sim::SimOptions{};
@@ -142,6 +144,7 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
       ++error_count;
     }
     if (timing_) {
+      if (recorder_) recorder_->Record(sim_.model(), sim_.data());
       const Clock::time_point t0 = Clock::now();
       sim_.Step();
       out.physics_seconds += std::chrono::duration<double>(Clock::now() - t0).count();

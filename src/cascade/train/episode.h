@@ -66,6 +66,14 @@ void MeasureRewardInputs(const robot::RobotDescription& description, const sim::
                          const control::ControllerStatus& status, double ground_height, double heading,
                          RewardInputs* in);
 
+/// Sees the simulation state just before each step of a timed episode (set_timing), for a
+/// benchmark that replays the training states' physics alone. Called on the episode's thread.
+class StateRecorder {
+ public:
+  virtual ~StateRecorder() = default;
+  virtual void Record(const mjModel* model, const mjData* data) = 0;
+};
+
 /// Runs episodes on one thread: owns its Simulation (and model copy for randomization).
 class EpisodeRunner {
  public:
@@ -81,8 +89,12 @@ class EpisodeRunner {
                     bool fall_only = false);
 
   /// Times the episodes Run from now on (EpisodeResult::wall_seconds, physics_seconds).
-  /// Changes no result; costs two clock reads per simulation step.
-  void set_timing(bool on) { timing_ = on; }
+  /// Changes no result; costs two clock reads per simulation step. `recorder` (not owned;
+  /// may be null) is shown the state before every step of the timed episodes.
+  void set_timing(bool on, StateRecorder* recorder = nullptr) {
+    timing_ = on;
+    recorder_ = on ? recorder : nullptr;
+  }
 
  private:
   const sim::World& world_;
@@ -92,6 +104,7 @@ class EpisodeRunner {
   control::CascadeController controller_;
   std::vector<double> torques_;
   bool timing_ = false;
+  StateRecorder* recorder_ = nullptr;
 };
 
 }  // namespace cascade::train

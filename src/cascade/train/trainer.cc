@@ -58,7 +58,10 @@ class RolloutWorkers {
   /// The job list of the next Run(); the caller fills it.
   std::vector<RolloutJob>& jobs() { return jobs_; }
   /// Whether the next Run()s time their episodes (EpisodeRunner::set_timing).
-  void set_timing(bool on) { timing_ = on; }
+  void set_timing(bool on, StateRecorder* recorder) {
+    timing_ = on;
+    recorder_ = recorder;
+  }
   /// Results of the last Run(), one per job, in job order.
   const std::vector<EpisodeResult>& results() const { return results_; }
 
@@ -86,7 +89,7 @@ class RolloutWorkers {
       start_.wait(lock, [&] { return shutdown_ || generation_ != seen; });
       if (shutdown_) return;
       seen = generation_;
-      runner.set_timing(timing_);
+      runner.set_timing(timing_, recorder_);
       lock.unlock();
       const size_t n = jobs_.size();
       for (size_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) {
@@ -111,6 +114,7 @@ class RolloutWorkers {
   int busy_ = 0;
   bool shutdown_ = false;
   bool timing_ = false;  // Read by the workers after a generation change, under the mutex.
+  StateRecorder* recorder_ = nullptr;
   std::atomic<size_t> next_{0};
   std::vector<RolloutJob> jobs_;
   std::vector<EpisodeResult> results_;
@@ -822,7 +826,7 @@ void Trainer::ScoreCandidates(size_t first, int per, bool fall_only, UpdateRow* 
   row->mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
 }
 
-void Trainer::SetTiming(bool on) { workers_->set_timing(on); }
+void Trainer::SetTiming(bool on, StateRecorder* recorder) { workers_->set_timing(on, recorder); }
 
 size_t Trainer::AddEvaluationJobs() {
   std::vector<RolloutJob>& jobs = workers_->jobs();

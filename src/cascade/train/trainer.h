@@ -244,8 +244,9 @@ class Trainer {
   long policy_queries() const { return policy_queries_; }
   /// Simulation steps of evaluation episodes (not in progress.csv's sim_steps).
   long eval_sim_steps() const { return eval_sim_steps_; }
-  /// Times every episode from now on (RolloutTiming); changes no result.
-  void SetTiming(bool on);
+  /// Times every episode from now on (RolloutTiming); changes no result. `recorder` (not
+  /// owned; may be null) sees the state before every step, on the episodes' threads.
+  void SetTiming(bool on, StateRecorder* recorder = nullptr);
   /// The episode times summed since SetTiming(true).
   const RolloutTiming& timing() const { return timing_; }
   /// Rows of progress.csv after the checkpoint that Resume dropped (to recompute them).

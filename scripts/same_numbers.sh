@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Checks that a change computes the same numbers: the first updates of every shipped recipe
+# (policies/*_train.toml) reproduce their recorded rows of policies/*_progress.csv bit for
+# bit (every column but wall_seconds), and `cascade report --quick` on every shipped policy
+# gives report.json files that can be saved before a change and compared after it.
+#
+#   scripts/same_numbers.sh [--updates N] [--save DIR | --compare DIR] [--cascade BIN]
+#
+# --save DIR stores the quick reports' report.json in DIR; --compare DIR compares with the
+# ones stored there. Exit 0 when everything matched, 1 otherwise.
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+cascade="$root/build/apps/cascade/cascade"
+updates=4
+save=""
+compare=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --updates) updates="$2"; shift 2 ;;
+    --save) save="$2"; shift 2 ;;
+    --compare) compare="$2"; shift 2 ;;
+    --cascade) cascade="$2"; shift 2 ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "same_numbers.sh: unknown argument '$1' (see --help)" >&2; exit 1 ;;
+  esac
+done
+[[ -x "$cascade" ]] || { echo "same_numbers.sh: no cascade binary at $cascade (build first)" >&2; exit 1; }
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+status=0
+
+# Every column but wall_seconds (5th) of the first $updates rows; a later `stage` column
+# is ignored so that recipes recorded before it existed still compare.
+rows() { awk -F, -v n="$updates" 'NR > 1 && NR <= n + 1 { $5 = ""; NF = 21; print }' OFS=, "$1"; }
+
+cd "$root"
+for config in policies/*_train.toml; do
+  name=$(basename "$config" _train.toml)
+  recorded="policies/${name}_progress.csv"
+  [[ -f "$recorded" ]] || continue
+  "$cascade" train --config "$config" --updates "$updates" --out "$work/$name" >"$work/$name.log" 2>&1 ||
+    { echo "FAIL $name: training failed (see below)"; tail -3 "$work/$name.log"; status=1; continue; }
+  if diff <(rows "$recorded") <(rows "$work/$name/progress.csv") >"$work/$name.diff"; then
+    echo "same $name: rows 1-$updates of $recorded"
+  else
+    echo "DIFF $name: rows 1-$updates differ from $recorded:"; head -6 "$work/$name.diff"; status=1
+  fi
+done
+
+if [[ -n "$save" || -n "$compare" ]]; then
+  [[ -n "$save" ]] && mkdir -p "$save"
+  for policy in policies/rabbit.json policies/cassie.json policies/cassie_gait_prior.json policies/digit.json; do
+    name=$(basename "$policy" .json)
+    "$cascade" report --policy "$policy" --out "$work/report_$name" --quick --no-video >"$work/report_$name.log" 2>&1 ||
+      { echo "FAIL report $name"; tail -3 "$work/report_$name.log"; status=1; continue; }
+    if [[ -n "$save" ]]; then
+      cp "$work/report_$name/report.json" "$save/$name.report.json"
+      echo "saved report $name"
+    else
+      if cmp -s "$compare/$name.report.json" "$work/report_$name/report.json"; then
+        echo "same report $name"
+      else
+        echo "DIFF report $name:"; diff <(tr ',' '\n' <"$compare/$name.report.json") \
+          <(tr ',' '\n' <"$work/report_$name/report.json") | head -8; status=1
+      fi
+    fi
+  done
+fi
+exit $status
