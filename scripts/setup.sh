@@ -11,7 +11,7 @@ packages=(
   cmake g++ make pkg-config
   libmujoco-dev libqhull-dev          # physics (qhull: named by mujoco's CMake config)
   libeigen3-dev                       # small dense linear algebra (balance, control)
-  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libgl-dev xvfb xauth ffmpeg   # offscreen video
   gnuplot-nox                         # plots
