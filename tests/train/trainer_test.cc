@@ -481,6 +481,44 @@ TEST(TrainerTest, ThreadsNeverExceedTheEpisodesOfAnUpdate) {
   EXPECT_EQ(t->threads(), 8);
 }
 
+TEST(TrainerTest, InitPolicyStartsFromAllOfItsWeightsAndIsKept) {
+  test::TempDir dir;
+  const std::string shipped = std::string(CASCADE_TEST_POLICIES_DIR) + "/rabbit.json";
+  TrainConfig config = SmallConfig();
+  config.init_policy = shipped;
+  std::unique_ptr<Trainer> t = CreateRun(dir / "run", config);
+  ASSERT_TRUE(t);
+  policy::Policy p;
+  std::string error;
+  ASSERT_TRUE(policy::LoadPolicyFile(shipped, &p, &error)) << error;
+  EXPECT_TRUE(BitEqual(t->theta(), control::GetParameters(p)));
+  EXPECT_EQ(test::ReadText(dir / "run/" + kInitPolicyFile), test::ReadText(shipped));
+  // A random start differs from it: the test would see a start that ignored the file.
+  std::unique_ptr<Trainer> random = CreateRun(dir / "random", SmallConfig());
+  ASSERT_TRUE(random);
+  EXPECT_FALSE(BitEqual(random->theta(), t->theta()));
+  // The run resumes from its own copy of the file.
+  t.reset();
+  ResumeOptions options;
+  std::unique_ptr<Trainer> resumed = Trainer::Resume(dir / "run", options, &error);
+  ASSERT_NE(resumed, nullptr) << error;
+  EXPECT_TRUE(BitEqual(resumed->theta(), control::GetParameters(p)));
+}
+
+TEST(TrainerTest, InitPolicyForAnotherRobotOrWithInitGaitIsRefused) {
+  test::TempDir dir;
+  TrainConfig config = SmallConfig();
+  config.init_policy = std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json";
+  std::string error;
+  EXPECT_EQ(Trainer::Create(dir / "run", config, test::LoadAsset("rabbit"), "test", &error), nullptr);
+  EXPECT_NE(error.find("init_policy: "), std::string::npos) << error;
+  EXPECT_NE(error.find("cassie"), std::string::npos) << error;
+  config.init_policy = std::string(CASCADE_TEST_POLICIES_DIR) + "/rabbit.json";
+  config.init_gait = config.init_policy;
+  EXPECT_FALSE(ValidateConfig(config, &error));
+  EXPECT_NE(error.find("init_policy and init_gait"), std::string::npos) << error;
+}
+
 TEST(TrainerTest, ProgressRowsCountUpdatesAndEpisodes) {
   test::TempDir dir;
   std::unique_ptr<Trainer> t = CreateRun(dir / "run", SmallConfig());

@@ -37,6 +37,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("init", c.init);
   v("init_output_scale", c.init_output_scale);
   v("init_gait", c.init_gait);
+  v("init_policy", c.init_policy);
   es::EsOptions& e = c.es;
   v("es.population", e.population);
   v("es.sigma", e.sigma);
@@ -226,6 +227,11 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   }
   if (c.init != "random" && c.init != "zeros") {
     *error = "init must be \"random\" or \"zeros\" (got \"" + c.init + "\")";
+    return false;
+  }
+  if (!c.init_policy.empty() && !c.init_gait.empty()) {
+    *error = "init_policy and init_gait: set one of them (init_policy starts from all of a policy's weights, "
+             "init_gait from its plan at zero features)";
     return false;
   }
   if (!(c.init_output_scale >= 0 && std::isfinite(c.init_output_scale))) {

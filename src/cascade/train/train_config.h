@@ -8,6 +8,7 @@
 //   robot = "rabbit"            seed = 1              updates = 1500       threads = 0
 //   episodes_per_candidate = 1  checkpoint_every = 10 eval_every = 1       eval_episodes = 4
 //   eval_commands = "random" | "stratified"
+//   init = "random" | "zeros"   init_output_scale   init_gait = FILE   init_policy = FILE
 //   [es]       population sigma sigma_decay sigma_min learning_rate learning_rate_decay
 //              learning_rate_min antithetic centered_rank optimizer ("adam" | "sgd")
 //              momentum adam_beta1 adam_beta2 adam_epsilon weight_decay
@@ -72,6 +73,10 @@ struct TrainConfig {
   /// output biases are shifted so the first policy plans, at zero features, what this one
   /// plans there (control::AnchorAtZeroFeatures). The run folder keeps a copy.
   std::string init_gait;
+  /// A trained policy file or "": when set, training starts from all of its weights
+  /// (fine-tuning, e.g. after a change of robot.toml) and `init` is not used. The run
+  /// folder keeps a copy. Not together with init_gait.
+  std::string init_policy;
   /// Table 3, except sigma 0.05 and learning rate 0.005 (half of Table 3's): the settings
   /// Cassie's and Digit's training runs were measured with (README, Training). `seed` is
   /// not read from the file: it is the run's seed.

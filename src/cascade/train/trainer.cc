@@ -185,7 +185,8 @@ bool IsUnfinishedStart(const std::string& folder) {
   std::error_code ec;
   if (fs::exists(folder + "/" + kCheckpointFile, ec)) return false;
   const std::set<std::string> start_files = {kConfigFile, kRobotFile,    kRobotModelFile, kProgressFile,
-                                             kPoolFile,   kInitGaitFile, kLogFile,        kLockFile};
+                                             kPoolFile,   kInitGaitFile, kInitPolicyFile, kLogFile,
+                                             kLockFile};
   bool any = false;
   for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
     const std::string name = e.path().filename().string();
@@ -431,6 +432,16 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
       return fail();
     }
   }
+  if (!c.init_policy.empty()) {
+    policy::Policy start;
+    std::string text;
+    if (!control::LoadPolicyForRobot(c.init_policy, robot.description, &start, error) ||
+        !io::ReadFile(c.init_policy, &text, error) ||
+        !io::WriteFileAtomically(folder + "/" + kInitPolicyFile, text, error)) {
+      *error = "init_policy: " + *error;
+      return fail();
+    }
+  }
   std::unique_ptr<Trainer> t = FinishStart(folder, c, std::move(lock), command_line,
                                            reused ? "started again (an earlier start here was cut short): "
                                                   : "started: ",
@@ -573,6 +584,11 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
         *error = gait_path + ": " + anchor_error;
         return false;
       }
+      theta0 = control::GetParameters(start);
+    }
+    if (!config_.init_policy.empty()) {
+      policy::Policy start;
+      if (!control::LoadPolicyForRobot(Path(kInitPolicyFile), asset_.description, &start, error)) return false;
       theta0 = control::GetParameters(start);
     }
     theta0_ = theta0;

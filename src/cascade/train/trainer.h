@@ -61,6 +61,7 @@ inline constexpr const char* kRobotFile = "robot.toml";
 inline constexpr const char* kRobotModelFile = "robot.xml";
 inline constexpr const char* kPoolFile = "pool.json";
 inline constexpr const char* kInitGaitFile = "init_gait.json";
+inline constexpr const char* kInitPolicyFile = "init_policy.json";
 inline constexpr const char* kProgressFile = "progress.csv";
 inline constexpr const char* kCheckpointFile = "checkpoint.json";
 inline constexpr const char* kBestPolicyFile = "best.json";
