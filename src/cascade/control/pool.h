@@ -1,4 +1,4 @@
-// The pool of balanced initial states (SPEC section 3): made by the standing balance
+// The pool of balanced initial states (the episodes' starts, V-C): made by the standing balance
 // controller from varied targets, each state checked to be balanced, saved as JSON.
 #pragma once
 

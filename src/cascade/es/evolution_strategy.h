@@ -1,12 +1,12 @@
 // Evolution Strategies (Salimans et al. 2017, "Evolution Strategies as a Scalable
 // Alternative to Reinforcement Learning") for maximizing a black-box function of a
 // parameter vector. The optimizer sees only vectors of doubles: it knows nothing of
-// robots, MuJoCo or episodes (STYLE.md point 3).
+// robots, MuJoCo or episodes (docs/architecture.md).
 //
 // Every perturbation is a pure function of (seed, update, member), so a run does not
 // depend on the order or the thread in which candidates are evaluated, and a remote
 // worker can regenerate its candidate from those three numbers: workers exchange
-// seeds and returns only, never parameter vectors (SPEC section 3).
+// seeds and returns only, never parameter vectors.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Running a scenario with the cascade controller and measuring it (SPEC section 4): one
+// Running a scenario with the cascade controller and measuring it (README, "Evaluating a policy"): one
 // call from a robot, a policy and a Scenario to an EvalResult (summary, a time series and
 // one sample per walking step), and writers for the evaluation folder (summary.json,
 // timeseries.csv, steps.csv, PNG plots). No CLI or rendering types: a video recorder, a

@@ -1,4 +1,4 @@
-// The evaluation report (SPEC section 4): every suite of suites.h on one policy, written
+// The evaluation report (README, "Report"): every suite of suites.h on one policy, written
 // as a folder with one self-contained HTML page (plots and the walk video embedded as
 // base64 data URIs), report.json with every number, and one sub-folder per suite with
 // its CSVs, gnuplot scripts and PNGs:

@@ -1,4 +1,4 @@
-// Evaluation scenarios (SPEC section 4) are data: a TOML file a user can write, read into
+// Evaluation scenarios (scenarios/README.md) are data: a TOML file a user can write, read into
 // the plain struct below by one visitor, validated with one-line "FILE: KEY: problem"
 // messages. The built-in scenarios are the shipped files of the top-level scenarios/
 // folder, compiled in (adding a file there adds a built-in). scenarios/README.md lists
@@ -29,7 +29,7 @@ struct CommandKeyframe {
 /// forward, y left, z up) at the moment the push starts.
 enum class PushFrame { kWorld, kHeading };
 
-/// An external force on one body for a while (SPEC: pushes on the torso).
+/// An external force on one body for a while (Figs. 11-12: pushes on the torso).
 struct PushSpec {
   double start = 0;         ///< s from the start.
   double duration = 0.1;    ///< s; > 0.

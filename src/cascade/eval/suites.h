@@ -1,5 +1,5 @@
-// The experiments of the paper's Section VI as library calls over RunScenario (SPEC
-// section 4): speed tracking over a command profile (Fig. 7), limit-cycle phase portraits
+// The experiments of the paper's Section VI as library calls over RunScenario
+// (README, "Report"): speed tracking over a command profile (Fig. 7), limit-cycle phase portraits
 // at a constant command (Fig. 8), push recovery over a grid of directions and force
 // magnitudes (Figs. 11-12), walking up and down slopes (VI-B-3) and over rough ground
 // (Fig. 14), tracking every command of a (v_x, v_y) grid, and the learning curve of a

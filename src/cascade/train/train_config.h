@@ -1,6 +1,6 @@
-// The settings of a training run (SPEC section 3): plain structs with defaults, read from
+// The settings of a training run (docs/training.md): plain structs with defaults, read from
 // and written to TOML by one visitor (VisitConfig in train_config.cc), so the file format
-// and the structs cannot drift apart (STYLE.md point 6). The command line changes any key
+// and the structs cannot drift apart. The command line changes any key
 // with `--set key=value`, checked by the same reader.
 //
 // File layout (every key optional; absent keys keep their defaults):

@@ -34,7 +34,7 @@ struct RolloutJob {
 };
 
 /// A fixed set of threads, each owning one EpisodeRunner (so one mjData and model copy per
-/// thread, STYLE.md point 1). Run() hands jobs out by index through an atomic counter and
+/// thread: nothing mutable is shared). Run() hands jobs out by index through an atomic counter and
 /// stores each result at its job's index, so the results do not depend on which thread ran
 /// which job, nor on how many threads there are.
 class RolloutWorkers {

@@ -1,6 +1,6 @@
 // The training loop (III-D, V-C): Evolution Strategies over the motion policy's parameters,
 // candidates evaluated by parallel episode rollouts, and the run folder that makes a run
-// reproducible, resumable and inspectable (SPEC section 3).
+// reproducible, resumable and inspectable (README, "Training").
 //
 // A run folder holds:
 //   config.toml         the full resolved TrainConfig (written at the start)
