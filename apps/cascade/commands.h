@@ -53,7 +53,8 @@ bool FinishVideo(render::VideoRecorder* video);
 /// options.track_body means the robot's base body.
 class VideoObserver : public eval::EvalObserver {
  public:
-  explicit VideoObserver(render::VideoOptions options);
+  /// `hint` is added to the error when the recording cannot start (what to do instead).
+  explicit VideoObserver(render::VideoOptions options, std::string hint = "");
   bool Begin(const sim::Simulation& sim, std::string* error) override;
   void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) override;
   /// Null until Begin() succeeded.
@@ -61,6 +62,7 @@ class VideoObserver : public eval::EvalObserver {
 
  private:
   render::VideoOptions options_;
+  std::string hint_;
   std::unique_ptr<render::VideoRecorder> video_;
 };
 

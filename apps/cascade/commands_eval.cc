@@ -48,11 +48,13 @@ std::string Number(double x, const char* unit) {
 
 }  // namespace
 
-VideoObserver::VideoObserver(render::VideoOptions options) : options_(std::move(options)) {}
+VideoObserver::VideoObserver(render::VideoOptions options, std::string hint)
+    : options_(std::move(options)), hint_(std::move(hint)) {}
 
 bool VideoObserver::Begin(const sim::Simulation& sim, std::string* error) {
   if (options_.track_body.empty()) options_.track_body = sim.description().base_body;
   video_ = render::VideoRecorder::Open(sim.model(), options_, error);
+  if (!video_) *error += hint_;
   return video_ != nullptr;
 }
 

@@ -64,41 +64,18 @@ std::string Duration(double seconds) {
   return fmt::format("{}s", s);
 }
 
-// Records the limit-cycle walk for the report, from a camera that follows the base.
-class WalkVideo : public eval::EvalObserver {
- public:
-  WalkVideo(std::string path, bool small) : path_(std::move(path)), small_(small) {}
-
-  bool Begin(const sim::Simulation& sim, std::string* error) override {
-    render::VideoOptions options;
-    options.path = path_;
-    options.track_body = sim.description().base_body;
-    if (small_) {  // --quick: a quarter of the pixels and half the frames render ~8x faster.
-      options.width = 640;
-      options.height = 360;
-      options.fps = 15;
-    }
-    video_ = render::VideoRecorder::Open(sim.model(), options, error);
-    if (!video_) *error += " (pass --no-video to report without the video)";
-    return video_ != nullptr;
+// The limit-cycle walk's recording for the report: `cascade eval --video`'s recorder and
+// overlay, smaller with --quick (a quarter of the pixels and half the frames render ~8x faster).
+render::VideoOptions WalkVideoOptions(const std::string& path, bool small) {
+  render::VideoOptions options;
+  options.path = path;
+  if (small) {
+    options.width = 640;
+    options.height = 360;
+    options.fps = 15;
   }
-
-  void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) override {
-    if (!video_->FrameDue(sim.time())) return;
-    const control::ControllerStatus& s = controller.status();
-    const control::VelocityCommand& c = controller.command();
-    video_->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s  step {}", sim.description().name, sim.time(), s.steps),
-                                  fmt::format("cmd vx {:+.2f} vy {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx,
-                                              c.vy, s.step_average_x, s.step_average_y)});
-  }
-
-  render::VideoRecorder* video() { return video_.get(); }
-
- private:
-  std::string path_;
-  bool small_;
-  std::unique_ptr<render::VideoRecorder> video_;
-};
+  return options;
+}
 
 // "[#####.....] 12/97 runs, 1m05s, ETA 2m10s": one updating line on a terminal, else a
 // line at every tenth of the batch (logs, CI).
@@ -268,8 +245,9 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     if (has_seconds) config.grid.duration = a->grid_seconds;
     if (has_tolerance) config.grid.tolerance = a->grid_tolerance;
     const std::string video_path = a->out + "/" + eval::kWalkVideo;
-    std::unique_ptr<WalkVideo> video;
-    if (!a->no_video) video = std::make_unique<WalkVideo>(video_path, a->quick);
+    std::unique_ptr<VideoObserver> video;
+    if (!a->no_video) video = std::make_unique<VideoObserver>(WalkVideoOptions(video_path, a->quick),
+                                                               " (pass --no-video to report without the video)");
     BatchPrinter printer(::isatty(STDERR_FILENO) != 0);
     eval::ReportHooks hooks;
     hooks.log = [](const std::string& line) {

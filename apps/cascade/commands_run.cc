@@ -140,10 +140,17 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     if (a->randomize >= 0) sim.Randomize(static_cast<uint64_t>(a->randomize));
     sim.ResetToStand(0, 0, 0);
 
-    std::unique_ptr<render::VideoRecorder> video;
-    if (!a->video.empty() && !(video = OpenVideo(sim.model(), a->video, asset.description.base_body))) {
-      *exit_code = kError;
-      return;
+    // `cascade eval --video`'s recorder and overlay (the command, the per-step average).
+    std::unique_ptr<VideoObserver> video;
+    if (!a->video.empty()) {
+      render::VideoOptions video_options;
+      video_options.path = a->video;
+      video = std::make_unique<VideoObserver>(video_options);
+      if (!video->Begin(sim, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
     }
     PartialFile csv_file;
     std::FILE* csv = nullptr;
@@ -249,14 +256,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
         final_yaw = m.rpy[2];
         break;
       }
-      if (video && video->FrameDue(sim.time())) {
-        const sim::Measurements& mm = sim.Measure();
-        video->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s  step {}  {} stance", asset.description.name, sim.time(),
-                                                 s.steps, s.stance == robot::kRight ? "right" : "left"),
-                                     fmt::format("cmd vx {:+.2f} vy {:+.2f}   measured (step avg) vx {:+.2f} vy {:+.2f}",
-                                                 a->vx, a->vy, s.velocity.vbar_x, s.velocity.vbar_y),
-                                     fmt::format("pelvis height {:.3f} m", mm.base_position[2])});
-      }
+      if (video) video->AfterStep(sim, controller);
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     const control::ControllerStatus& s = controller.status();
@@ -293,7 +293,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     }
     fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", final_position[0],
                final_position[1], final_yaw, wall);
-    if (video && !FinishVideo(video.get())) {
+    if (video && !FinishVideo(video->video())) {
       *exit_code = kError;
       return;
     }
