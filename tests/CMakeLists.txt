@@ -1,7 +1,9 @@
 # GoogleTest suite. Each test program mirrors one source file; tests find the shipped
 # robot models in the source tree through CASCADE_TEST_MODELS_DIR.
 include(GoogleTest)
-add_subdirectory(render)
+if(CASCADE_WITH_RENDER)
+  add_subdirectory(render)
+endif()
 
 # cascade_gtest(<target> <label> <source> [TIMEOUT <seconds>] LIBS <libs...>)
 function(cascade_gtest target label source)
@@ -20,6 +22,7 @@ function(cascade_gtest target label source)
 endfunction()
 
 cascade_gtest(handles_test mj mj/handles_test.cc LIBS cascade_mj)
+cascade_gtest(worker_pool_test parallel parallel/worker_pool_test.cc LIBS cascade_parallel)
 cascade_gtest(description_test robot robot/description_test.cc LIBS cascade_robot cascade_io)
 cascade_gtest(robot_model_test robot robot/robot_model_test.cc LIBS cascade_robot cascade_sim cascade_control)
 cascade_gtest(terrain_test sim sim/terrain_test.cc LIBS cascade_sim)
@@ -64,16 +67,20 @@ foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 endforeach()
-foreach(case report_help report_bad_args render_short render_bad_policy play_no_display)
+set(cli_render_cases render_short render_bad_policy play_no_display report_quick)
+if(NOT CASCADE_WITH_RENDER)
+  set(cli_render_cases headless_refuses_video)
+endif()
+foreach(case report_help report_bad_args ${cli_render_cases})
   add_test(NAME cli.${case} COMMAND bash ${cli_script} $<TARGET_FILE:cascade> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 endforeach()
 # `cascade report --quick` end to end, video included: about 25 s on 2 busy cores; not
 # labelled slow, so CI and `ctest -LE slow` run it. The timeout leaves room for a loaded machine.
-add_test(NAME cli.report_quick COMMAND bash ${cli_script} $<TARGET_FILE:cascade> report_quick)
-set_tests_properties(cli.report_quick PROPERTIES LABELS cli TIMEOUT 180
-                     ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
+if(CASCADE_WITH_RENDER)
+  set_tests_properties(cli.report_quick PROPERTIES TIMEOUT 180)
+endif()
 
 # Robustness (tests/robustness/): hostile files generated for every file argument, and a
 # training run killed (SIGKILL) at named crash points, then resumed to the same bits.

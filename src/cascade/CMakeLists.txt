@@ -26,7 +26,7 @@ add_subdirectory(render)
 
 add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc train/trainer.cc)
 target_link_libraries(cascade_train PUBLIC cascade_control cascade_es
-  PRIVATE tomlplusplus::tomlplusplus fmt::fmt Threads::Threads cascade_warnings)
+  PRIVATE cascade_parallel tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)
 add_subdirectory(es)
 
 # Evaluation: scenarios (data) and running them. The built-in scenarios are the shipped
@@ -46,7 +46,12 @@ endforeach()
 configure_file(eval/builtin_scenarios.cc.in ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc @ONLY)
 
 # The suites of Section VI run their sweeps on a thread pool; the report writes them out.
+# One thread pool for the trainer's rollouts and the report's runs.
+add_library(cascade_parallel parallel/worker_pool.cc)
+target_include_directories(cascade_parallel PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(cascade_parallel PUBLIC Threads::Threads PRIVATE cascade_warnings)
+
 add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/suites.cc eval/report.cc
   ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc)
 target_link_libraries(cascade_eval PUBLIC cascade_control
-  PRIVATE tomlplusplus::tomlplusplus fmt::fmt Threads::Threads cascade_warnings)
+  PRIVATE cascade_parallel tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)

@@ -353,6 +353,28 @@ case "$case_name" in
     expect_code 1
     expect_output 'with --scenario'
     ;;
+  headless_refuses_video)
+    # A build with CASCADE_WITH_RENDER=OFF trains and evaluates; video is refused in one line.
+    run render --policy "$policies/cassie.json" --seconds 1 --out "$scratch/walk.mp4"
+    expect_code 1
+    expect_output 'built without video \(CASCADE_WITH_RENDER=OFF'
+    [ ! -e "$scratch/walk.mp4" ] && [ ! -e "$scratch/walk.mp4.part" ] || fail "a refused render left a file"
+    run play --policy "$policies/cassie.json"
+    expect_code 1
+    expect_output '^cascade: error: cascade play needs a build with video'
+    run run --policy "$policies/cassie.json" --seconds 0.5 --video "$scratch/v.mp4"
+    expect_code 1
+    expect_output 'built without video'
+    run eval --policy "$policies/cassie.json" --scenario forward --out "$scratch/e" --video
+    expect_code 1
+    expect_output 'built without video'
+    run report --policy "$policies/cassie.json" --out "$scratch/r" --quick --threads 2
+    expect_code 1
+    expect_output 'pass --no-video'
+    run eval --policy "$policies/cassie.json" --scenario forward --out "$scratch/e2"
+    expect_code 0
+    [ -f "$scratch/e2/summary.json" ] || fail "a headless eval wrote no summary.json"
+    ;;
   play_no_display)
     # No xvfb-run fallback for an interactive window: one clear line instead.
     saved_display="${DISPLAY-}"

@@ -39,13 +39,6 @@ Scenario Walk(const std::string& name, double duration, double vx) {
 
 // ---- RunBatch ----------------------------------------------------------------------------
 
-TEST(BatchTest, ThreadsAreBoundedByTheRuns) {
-  EXPECT_EQ(BatchThreads(4, 2), 2);
-  EXPECT_EQ(BatchThreads(1, 10), 1);
-  EXPECT_EQ(BatchThreads(3, 0), 1);
-  EXPECT_GE(BatchThreads(0, 100), 1);
-}
-
 // The results sit at their scenario's index and are the same bits with 1 or 3 threads,
 // though the runs differ in length (so they finish out of order) and one has noise.
 TEST(BatchTest, ResultsDoNotDependOnTheThreadCount) {

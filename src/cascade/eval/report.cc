@@ -13,6 +13,7 @@
 #include "cascade/io/html.h"
 #include "cascade/io/plot.h"
 #include "cascade/math/angle.h"
+#include "cascade/parallel/worker_pool.h"
 
 namespace cascade::eval {
 namespace {
@@ -1055,7 +1056,7 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, con
                   "threads",
                   speed.duration, push.size(), config.push.directions, config.push.magnitudes.size(), slopes.size(),
                   rough.size(), grid.size(), config.grid.vx.size(), config.grid.vy.size(), batch.size(), seconds,
-                  BatchThreads(threads, batch.size())));
+                  parallel::ThreadsFor(threads, batch.size())));
   BatchOptions options;
   options.threads = threads;
   options.eval.policy_path = config.policy_path;

@@ -3,7 +3,6 @@
 #include <fmt/core.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +14,7 @@
 
 #include "cascade/io/files.h"
 #include "cascade/math/angle.h"
+#include "cascade/parallel/worker_pool.h"
 
 namespace cascade::eval {
 namespace {
@@ -89,11 +89,6 @@ bool ParseNumber(const std::string& field, double* out) {
 
 // ---- RunBatch ----------------------------------------------------------------------------
 
-int BatchThreads(int threads, size_t runs) {
-  const int hardware = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int wanted = threads > 0 ? threads : hardware;
-  return static_cast<int>(std::max<size_t>(1, std::min(static_cast<size_t>(wanted), runs)));
-}
 
 bool RunBatch(const robot::RobotAsset& robot, const policy::Policy& policy, const std::vector<Scenario>& scenarios,
               const BatchOptions& options, std::vector<EvalResult>* results, std::string* error) {
@@ -116,14 +111,14 @@ bool RunBatch(const robot::RobotAsset& robot, const policy::Policy& policy, cons
   eval.observer = nullptr;
   std::vector<std::string> errors(n);
   std::vector<char> failed(n, 0);
-  std::atomic<size_t> next{0};
   std::mutex mutex;  // Guards the progress counters and the callback.
   int done = 0;
   double simulated = 0, scheduled_done = 0;
   const auto start = std::chrono::steady_clock::now();
 
-  auto worker = [&] {
-    for (size_t k = next.fetch_add(1); k < n; k = next.fetch_add(1)) {
+  parallel::WorkerPool pool(parallel::ThreadsFor(options.threads, n));
+  pool.Run(n, [&](size_t k, int /*worker*/) {
+    {
       const size_t i = order[k];
       EvalResult r;
       if (!RunScenario(robot, policy, scenarios[i], eval, &r, &errors[i])) {
@@ -151,12 +146,7 @@ bool RunBatch(const robot::RobotAsset& robot, const policy::Policy& policy, cons
         options.progress(p);
       }
     }
-  };
-  const int threads = BatchThreads(options.threads, n);
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();  // The calling thread works too.
-  for (std::thread& t : pool) t.join();
+  });
 
   for (size_t i = 0; i < n; ++i) {
     if (failed[i]) {

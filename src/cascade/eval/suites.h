@@ -49,10 +49,6 @@ struct BatchOptions {
   BatchProgressCallback progress;  ///< May be empty.
 };
 
-/// The worker threads a batch of `runs` runs uses for `threads` (0: hardware threads);
-/// at least 1, at most `runs`.
-int BatchThreads(int threads, size_t runs);
-
 /// Runs every scenario, each a fresh simulation, on a pool of threads; (*results)[i]
 /// belongs to scenarios[i]. Longer scenarios start first so the pool ends together. The
 /// results do not depend on the thread count or on the order runs finish in. Fails with

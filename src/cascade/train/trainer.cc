@@ -19,6 +19,7 @@
 
 #include "cascade/io/files.h"
 #include "cascade/io/plot.h"
+#include "cascade/parallel/worker_pool.h"
 
 namespace cascade::train {
 
@@ -33,34 +34,23 @@ struct RolloutJob {
   bool fall_only = false;
 };
 
-/// A fixed set of threads, each owning one EpisodeRunner (so one mjData and model copy per
-/// thread: nothing mutable is shared). Run() hands jobs out by index through an atomic counter and
+/// One EpisodeRunner per thread of a parallel::WorkerPool (so one mjData and model copy per
+/// thread: nothing mutable is shared, and each is built on the thread that uses it). Run()
 /// stores each result at its job's index, so the results do not depend on which thread ran
 /// which job, nor on how many threads there are.
 class RolloutWorkers {
  public:
   RolloutWorkers(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
                  const EpisodeConfig& config, int threads)
-      : world_(world), pool_(pool), structure_(structure), config_(config) {
-    threads_.reserve(static_cast<size_t>(threads));
-    for (int t = 0; t < threads; ++t) threads_.emplace_back([this] { Work(); });
-  }
-
-  ~RolloutWorkers() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      shutdown_ = true;
-    }
-    start_.notify_all();
-    for (std::thread& t : threads_) t.join();
-  }
+      : config_(config), runners_(static_cast<size_t>(std::max(1, threads))), pool_(threads, [&](int worker) {
+          runners_[static_cast<size_t>(worker)] = std::make_unique<EpisodeRunner>(world, pool, structure, config_);
+        }) {}
 
   /// The job list of the next Run(); the caller fills it.
   std::vector<RolloutJob>& jobs() { return jobs_; }
   /// Whether the next Run()s time their episodes (EpisodeRunner::set_timing).
   void set_timing(bool on, StateRecorder* recorder) {
-    timing_ = on;
-    recorder_ = recorder;
+    for (std::unique_ptr<EpisodeRunner>& r : runners_) r->set_timing(on, recorder);
   }
   /// Results of the last Run(), one per job, in job order.
   const std::vector<EpisodeResult>& results() const { return results_; }
@@ -68,56 +58,19 @@ class RolloutWorkers {
   /// Runs every job on the worker threads and waits for all of them.
   void Run() {
     results_.resize(jobs_.size());
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      next_.store(0);
-      busy_ = static_cast<int>(threads_.size());
-      ++generation_;
-    }
-    start_.notify_all();
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return busy_ == 0; });
+    pool_.Run(jobs_.size(), [this](size_t i, int worker) {
+      const RolloutJob& job = jobs_[i];
+      results_[i] = runners_[static_cast<size_t>(worker)]->Run(job.params, job.seed, job.command ? &*job.command : nullptr,
+                                                               job.steps, job.fall_only);
+    });
   }
 
  private:
-  void Work() {
-    // Built on its own thread so each runner's model copy and data are first touched there.
-    EpisodeRunner runner(world_, pool_, structure_, config_);
-    uint64_t seen = 0;
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      start_.wait(lock, [&] { return shutdown_ || generation_ != seen; });
-      if (shutdown_) return;
-      seen = generation_;
-      runner.set_timing(timing_, recorder_);
-      lock.unlock();
-      const size_t n = jobs_.size();
-      for (size_t i = next_.fetch_add(1); i < n; i = next_.fetch_add(1)) {
-        const RolloutJob& job = jobs_[i];
-        results_[i] = runner.Run(job.params, job.seed, job.command ? &*job.command : nullptr, job.steps,
-                                 job.fall_only);
-      }
-      lock.lock();
-      if (--busy_ == 0) done_.notify_all();
-    }
-  }
-
-  const sim::World& world_;
-  const control::StatePool& pool_;
-  const policy::Policy& structure_;
   const EpisodeConfig config_;
-  std::vector<std::thread> threads_;
-  std::mutex mutex_;
-  std::condition_variable start_;
-  std::condition_variable done_;
-  uint64_t generation_ = 0;
-  int busy_ = 0;
-  bool shutdown_ = false;
-  bool timing_ = false;  // Read by the workers after a generation change, under the mutex.
-  StateRecorder* recorder_ = nullptr;
-  std::atomic<size_t> next_{0};
+  std::vector<std::unique_ptr<EpisodeRunner>> runners_;
   std::vector<RolloutJob> jobs_;
   std::vector<EpisodeResult> results_;
+  parallel::WorkerPool pool_;  // Last: its threads stop before the runners go.
 };
 
 namespace {
