@@ -40,27 +40,23 @@ struct RunArgs {
   int delay = 0;
 };
 
+std::string RegulationNames() {
+  std::string names;
+  for (const robot::RegulationSwitch& s : robot::kRegulationSwitches) names += std::string(s.name) + ", ";
+  return names + "all";
+}
+
 bool DisableRegulations(const std::vector<std::string>& names, robot::RegulatorSpec* g, std::string* error) {
   for (const std::string& n : names) {
-    if (n == "all") {
-      g->foot_placement = g->integral = g->heading = g->swing_foot = g->stance_foot = g->torso = g->slope_estimate = false;
-    } else if (n == "foot_placement") {
-      g->foot_placement = false;
-    } else if (n == "integral") {
-      g->integral = false;
-    } else if (n == "heading") {
-      g->heading = false;
-    } else if (n == "swing_foot") {
-      g->swing_foot = false;
-    } else if (n == "stance_foot") {
-      g->stance_foot = false;
-    } else if (n == "torso") {
-      g->torso = false;
-    } else if (n == "slope_estimate") {
-      g->slope_estimate = false;
-    } else {
-      *error = "--disable " + n + ": unknown regulation (foot_placement, integral, heading, swing_foot, stance_foot, "
-               "torso, slope_estimate, all)";
+    bool known = false;
+    for (const robot::RegulationSwitch& s : robot::kRegulationSwitches) {
+      if (n == "all" || n == s.name) {
+        g->*s.enabled = false;
+        known = true;
+      }
+    }
+    if (!known) {
+      *error = "--disable " + n + ": unknown regulation (" + RegulationNames() + ")";
       return false;
     }
   }
@@ -82,8 +78,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
   cmd->add_option("--randomize", a->randomize, "Randomize link masses and COMs (Table 5) with this seed");
   cmd->add_option("--delay", a->delay, "Actuator torque delay (simulation steps)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--disable", a->disable,
-                  "Switch regulations off: foot_placement, integral, heading, swing_foot, stance_foot, torso, "
-                  "slope_estimate, all")->delimiter(',');
+                  "Switch regulations off: " + RegulationNames())->delimiter(',');
   cmd->add_option("--csv", a->csv, "Write a time series (every 10 ms) to this CSV file");
   cmd->add_option("--video", a->video, "Record an MP4 (offscreen; no display needed)");
   cmd->callback([a, exit_code] {

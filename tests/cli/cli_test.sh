@@ -353,6 +353,16 @@ case "$case_name" in
     expect_code 1
     expect_output 'with --scenario'
     ;;
+  run_disable)
+    # --disable takes the names of the one regulation table (robot::kRegulationSwitches).
+    run run --policy "$policies/cassie.json" --seconds 0.2 --disable foot_placment
+    expect_code 1
+    expect_output '^cascade: error: --disable foot_placment: unknown regulation \(foot_placement, integral, heading, swing_foot, stance_foot, torso, slope_estimate, all\)$'
+    run run --policy "$policies/cassie.json" --seconds 0.2 --disable heading,torso
+    expect_code 0
+    run run --policy "$policies/cassie.json" --seconds 0.2 --disable all
+    expect_code 0
+    ;;
   headless_refuses_video)
     # A build with CASCADE_WITH_RENDER=OFF trains and evaluates; video is refused in one line.
     run render --policy "$policies/cassie.json" --seconds 1 --out "$scratch/walk.mp4"

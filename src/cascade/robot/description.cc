@@ -104,13 +104,7 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("regulator.beta_limit", g.beta_limit);
   v("regulator.torso_pitch", g.torso_pitch);
   v("regulator.velocity_window", g.velocity_window);
-  v("regulator.foot_placement", g.foot_placement);
-  v("regulator.integral", g.integral);
-  v("regulator.heading", g.heading);
-  v("regulator.swing_foot", g.swing_foot);
-  v("regulator.stance_foot", g.stance_foot);
-  v("regulator.torso", g.torso);
-  v("regulator.slope_estimate", g.slope_estimate);
+  for (const RegulationSwitch& s : kRegulationSwitches) v(std::string("regulator.") + s.name, g.*s.enabled);
   TerminationSpec& t = d.termination;
   v("termination.max_roll", t.max_roll);
   v("termination.max_pitch", t.max_pitch);

@@ -136,6 +136,26 @@ struct RegulatorSpec {
   bool slope_estimate = true;  ///< gamma, sigma from the stance foot; flat ground assumed when off.
 };
 
+/// One regulation's switch: its name (its key under [regulator] in robot.toml and the word
+/// `cascade run --disable` takes), its flag in RegulatorSpec, and what it regulates.
+struct RegulationSwitch {
+  const char* name;
+  bool RegulatorSpec::*enabled;
+  const char* what;
+};
+
+/// Every regulation that can be switched off: the one list robot.toml's keys, `--disable`
+/// and its help come from.
+inline constexpr RegulationSwitch kRegulationSwitches[] = {
+    {"foot_placement", &RegulatorSpec::foot_placement, "swing hip roll and pitch from the velocity errors"},
+    {"integral", &RegulatorSpec::integral, "the PI terms beta_x, beta_y"},
+    {"heading", &RegulatorSpec::heading, "swing hip yaw toward the commanded heading"},
+    {"swing_foot", &RegulatorSpec::swing_foot, "swing toe pitch and roll to the ground slope"},
+    {"stance_foot", &RegulatorSpec::stance_foot, "stance toe pitch and roll offsets"},
+    {"torso", &RegulatorSpec::torso, "stance hip roll and pitch torques that hold the torso"},
+    {"slope_estimate", &RegulatorSpec::slope_estimate, "the ground slope estimated from the stance foot"},
+};
+
 /// Early termination bounds (27). Angles in rad, rates in rad/s, heights in m.
 struct TerminationSpec {
   double max_roll = 0.5;
