@@ -1,6 +1,7 @@
 // The bench subcommand: simulation speed on one core (raw mj_step and a full standing tick)
 // and, with --training, how close training rollouts come to it on one and on all threads.
 #include <fmt/core.h>
+#include <sched.h>
 #include <stdlib.h>
 
 #include <algorithm>
@@ -58,6 +59,42 @@ class ScratchFolder {
 
  private:
   fs::path path_;
+};
+
+// The CPUs this process may run on (sched_getaffinity), in order; empty when unknown.
+std::vector<int> AllowedCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof(set), &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  }
+  return cpus;
+}
+
+// Pins the calling thread, and the threads it starts while pinned, to one CPU (cpu < 0:
+// no change); the destructor restores the mask it found. The vCPUs of a VM can differ in
+// speed by a third (this machine's do), so a one-thread figure means something only with
+// the CPU it ran on.
+class CpuPin {
+ public:
+  explicit CpuPin(int cpu) {
+    if (cpu < 0 || sched_getaffinity(0, sizeof(saved_), &saved_) != 0) return;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    pinned_ = sched_setaffinity(0, sizeof(one), &one) == 0;
+  }
+  ~CpuPin() {
+    if (pinned_) sched_setaffinity(0, sizeof(saved_), &saved_);
+  }
+  CpuPin(const CpuPin&) = delete;
+  CpuPin& operator=(const CpuPin&) = delete;
+
+ private:
+  cpu_set_t saved_;
+  bool pinned_ = false;
 };
 
 struct PhysicsSpeed {
@@ -363,36 +400,75 @@ void RegisterBench(CLI::App& app, int* exit_code) {
     constexpr long kRecordedStates = 20000;
     TrainingStates states(world->model(), std::max(1L, (most_steps + kRecordedStates - 1) / kRecordedStates),
                           static_cast<size_t>(kRecordedStates));
+    // Each repetition measures 1 thread pinned to each CPU in turn, with the replay of the
+    // training states right after it on the same CPU, then all threads unpinned. The ratios
+    // are taken within a repetition (the machine drifts between speed modes) and their
+    // medians reported; N threads are compared with the sum of the CPUs' one-thread rates.
+    std::vector<int> cpus = AllowedCpus();
+    if (cpus.size() > static_cast<size_t>(threads)) cpus.resize(static_cast<size_t>(threads));
+    if (cpus.size() < 2) cpus = {-1};  // One CPU, or unknown: nothing to tell apart.
+    std::vector<std::vector<double>> one_on(cpus.size()), replay_on(cpus.size());
+    std::vector<double> replay1, replayn, ratio_raw, ratio_threads;
     for (int r = 0; r < a->repetitions; ++r) {
+      std::string line = fmt::format("  repetition {}/{}: 1 thread", r + 1, a->repetitions);
+      double sum_one = 0;
       TrainingSpeed s1, sn;
-      if (!MeasureTraining(prepared, scratch.path() / "work", 1, a->updates, r == 0 ? &states : nullptr, &s1,
-                           &error) ||
-          !MeasureTraining(prepared, scratch.path() / "work", threads, a->updates, nullptr, &sn, &error)) {
+      for (size_t k = 0; k < cpus.size(); ++k) {
+        const CpuPin pin(cpus[k]);
+        TrainingSpeed sk;
+        if (!MeasureTraining(prepared, scratch.path() / "work", 1, a->updates, r == 0 && k == 0 ? &states : nullptr,
+                             &sk, &error)) {
+          PrintError(error);
+          *exit_code = kError;
+          return;
+        }
+        const double raw = ReplayTrainingStates(*world, states, 1);
+        one_on[k].push_back(sk.steps_per_s);
+        replay_on[k].push_back(raw);
+        replay1.push_back(raw);
+        ratio_raw.push_back(sk.steps_per_s / raw);
+        sum_one += sk.steps_per_s;
+        // The CPUs' mean of each share and rate, like the one-thread rate.
+        const double w = 1.0 / static_cast<double>(cpus.size());
+        s1.physics_per_s += w * sk.physics_per_s;
+        s1.in_physics += w * sk.in_physics;
+        s1.thread_busy += w * sk.thread_busy;
+        line += fmt::format("{} {:.0f} steps/s ({:.1f} % of raw on its states)",
+                            cpus[k] < 0 ? "" : fmt::format(" on cpu {}", cpus[k]), sk.steps_per_s,
+                            100 * ratio_raw.back());
+        if (k + 1 < cpus.size()) line += ",";
+      }
+      if (threads > 1) replayn.push_back(ReplayTrainingStates(*world, states, threads));
+      if (!MeasureTraining(prepared, scratch.path() / "work", threads, a->updates, nullptr, &sn, &error)) {
         PrintError(error);
         *exit_code = kError;
         return;
       }
-      one.push_back(s1.steps_per_s);
+      // Unpinned, the single thread's CPU is the scheduler's choice: the sum over CPUs
+      // is divided by their count to compare with it.
+      const double one_thread = sum_one / static_cast<double>(cpus.size());
+      one.push_back(one_thread);
       many.push_back(sn.steps_per_s);
+      ratio_threads.push_back(sn.steps_per_s * static_cast<double>(cpus.size()) / (threads * sum_one));
       physics_rate.push_back(s1.physics_per_s);
       physics_rate_n.push_back(sn.physics_per_s * threads);
       in_physics.push_back(s1.in_physics);
       busy1.push_back(s1.thread_busy);
       busyn.push_back(sn.thread_busy);
-      fmt::print("  repetition {}/{}: training {:.0f} steps/s on 1 thread, {:.0f} on {}\n", r + 1, a->repetitions,
-                 s1.steps_per_s, sn.steps_per_s, threads);
+      fmt::print("{}; {} threads {:.0f} ({:.2f}x one thread)\n", line, threads, sn.steps_per_s,
+                 ratio_threads.back() * threads);
       std::fflush(stdout);
-    }
-    std::vector<double> replay1, replayn;
-    for (int r = 0; r < a->repetitions; ++r) {
-      replay1.push_back(ReplayTrainingStates(*world, states, 1));
-      if (threads > 1) replayn.push_back(ReplayTrainingStates(*world, states, threads));
     }
     const Spread raw_training = Summarize(replay1);
     const Spread t1 = Summarize(one), tn = Summarize(many), phys = Summarize(physics_rate);
     fmt::print("training, {} updates from update 0 (evaluation included), {} repetitions:\n", a->updates,
                a->repetitions);
-    fmt::print("  1 thread                         {}\n", SpreadText(t1));
+    fmt::print("  1 thread                         {}{}\n", SpreadText(t1),
+               cpus.size() > 1 ? " (mean of the CPUs')" : "");
+    for (size_t k = 0; k < cpus.size() && cpus.size() > 1; ++k) {
+      fmt::print("  {:<33}{}  (raw mj_step on its training states {:.0f})\n", fmt::format("1 thread on cpu {}", cpus[k]),
+                 SpreadText(Summarize(one_on[k])), Summarize(replay_on[k]).median);
+    }
     fmt::print("  {:<33}{}\n", fmt::format("{} threads", threads), SpreadText(tn));
     fmt::print("  mj_step inside those episodes    {}  (1 thread: the physics of the training states)\n",
                SpreadText(phys));
@@ -410,12 +486,14 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       fmt::print("  {:<33}{}  ({:.2f}x one core)\n", fmt::format("raw mj_step, training, {} threads", threads),
                  SpreadText(raw_training_n), raw_training_n.median / raw_training.median);
     }
-    fmt::print("  1 thread / raw mj_step           {:.1f} % of the training states', {:.1f} % of the standing "
-               "robot's ({:.1f} % of mj_step timed inside the episodes)\n",
-               100 * t1.median / raw_training.median, 100 * t1.median / physics.raw.median,
+    const Spread r_raw = Summarize(ratio_raw), r_threads = Summarize(ratio_threads);
+    fmt::print("  1 thread / raw mj_step           {:.1f} % of the training states' (per CPU and repetition {:.1f}..{:.1f}), "
+               "{:.1f} % of the standing robot's ({:.1f} % of mj_step timed inside the episodes)\n",
+               100 * r_raw.median, 100 * r_raw.min, 100 * r_raw.max, 100 * t1.median / physics.raw.median,
                100 * t1.median / phys.median);
-    fmt::print("  {:<33}{:.1f} %  ({:.2f}x one thread)\n", fmt::format("{} threads / ({} x 1 thread)", threads, threads),
-               100 * tn.median / (threads * t1.median), tn.median / t1.median);
+    fmt::print("  {:<33}{:.1f} %  ({:.2f}x one thread; per repetition {:.2f}..{:.2f})\n",
+               fmt::format("{} threads / ({} x 1 thread)", threads, threads), 100 * r_threads.median,
+               r_threads.median * threads, r_threads.min * threads, r_threads.max * threads);
     fmt::print("  where 1 thread's time goes       {:.1f} % inside mj_step, {:.1f} % elsewhere in episodes, {:.1f} % "
                "outside episodes\n",
                100 * Summarize(in_physics).median * Summarize(busy1).median,

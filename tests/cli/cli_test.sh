@@ -106,9 +106,10 @@ case "$case_name" in
     expect_output '^  2 threads +[0-9]+ steps/s'
     expect_output '^  raw mj_step, training states +[1-9][0-9]* steps/s.*\([1-9][0-9]* states of those episodes'
     expect_output '^  raw mj_step, training, 2 threads +[0-9]+ steps/s.*x one core\)$'
-    expect_output '^  1 thread / raw mj_step +[0-9.]+ % of the training states., [0-9.]+ % of the standing robot.s \([0-9.]+ % of mj_step timed inside the episodes\)$'
+    expect_output '^  1 thread / raw mj_step +[0-9.]+ % of the training states. \(per CPU and repetition [0-9.]+\.\.[0-9.]+\), [0-9.]+ % of the standing robot.s \([0-9.]+ % of mj_step timed inside the episodes\)$'
+    expect_output '^  repetition 1/1: 1 thread( on cpu [0-9]+)? [0-9]+ steps/s \([0-9.]+ % of raw on its states\).*; 2 threads [0-9]+ \([0-9.]+x one thread\)$'
     expect_output '^  where 1 thread.s time goes +[0-9.]+ % inside mj_step'
-    expect_output '^  2 threads / \(2 x 1 thread\) +[0-9.]+ %'
+    expect_output '^  2 threads / \(2 x 1 thread\) +[0-9.]+ %  \([0-9.]+x one thread; per repetition [0-9.]+\.\.[0-9.]+\)$'
     expect_output '^  mj_step, standing, 2 threads +[0-9]+ steps/s.*x one core'
     expect_output '^  mj_step inside, 2 threads +[0-9]+ steps/s.*% per thread\)$'
     tmp=$(grep -o '/[^ ]*cascade-bench-[A-Za-z0-9]*' "$out" | head -1)
