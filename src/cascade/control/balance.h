@@ -25,8 +25,11 @@ struct StandTarget {
 
 class StandingController {
  public:
-  /// Takes gains, posture (the stand keyframe) and indices from `sim`'s robot.
+  /// Takes gains, posture (the stand keyframe) and indices from `sim`'s robot. Lifetime:
+  /// holds references into `sim`'s World, which must outlive the controller.
   explicit StandingController(const sim::Simulation& sim);
+  StandingController(const StandingController&) = delete;
+  StandingController& operator=(const StandingController&) = delete;
 
   void SetTarget(const StandTarget& target) { target_ = target; }
   const StandTarget& target() const { return target_; }

@@ -50,7 +50,12 @@ struct ControllerStatus {
 class CascadeController {
  public:
   /// Binds to `sim`'s robot. The policy must fit the robot (LoadPolicyForRobot checks it).
+  /// Lifetime: holds references into the robot index and description of `sim`'s World,
+  /// which must outlive the controller; `policy` is copied. A copy (a snapshot of the
+  /// controller's state, as the tests take) shares the World; assignment is deleted.
   CascadeController(const sim::Simulation& sim, const policy::Policy& policy);
+  CascadeController(const CascadeController&) = default;
+  CascadeController& operator=(const CascadeController&) = delete;
 
   /// Starts walking from the current state: right stance first, a fresh step at `m.time`.
   void Reset(const sim::Measurements& m);

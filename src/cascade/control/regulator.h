@@ -45,8 +45,12 @@ struct VelocityState {
 
 class FeedbackRegulator {
  public:
-  /// Reads joint directions off `model` at the description's standing keyframe.
+  /// Reads joint directions off `model` at the description's standing keyframe. Lifetime:
+  /// holds references to `index` and to the gains and gait of `d`, which must outlive it.
+  /// A copy (part of a controller's snapshot) shares them; assignment is deleted.
   FeedbackRegulator(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& d);
+  FeedbackRegulator(const FeedbackRegulator&) = default;
+  FeedbackRegulator& operator=(const FeedbackRegulator&) = delete;
 
   /// Forgets the PI integral.
   void Reset();

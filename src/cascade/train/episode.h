@@ -77,8 +77,12 @@ class StateRecorder {
 /// Runs episodes on one thread: owns its Simulation (and model copy for randomization).
 class EpisodeRunner {
  public:
+  /// Lifetime: `world` and `pool` are referenced and must outlive the runner; the policy
+  /// structure and the config are copied.
   EpisodeRunner(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
                 const EpisodeConfig& config);
+  EpisodeRunner(const EpisodeRunner&) = delete;
+  EpisodeRunner& operator=(const EpisodeRunner&) = delete;
 
   /// Runs one episode with `params` (the policy's flat parameters). Everything random in
   /// the episode (start state, command, randomization) comes from `seed`; `command`, when
