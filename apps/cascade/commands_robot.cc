@@ -42,6 +42,12 @@ bool PrepareOutputFolder(const std::string& out, const char* marker, bool force,
     *error = out + ": cannot create the folder" + (ec ? " (" + ec.message() + ")" : std::string());
     return false;
   }
+  // What an earlier run killed in the middle of a write left behind.
+  const int removed = io::RemoveDeadTemporaries(out, true);
+  if (removed > 0) {
+    fmt::print(stderr, "cascade: removed {} temporar{} an interrupted earlier run left in {}\n", removed,
+               removed == 1 ? "y" : "ies", out);
+  }
   return true;
 }
 

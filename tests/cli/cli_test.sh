@@ -354,6 +354,25 @@ case "$case_name" in
     expect_code 1
     expect_output 'with --scenario'
     ;;
+  eval_cleans_dead_temporaries)
+    # A write killed before its rename leaves "<file>.tmp.<pid>"; the next eval into the
+    # folder removes those of dead processes and keeps a live one's.
+    mkdir -p "$scratch/e/sub"
+    sleep 30 & live=$!
+    dead=$(bash -c 'echo $$')
+    : >"$scratch/e/summary.json.tmp.$dead"
+    : >"$scratch/e/sub/steps.csv.tmp.$dead"
+    : >"$scratch/e/timeseries.csv.tmp.$live"
+    : >"$scratch/e/notes.tmp.txt"
+    run eval --policy "$policies/cassie.json" --scenario forward --out "$scratch/e"
+    kill $live 2>/dev/null
+    expect_code 0
+    expect_output 'removed 2 temporaries an interrupted earlier run left in'
+    [ ! -e "$scratch/e/summary.json.tmp.$dead" ] && [ ! -e "$scratch/e/sub/steps.csv.tmp.$dead" ] ||
+      fail "a dead process's temporary is still there"
+    [ -e "$scratch/e/timeseries.csv.tmp.$live" ] || fail "a live process's temporary was removed"
+    [ -e "$scratch/e/notes.tmp.txt" ] || fail "a file that is no temporary was removed"
+    ;;
   run_disable)
     # --disable takes the names of the one regulation table (robot::kRegulationSwitches).
     run run --policy "$policies/cassie.json" --seconds 0.2 --disable foot_placment

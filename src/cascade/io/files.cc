@@ -127,6 +127,42 @@ bool WriteFileAtomically(const std::string& link_or_path, const std::string& con
   return true;
 }
 
+namespace {
+
+// The pid of "<file>.tmp.<pid>", or 0 when the name is not of that form.
+long TemporaryOwner(const std::string& name) {
+  const size_t at = name.rfind(".tmp.");
+  if (at == std::string::npos || at + 5 >= name.size()) return 0;
+  const std::string digits = name.substr(at + 5);
+  if (!std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+      digits.size() > 9) {
+    return 0;
+  }
+  return std::stol(digits);
+}
+
+bool Running(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
+
+}  // namespace
+
+int RemoveDeadTemporaries(const std::string& folder, bool recursive) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  int removed = 0;
+  const auto visit = [&](const fs::directory_entry& e) {
+    std::error_code ignored;
+    if (!e.is_regular_file(ignored)) return;
+    const long pid = TemporaryOwner(e.path().filename().string());
+    if (pid > 0 && !Running(pid) && fs::remove(e.path(), ignored)) ++removed;
+  };
+  if (recursive) {
+    for (const fs::directory_entry& e : fs::recursive_directory_iterator(folder, ec)) visit(e);
+  } else {
+    for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) visit(e);
+  }
+  return removed;
+}
+
 bool ReadFile(const std::string& path, std::string* content, std::string* error) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {

@@ -18,6 +18,11 @@ bool WriteFileAtomically(const std::string& path, const std::string& content, st
 bool CheckOutputFile(const std::string& path, const std::vector<std::string>& inputs, bool replace,
                      std::string* error);
 
+/// Removes the temporaries ("<file>.tmp.<pid>") that atomic writes of processes no longer
+/// running left in `folder` (and its subfolders with `recursive`): a write killed before
+/// its rename. A live process's temporary is kept. Returns how many were removed.
+int RemoveDeadTemporaries(const std::string& folder, bool recursive);
+
 /// Reads a whole file. One-line error naming the file on failure.
 bool ReadFile(const std::string& path, std::string* content, std::string* error);
 

@@ -186,17 +186,6 @@ uint64_t Fnv1a(const std::string& text, uint64_t hash = kFnvOffset) {
 }
 std::string Hex(uint64_t x) { return fmt::format("{:016x}", x); }
 
-// Atomic writes go through "<file>.tmp.<pid>"; a process killed in the middle of one
-// leaves it behind. Under the folder's lock no other process can be writing there.
-void RemoveStaleTemporaries(const std::string& folder) {
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
-    if (e.is_regular_file(ec) && e.path().filename().string().find(".tmp.") != std::string::npos) {
-      fs::remove(e.path(), ec);
-    }
-  }
-}
-
 // The run folder's lock, held for the Trainer's life: a second `cascade train` on the same
 // folder (a fresh run or a --resume) is refused instead of interleaving its rows.
 bool LockRunFolder(const std::string& folder, io::FileLock* lock, std::string* error) {
@@ -463,7 +452,9 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
     *error = problem;
     return nullptr;
   }
-  RemoveStaleTemporaries(folder);
+  // Atomic writes killed before their rename leave "<file>.tmp.<pid>" behind; under the
+  // folder's lock no live process can be writing there.
+  io::RemoveDeadTemporaries(folder, false);
   std::string progress;
   const bool started = fs::exists(folder + "/" + kCheckpointFile, ec) ||
                        (io::ReadFile(folder + "/" + kProgressFile, &progress, error) &&
