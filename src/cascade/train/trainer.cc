@@ -364,25 +364,22 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
       !io::WriteFileAtomically(folder + "/" + kProgressFile, JoinColumns() + "\n", error)) {
     return fail();
   }
-  if (!c.init_gait.empty()) {
-    policy::Policy gait;
+  // A starting policy is checked against the robot and kept in the folder, so a resume
+  // reads the folder's copy, whatever happens to the original.
+  const auto keep_policy = [&](const char* key, const std::string& source, const char* kept) {
+    policy::Policy checked;
     std::string text;
-    if (!control::LoadPolicyForRobot(c.init_gait, robot.description, &gait, error) ||
-        !io::ReadFile(c.init_gait, &text, error) ||
-        !io::WriteFileAtomically(folder + "/" + kInitGaitFile, text, error)) {
-      *error = "init_gait: " + *error;
-      return fail();
+    if (source.empty()) return true;
+    if (control::LoadPolicyForRobot(source, robot.description, &checked, error) &&
+        io::ReadFile(source, &text, error) && io::WriteFileAtomically(folder + "/" + kept, text, error)) {
+      return true;
     }
-  }
-  if (!c.init_policy.empty()) {
-    policy::Policy start;
-    std::string text;
-    if (!control::LoadPolicyForRobot(c.init_policy, robot.description, &start, error) ||
-        !io::ReadFile(c.init_policy, &text, error) ||
-        !io::WriteFileAtomically(folder + "/" + kInitPolicyFile, text, error)) {
-      *error = "init_policy: " + *error;
-      return fail();
-    }
+    *error = std::string(key) + ": " + *error;
+    return false;
+  };
+  if (!keep_policy("init_gait", c.init_gait, kInitGaitFile) ||
+      !keep_policy("init_policy", c.init_policy, kInitPolicyFile)) {
+    return fail();
   }
   std::unique_ptr<Trainer> t = FinishStart(folder, c, std::move(lock), command_line,
                                            reused ? "started again (an earlier start here was cut short): "
