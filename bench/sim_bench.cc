@@ -12,6 +12,7 @@
 #include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/motion_policy.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/sim/simulation.h"
 
 namespace {
@@ -45,13 +46,18 @@ void BM_MjStep(benchmark::State& state, const std::string& robot) {
   const mjModel* m = f.sim->model();
   mjData* d = f.sim->data();
   std::vector<double> ctrl(static_cast<size_t>(kStepsBetweenResets) * m->nu);
-  std::vector<double> torques(m->nu);
-  for (int i = 0; i < kStepsBetweenResets; ++i) {
-    controller.Compute(m, d, f.sim->Measure(), torques.data());
-    f.sim->SetTorques(torques.data());
-    std::copy(d->ctrl, d->ctrl + m->nu, ctrl.begin() + static_cast<long>(i) * m->nu);
-    f.sim->Step();
-  }
+  struct Recorder final : cascade::rollout::Observer {
+    std::vector<double>* ctrl = nullptr;
+    void OnTick(cascade::rollout::Rollout& r) override {
+      const int nu = r.sim().model()->nu;
+      std::copy(r.sim().data()->ctrl, r.sim().data()->ctrl + nu, ctrl->begin() + r.ticks() * nu);
+    }
+  } recorder;
+  recorder.ctrl = &ctrl;
+  cascade::rollout::Rollout stand(*f.sim, controller);
+  stand.AddObserver(&recorder);
+  stand.Start(kStepsBetweenResets);
+  stand.Run();
   f.sim->Reset(f.stand);
   int n = 0;
   for (auto _ : state) {
@@ -67,19 +73,19 @@ void BM_MjStep(benchmark::State& state, const std::string& robot) {
   state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-// One full standing tick: measure, balance controller, torques, step.
+// One full standing tick of a Rollout: measure, balance controller, torques, step.
 void BM_StandingTick(benchmark::State& state, const std::string& robot) {
   Fixture f(robot);
   cascade::control::StandingController controller(*f.sim);
-  std::vector<double> torques(f.sim->model()->nu);
+  cascade::rollout::Rollout rollout(*f.sim, controller);
+  rollout.Start(-1);
   int n = 0;
   for (auto _ : state) {
-    controller.Compute(f.sim->model(), f.sim->data(), f.sim->Measure(), torques.data());
-    f.sim->SetTorques(torques.data());
-    f.sim->Step();
+    rollout.Tick();
     if (++n == kStepsBetweenResets) {
       state.PauseTiming();
       f.sim->Reset(f.stand);
+      rollout.Start(-1);
       n = 0;
       state.ResumeTiming();
     }
@@ -128,11 +134,9 @@ void BM_CascadeTick(benchmark::State& state, const std::string& robot) {
   controller.Reset(f.sim->Measure());
   std::vector<double> torques(f.sim->model()->nu);
   // Walk 1 s first so the tick is timed mid-gait, then time Compute on fresh measurements.
-  for (int i = 0; i < 2000; ++i) {
-    controller.Compute(f.sim->Measure(), torques.data());
-    f.sim->SetTorques(torques.data());
-    f.sim->Step();
-  }
+  cascade::rollout::Rollout walk(*f.sim, controller);
+  walk.Start(2000);
+  walk.Run();
   const cascade::sim::Measurements& m = f.sim->Measure();
   for (auto _ : state) {
     controller.Compute(m, torques.data());

@@ -24,15 +24,16 @@ endfunction()
 cascade_gtest(handles_test mj mj/handles_test.cc LIBS cascade_mj)
 cascade_gtest(worker_pool_test parallel parallel/worker_pool_test.cc LIBS cascade_parallel)
 cascade_gtest(description_test robot robot/description_test.cc LIBS cascade_robot cascade_io)
-cascade_gtest(robot_model_test robot robot/robot_model_test.cc LIBS cascade_robot cascade_sim cascade_control)
+cascade_gtest(robot_model_test robot robot/robot_model_test.cc LIBS cascade_robot cascade_sim cascade_rollout)
 cascade_gtest(terrain_test sim sim/terrain_test.cc LIBS cascade_sim)
-cascade_gtest(simulation_test sim sim/simulation_test.cc LIBS cascade_sim cascade_control)
-cascade_gtest(balance_test control control/balance_test.cc LIBS cascade_control)
-cascade_gtest(pool_test control control/pool_test.cc LIBS cascade_control cascade_io)
+cascade_gtest(simulation_test sim sim/simulation_test.cc LIBS cascade_sim cascade_rollout)
+cascade_gtest(balance_test control control/balance_test.cc LIBS cascade_rollout)
+cascade_gtest(pool_test rollout rollout/pool_test.cc LIBS cascade_rollout cascade_io)
+cascade_gtest(rollout_test rollout rollout/rollout_test.cc LIBS cascade_rollout)
 cascade_gtest(bezier_test control control/bezier_test.cc LIBS cascade_control)
 cascade_gtest(motion_policy_test control control/motion_policy_test.cc LIBS cascade_control)
 cascade_gtest(step_plan_test control control/step_plan_test.cc LIBS cascade_control)
-cascade_gtest(regulator_test control control/regulator_test.cc LIBS cascade_control)
+cascade_gtest(regulator_test control control/regulator_test.cc LIBS cascade_rollout)
 cascade_gtest(cascade_controller_test control control/cascade_controller_test.cc LIBS cascade_control)
 cascade_gtest(inference_header_test policy policy/inference_header_test.cc LIBS cascade_control)
 
@@ -57,7 +58,7 @@ cascade_gtest(reward_test train train/reward_test.cc LIBS cascade_train)
 cascade_gtest(trainer_learning_test slow train/trainer_learning_test.cc TIMEOUT 300 LIBS cascade_train)
 
 # Counts heap allocations with a replaced global operator new, so it is its own program.
-cascade_gtest(no_alloc_test control control/no_alloc_test.cc LIBS cascade_control)
+cascade_gtest(no_alloc_test rollout rollout/no_alloc_test.cc LIBS cascade_rollout)
 
 # CLI smoke tests: exit codes and output of the cascade binary (tests/cli/cli_test.sh).
 set(cli_script ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
@@ -93,7 +94,7 @@ set_tests_properties(robustness.hostile_inputs robustness.kill_and_resume PROPER
                      ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 
 # The shipped, trained policies walk (a short real simulation each).
-cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_control)
+cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_rollout)
 
 # Evaluation: scenario files (every key, every rejection, the built-ins = scenarios/*.toml)
 # and real runs of the shipped Cassie policy writing an evaluation folder.

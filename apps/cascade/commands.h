@@ -51,12 +51,12 @@ bool FinishVideo(render::VideoRecorder* video);
 /// base, with the command, the measured per-step velocity and any push overlaid: the one
 /// recording path behind `cascade eval --video` and `cascade render`. An empty
 /// options.track_body means the robot's base body.
-class VideoObserver : public eval::EvalObserver {
+class VideoObserver : public rollout::Observer {
  public:
   /// `hint` is added to the error when the recording cannot start (what to do instead).
   explicit VideoObserver(render::VideoOptions options, std::string hint = "");
-  bool Begin(const sim::Simulation& sim, std::string* error) override;
-  void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) override;
+  bool OnStart(rollout::Rollout& run, std::string* error) override;
+  void OnStep(rollout::Rollout& run) override;
   /// Null until Begin() succeeded.
   render::VideoRecorder* video() { return video_.get(); }
 

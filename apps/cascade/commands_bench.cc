@@ -17,6 +17,7 @@
 #include "cascade/io/files.h"
 #include "cascade/mj/handles.h"
 #include "cascade/robot/robot_model.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/trainer.h"
 #include "commands.h"
@@ -109,17 +110,25 @@ struct PhysicsSpeed {
 PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetitions, int threads) {
   sim::Simulation sim(world);
   control::StandingController controller(sim);
+  rollout::Rollout stand(sim, controller);
   const mjModel* m = sim.model();
   PhysicsSpeed out;
   out.steps = std::lround(seconds / m->opt.timestep);
-  std::vector<double> torques(m->nu), ctrl(static_cast<size_t>(out.steps) * m->nu);
+  std::vector<double> ctrl(static_cast<size_t>(out.steps) * m->nu);
+  // Records each tick's actuator inputs as the simulation was given them.
+  struct Recorder final : rollout::Observer {
+    std::vector<double>* ctrl = nullptr;
+    void OnTick(rollout::Rollout& r) override {
+      const int nu = r.sim().model()->nu;
+      std::copy(r.sim().data()->ctrl, r.sim().data()->ctrl + nu, ctrl->begin() + r.ticks() * nu);
+    }
+  } recorder;
+  recorder.ctrl = &ctrl;
   sim.ResetToStand();
-  for (long i = 0; i < out.steps; ++i) {
-    controller.Compute(m, sim.data(), sim.Measure(), torques.data());
-    sim.SetTorques(torques.data());
-    std::copy(sim.data()->ctrl, sim.data()->ctrl + m->nu, ctrl.begin() + i * m->nu);
-    sim.Step();
-  }
+  stand.AddObserver(&recorder);
+  stand.Start(out.steps);
+  stand.Run();
+  stand.ClearObservers();
   std::vector<double> raw, tick;
   const auto rate = [&](std::chrono::steady_clock::time_point t0) {
     return static_cast<double>(out.steps) / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -133,12 +142,9 @@ PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetit
     }
     raw.push_back(rate(t0));
     sim.ResetToStand();
+    stand.Start(out.steps);
     t0 = std::chrono::steady_clock::now();
-    for (long i = 0; i < out.steps; ++i) {
-      controller.Compute(m, sim.data(), sim.Measure(), torques.data());
-      sim.SetTorques(torques.data());
-      sim.Step();
-    }
+    stand.Run();
     tick.push_back(rate(t0));
   }
   out.raw = Summarize(raw);

@@ -51,23 +51,26 @@ std::string Number(double x, const char* unit) {
 VideoObserver::VideoObserver(render::VideoOptions options, std::string hint)
     : options_(std::move(options)), hint_(std::move(hint)) {}
 
-bool VideoObserver::Begin(const sim::Simulation& sim, std::string* error) {
+bool VideoObserver::OnStart(rollout::Rollout& run, std::string* error) {
+  const sim::Simulation& sim = run.sim();
   if (options_.track_body.empty()) options_.track_body = sim.description().base_body;
   video_ = render::VideoRecorder::Open(sim.model(), options_, error);
   if (!video_) *error += hint_;
   return video_ != nullptr;
 }
 
-void VideoObserver::AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) {
+void VideoObserver::OnStep(rollout::Rollout& run) {
+  const sim::Simulation& sim = run.sim();
   if (!video_->FrameDue(sim.time())) return;
-  const control::ControllerStatus& s = controller.status();
-  const control::VelocityCommand& c = controller.command();
+  std::vector<std::string> lines = {fmt::format("{}  t = {:.2f} s", sim.description().name, sim.time())};
+  if (const control::CascadeController* controller = run.walking()) {
+    const control::ControllerStatus& s = controller->status();
+    const control::VelocityCommand& c = controller->command();
+    lines[0] += fmt::format("  step {}  {} stance", s.steps, s.stance == robot::kRight ? "right" : "left");
+    lines.push_back(fmt::format("cmd vx {:+.2f} vy {:+.2f} heading {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx,
+                                c.vy, c.heading, s.step_average_x, s.step_average_y));
+  }
   const sim::Vec3 f = sim.push_force();
-  std::vector<std::string> lines = {
-      fmt::format("{}  t = {:.2f} s  step {}  {} stance", sim.description().name, sim.time(), s.steps,
-                  s.stance == robot::kRight ? "right" : "left"),
-      fmt::format("cmd vx {:+.2f} vy {:+.2f} heading {:+.2f}   per-step avg vx {:+.2f} vy {:+.2f}", c.vx, c.vy,
-                  c.heading, s.step_average_x, s.step_average_y)};
   if (f[0] != 0 || f[1] != 0 || f[2] != 0) {
     lines.push_back(fmt::format("PUSH {:.0f} N  ({:+.0f}, {:+.0f}, {:+.0f})", std::hypot(f[0], f[1], f[2]), f[0],
                                 f[1], f[2]));
@@ -141,7 +144,7 @@ void RegisterEval(CLI::App& app, int* exit_code) {
       render::VideoOptions video_options;
       video_options.path = a->out + "/video.mp4";
       video = std::make_unique<VideoObserver>(video_options);
-      options.observer = video.get();
+      options.observers = {video.get()};
     }
     const auto wall0 = std::chrono::steady_clock::now();
     eval::EvalResult result;

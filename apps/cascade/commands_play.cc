@@ -18,6 +18,7 @@
 #include "cascade/eval/scenario.h"
 #include "cascade/io/files.h"
 #include "cascade/render/video_recorder.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/sim/terrain.h"
@@ -38,6 +39,7 @@ struct PlayArgs {
 struct PlaySession {
   sim::Simulation* sim = nullptr;
   control::CascadeController* controller = nullptr;
+  rollout::Rollout* rollout = nullptr;
   control::VelocityCommand command;
   mjvCamera camera;
   mjvScene scene;
@@ -116,11 +118,18 @@ void OnScroll(GLFWwindow* window, double /*dx*/, double dy) {
   mjv_moveCamera(p->sim->model(), mjMOUSE_ZOOM, 0, -0.05 * dy, &p->scene, &p->camera);
 }
 
+// The keys' command, given to the controller before each tick.
+struct KeyboardCommand final : rollout::Observer {
+  PlaySession* session = nullptr;
+  void BeforeTick(rollout::Rollout&) override { session->controller->SetCommand(session->command); }
+};
+
 void ResetSession(PlaySession* p) {
   p->sim->ResetToStand(0, 0, 0);
   p->command = {};
   p->controller->SetCommand(p->command);
   p->controller->Reset(p->sim->Measure());
+  p->rollout->Start(-1);  // Until it falls or the window closes.
   p->fell = false;
   p->reset_requested = false;
 }
@@ -186,9 +195,16 @@ void RegisterPlay(CLI::App& app, int* exit_code) {
     sim::Simulation sim(*world);
     sim.ResetToStand(0, 0, 0);
     control::CascadeController controller(sim, policy);
+    rollout::Rollout rollout(sim, controller);
+    rollout::FallTerminator fall;
+    KeyboardCommand keyboard;
+    rollout.AddObserver(&fall);
+    rollout.AddObserver(&keyboard);
     PlaySession p;
     p.sim = &sim;
     p.controller = &controller;
+    p.rollout = &rollout;
+    keyboard.session = &p;
     mjv_defaultCamera(&p.camera);
     mjv_defaultScene(&p.scene);
     mjvOption vis;
@@ -211,7 +227,6 @@ void RegisterPlay(CLI::App& app, int* exit_code) {
     glfwSetCursorPosCallback(window, OnCursor);
     glfwSetScrollCallback(window, OnScroll);
 
-    std::vector<double> torques(static_cast<size_t>(sim.model()->nu), 0.0);
     using Clock = std::chrono::steady_clock;
     // Real time: each frame simulates up to the wall time elapsed since the (re)start,
     // at most 50 ms of it, so a slow frame slows the robot down instead of piling up.
@@ -230,15 +245,7 @@ void RegisterPlay(CLI::App& app, int* exit_code) {
         target = sim.time() + 0.05;
       }
       while (!p.fell && sim.time() < target) {
-        const sim::Measurements& m = sim.Measure();
-        if (eval::HasFallen(sim, m.base_position, m.rpy)) {
-          p.fell = true;
-          break;
-        }
-        controller.SetCommand(p.command);
-        controller.Compute(m, torques.data());
-        sim.SetTorques(torques.data());
-        sim.Step();
+        if (!rollout.Tick()) p.fell = true;
       }
       if (p.fell) {
         wall0 = Clock::now();

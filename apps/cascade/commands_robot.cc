@@ -13,12 +13,13 @@
 
 #include "cascade/control/balance.h"
 #include "cascade/control/motion_policy.h"
-#include "cascade/control/pool.h"
+#include "cascade/rollout/pool.h"
 #include "cascade/control/regulator.h"
 #include "cascade/io/files.h"
 #include "cascade/math/angle.h"
 #include "cascade/render/display.h"
 #include "cascade/render/video_recorder.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
 #include "commands.h"
@@ -211,6 +212,57 @@ struct StandResult {
   double seconds = 0;
 };
 
+// Watches a standing rollout: the pelvis height over the feet and the tilt each tick (a
+// fall ends it), the --csv rows and the video frames.
+class StandWatch final : public rollout::Observer {
+ public:
+  StandWatch(StandResult* result, render::VideoRecorder* video, double time_offset, double start_time, std::FILE* csv)
+      : r_(*result), video_(video), time_offset_(time_offset), start_time_(start_time), csv_(csv) {}
+
+  void OnTick(rollout::Rollout& run) override {
+    const sim::Simulation& sim = run.sim();
+    const sim::Measurements& m = run.measured();
+    const double nominal = sim.description().nominal_height;
+    const double mid_x = 0.5 * (m.foot[0].position[0] + m.foot[1].position[0]);
+    const double mid_y = 0.5 * (m.foot[0].position[1] + m.foot[1].position[1]);
+    height_ = m.base_position[2] - sim.world().height()(mid_x, mid_y);
+    r_.min_height = std::min(r_.min_height, height_);
+    r_.max_height = std::max(r_.max_height, height_);
+    r_.max_height_error = std::max(r_.max_height_error, std::abs(height_ - nominal));
+    r_.max_tilt = std::max({r_.max_tilt, std::abs(m.rpy[0]), std::abs(m.rpy[1])});
+    if (std::abs(height_ - nominal) > 0.3 || std::abs(m.rpy[0]) > 1 || std::abs(m.rpy[1]) > 1) {
+      run.Stop();
+      return;
+    }
+    if (csv_ && run.ticks() % 20 == 0) {
+      fmt::print(csv_, "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},"
+                       "{:.5f},{:.2f},{:.2f}\n",
+                 time_offset_ + m.time, m.base_position[0], m.base_position[1], height_, m.rpy[0], m.rpy[1], m.rpy[2],
+                 m.com[0], m.com[1], m.foot[0].position[0], m.foot[0].position[1], m.foot[1].position[0],
+                 m.foot[1].position[1], m.com_velocity[0], m.com_velocity[1], m.foot[0].grf[2], m.foot[1].grf[2]);
+    }
+  }
+
+  void OnStep(rollout::Rollout& run) override {
+    const sim::Simulation& sim = run.sim();
+    r_.seconds = sim.time() - start_time_;
+    if (video_ && video_->FrameDue(time_offset_ + r_.seconds)) {
+      video_->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s", sim.description().name, r_.seconds),
+                                    fmt::format("pelvis height {:.3f} m (nominal {:.3f})", height_,
+                                                sim.description().nominal_height)});
+    }
+  }
+
+  void OnEnd(rollout::Rollout& run) override { r_.fell = run.end() != rollout::End::kDuration; }
+
+ private:
+  StandResult& r_;
+  render::VideoRecorder* video_;
+  double time_offset_, start_time_;
+  std::FILE* csv_;
+  double height_ = 0;
+};
+
 StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seconds,
                       render::VideoRecorder* video, double time_offset, std::FILE* csv) {
   if (start) {
@@ -219,40 +271,13 @@ StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seco
     sim.ResetToStand();
   }
   control::StandingController controller(sim);
-  std::vector<double> torques(sim.model()->nu);
   StandResult r;
-  const double nominal = sim.description().nominal_height;
-  const double dt = sim.model()->opt.timestep;
-  const long steps = std::lround(seconds / dt);
   const sim::Vec3 start_pos = sim.Measure().base_position;
-  for (long i = 0; i < steps; ++i) {
-    const sim::Measurements& m = sim.Measure();
-    const double mid_x = 0.5 * (m.foot[0].position[0] + m.foot[1].position[0]);
-    const double mid_y = 0.5 * (m.foot[0].position[1] + m.foot[1].position[1]);
-    const double height = m.base_position[2] - sim.world().height()(mid_x, mid_y);
-    r.min_height = std::min(r.min_height, height);
-    r.max_height = std::max(r.max_height, height);
-    r.max_height_error = std::max(r.max_height_error, std::abs(height - nominal));
-    r.max_tilt = std::max({r.max_tilt, std::abs(m.rpy[0]), std::abs(m.rpy[1])});
-    if (sim.Unstable() || std::abs(height - nominal) > 0.3 || std::abs(m.rpy[0]) > 1 || std::abs(m.rpy[1]) > 1) {
-      r.fell = true;
-      break;
-    }
-    controller.Compute(sim.model(), sim.data(), m, torques.data());
-    if (csv && i % 20 == 0) {
-      fmt::print(csv, "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.2f},{:.2f}\n",
-                 time_offset + m.time, m.base_position[0], m.base_position[1], height, m.rpy[0], m.rpy[1], m.rpy[2],
-                 m.com[0], m.com[1], m.foot[0].position[0], m.foot[0].position[1], m.foot[1].position[0],
-                 m.foot[1].position[1], m.com_velocity[0], m.com_velocity[1], m.foot[0].grf[2], m.foot[1].grf[2]);
-    }
-    sim.SetTorques(torques.data());
-    sim.Step();
-    r.seconds = sim.time() - (start ? start->time : 0);
-    if (video && video->FrameDue(time_offset + r.seconds)) {
-      video->AddFrame(sim.data(), {fmt::format("{}  t = {:.2f} s", sim.description().name, r.seconds),
-                                   fmt::format("pelvis height {:.3f} m (nominal {:.3f})", height, nominal)});
-    }
-  }
+  StandWatch watch(&r, video, time_offset, start ? start->time : 0, csv);
+  rollout::Rollout run(sim, controller);
+  run.AddObserver(&watch);
+  run.Start(std::lround(seconds / sim.model()->opt.timestep));
+  run.Run();
   const sim::Vec3 end_pos = sim.Measure().base_position;
   r.drift = std::hypot(end_pos[0] - start_pos[0], end_pos[1] - start_pos[1]);
   return r;
@@ -388,8 +413,8 @@ void RegisterStand(CLI::App& app, int* exit_code) {
 
     std::vector<sim::State> starts;
     if (!a->pool.empty()) {
-      control::StatePool pool;
-      if (!control::LoadPool(a->pool, &pool, &error)) {
+      rollout::StatePool pool;
+      if (!rollout::LoadPool(a->pool, &pool, &error)) {
         PrintError(error);
         *exit_code = kError;
         return;
@@ -471,7 +496,7 @@ void RegisterPool(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("pool", "Build the pool of balanced initial states for training");
   auto robot_name = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  auto options = std::make_shared<control::PoolOptions>();
+  auto options = std::make_shared<rollout::PoolOptions>();
   auto force = std::make_shared<bool>(false);
   cmd->add_option("--robot", *robot_name, "Robot name or folder with robot.toml")->required();
   cmd->add_option("--out", *out, "Pool file to write (JSON; an existing one only with --force)")->required();
@@ -494,7 +519,7 @@ void RegisterPool(CLI::App& app, int* exit_code) {
       *exit_code = kError;
       return;
     }
-    control::StatePool pool;
+    rollout::StatePool pool;
     const bool tty = ::isatty(STDOUT_FILENO);
     static bool s_tty;
     s_tty = tty;
@@ -506,14 +531,14 @@ void RegisterPool(CLI::App& app, int* exit_code) {
       }
       std::fflush(stdout);
     };
-    if (!control::BuildPool(*world, *options, &pool, &error, progress)) {
+    if (!rollout::BuildPool(*world, *options, &pool, &error, progress)) {
       if (tty) fmt::print("\n");
       PrintError(error);
       *exit_code = kError;
       return;
     }
     if (tty) fmt::print("\n");
-    if (!control::SavePool(pool, *out, &error)) {
+    if (!rollout::SavePool(pool, *out, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;

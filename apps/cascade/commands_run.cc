@@ -19,6 +19,7 @@
 #include "cascade/eval/evaluation.h"
 #include "cascade/io/files.h"
 #include "cascade/render/video_recorder.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/episode.h"
@@ -62,6 +63,95 @@ bool DisableRegulations(const std::vector<std::string>& names, robot::RegulatorS
   }
   return true;
 }
+
+// What `cascade run` adds to a scenario run: when training's early termination (27) would
+// first have ended the walk (the first thing to look at when training episodes end
+// early), the final yaw, the --csv time series (every 10 ms, with the contact and regulation
+// signals a tuner looks at).
+class RunWatch final : public rollout::Observer {
+ public:
+  RunWatch(const robot::RobotDescription& description, double heading)
+      : description_(description), heading_(heading) {}
+  void WriteCsvTo(std::FILE* csv) { csv_ = csv; }
+  double final_yaw() const { return final_yaw_; }
+
+  bool OnStart(rollout::Rollout& run, std::string* error) override {
+    if (csv_) {
+      fmt::print(csv_, "t,x,y,z,roll,pitch,yaw,vx,vy,vbar_x,vbar_y,vx_cmd,vy_cmd,heading_cmd,stance,phase,steps,"
+                       "grf_left,grf_right,slope_pitch,slope_roll,foot_wz_left,foot_wz_right,foot_vx_left,"
+                       "foot_vx_right,com_x_rel_left,com_x_rel_right,com_y_rel_left,com_y_rel_right");
+      for (const auto& act : run.sim().index().actuators) fmt::print(csv_, ",q_{0},qref_{0},u_{0}", act.name);
+      fmt::print(csv_, "\n");
+    }
+    (void)error;
+    return true;
+  }
+
+  void OnTick(rollout::Rollout& run) override {
+    const sim::Measurements& m = run.measured();
+    const control::CascadeController& controller = *run.walking();
+    const control::ControllerStatus& s = controller.status();
+    final_yaw_ = m.rpy[2];
+    if (first_termination_ == train::Termination::kNone) {
+      train::MeasureRewardInputs(description_, m, s, run.sim().world().height()(m.base_position[0], m.base_position[1]),
+                                 heading_, &inputs_);
+      first_termination_ = train::TerminationCause(description_.termination, description_.planar, inputs_);
+      terminated_at_ = m.time;
+    }
+    if (csv_ && run.ticks() % 20 == 0) WriteCsvRow(run, m, controller);
+  }
+
+  // The yaw at the end, or at the last state an unstable run had (this tick's).
+  void OnEnd(rollout::Rollout& run) override {
+    if (run.end() != rollout::End::kUnstable) final_yaw_ = rollout::MeasureTrueBase(run.sim()).rpy[2];
+  }
+
+  void PrintTermination() const {
+    if (first_termination_ == train::Termination::kNone) return;
+    fmt::print("training's early termination (27) would have ended this walk at {:.2f} s: {} (feet distance "
+               "{:.3f} m, height {:.3f} m, roll {:.2f}, pitch {:.2f}, yaw error {:.2f} rad)\n",
+               terminated_at_, train::TerminationName(first_termination_), inputs_.feet_distance, inputs_.height,
+               inputs_.roll, inputs_.pitch, inputs_.yaw_error);
+  }
+
+ private:
+  void WriteCsvRow(const rollout::Rollout& run, const sim::Measurements& m,
+                   const control::CascadeController& controller) const {
+    const control::ControllerStatus& s = controller.status();
+    const control::VelocityCommand& c = controller.target_command();
+    fmt::print(csv_, "{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{:.4f},{},"
+                     "{:.1f},{:.1f},{:.4f},{:.4f}",
+               m.time, m.base_position[0], m.base_position[1], m.base_position[2], m.rpy[0], m.rpy[1], m.rpy[2],
+               m.base_velocity_heading[0], m.base_velocity_heading[1], s.velocity.vbar_x, s.velocity.vbar_y, c.vx,
+               c.vy, c.heading, s.stance == robot::kRight ? "R" : "L", s.phase, s.steps, m.foot[0].grf[2],
+               m.foot[1].grf[2], s.regulation.slope_pitch, s.regulation.slope_roll);
+    fmt::print(csv_, ",{:.4f},{:.4f},{:.4f},{:.4f}", m.foot[0].angular_velocity[2], m.foot[1].angular_velocity[2],
+               m.foot[0].linear_velocity[0], m.foot[1].linear_velocity[0]);
+    // COM relative to each foot, heading frame (where the foot is under the robot).
+    const double cy = std::cos(m.rpy[2]), sy = std::sin(m.rpy[2]);
+    double rel[2][2];
+    for (int f = 0; f < 2; ++f) {
+      const double dx = m.com[0] - m.foot[f].position[0], dy = m.com[1] - m.foot[f].position[1];
+      rel[f][0] = cy * dx + sy * dy;
+      rel[f][1] = -sy * dx + cy * dy;
+    }
+    fmt::print(csv_, ",{:.4f},{:.4f},{:.4f},{:.4f}", rel[0][0], rel[1][0], rel[0][1], rel[1][1]);
+    const std::vector<double>& torques = run.torques();
+    for (size_t k = 0; k < torques.size(); ++k) {
+      const auto& act = run.sim().index().actuators[k];
+      fmt::print(csv_, ",{:.4f},{:.4f},{:.2f}", m.qpos[act.qpos], controller.reference()[k], torques[k]);
+    }
+    fmt::print(csv_, "\n");
+  }
+
+  const robot::RobotDescription& description_;
+  double heading_;
+  std::FILE* csv_ = nullptr;
+  train::RewardInputs inputs_;
+  train::Termination first_termination_ = train::Termination::kNone;
+  double terminated_at_ = 0;
+  double final_yaw_ = 0;
+};
 
 }  // namespace
 
@@ -117,182 +207,81 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       *exit_code = kError;
       return;
     }
-    sim::TerrainSpec terrain;
-    if (!a->terrain.empty() && !sim::ParseTerrain(a->terrain, &terrain, &error)) {
+    // A constant-command scenario: the same path as `cascade eval`.
+    eval::Scenario scenario;
+    scenario.name = "run";
+    scenario.source = "cascade run";
+    scenario.duration = a->seconds;
+    scenario.command = {{0, a->vx, a->vy, a->heading}};
+    if (!a->terrain.empty() && !sim::ParseTerrain(a->terrain, &scenario.terrain, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;
     }
-    std::unique_ptr<sim::World> world = sim::World::Create(asset, terrain, &error);
-    if (!world) {
-      PrintError(error);
-      *exit_code = kError;
-      return;
+    scenario.terrain.half_size = 0;  // Sized for the commanded path (eval::TerrainFor).
+    scenario.actuator_delay = a->delay;
+    if (a->randomize >= 0) {
+      scenario.mismatch.randomize = true;
+      scenario.mismatch.randomize_seed = static_cast<uint64_t>(a->randomize);
     }
-    sim::SimOptions options = a->randomize >= 0 ? sim::SimOptions::Table5() : sim::SimOptions{};
-    options.torque_delay_steps = a->delay;
-    sim::Simulation sim(*world, options);
-    if (a->randomize >= 0) sim.Randomize(static_cast<uint64_t>(a->randomize));
-    sim.ResetToStand(0, 0, 0);
 
+    RunWatch watch(asset.description, a->heading);
+    PartialFile csv_file;
+    if (!a->csv.empty()) {
+      if (!csv_file.Open(a->csv, &error)) {
+        PrintError(error);
+        *exit_code = kError;
+        return;
+      }
+      watch.WriteCsvTo(csv_file.get());
+    }
     // `cascade eval --video`'s recorder and overlay (the command, the per-step average).
     std::unique_ptr<VideoObserver> video;
     if (!a->video.empty()) {
       render::VideoOptions video_options;
       video_options.path = a->video;
       video = std::make_unique<VideoObserver>(video_options);
-      if (!video->Begin(sim, &error)) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
     }
-    PartialFile csv_file;
-    std::FILE* csv = nullptr;
-    if (!a->csv.empty()) {
-      if (csv_file.Open(a->csv, &error)) csv = csv_file.get();
-      if (!csv) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
-      fmt::print(csv, "t,x,y,z,roll,pitch,yaw,vx,vy,vbar_x,vbar_y,vx_cmd,vy_cmd,heading_cmd,stance,phase,steps,"
-                      "grf_left,grf_right,slope_pitch,slope_roll,foot_wz_left,foot_wz_right,foot_vx_left,foot_vx_right,com_x_rel_left,com_x_rel_right,com_y_rel_left,com_y_rel_right");
-      for (const auto& act : sim.index().actuators) fmt::print(csv, ",q_{0},qref_{0},u_{0}", act.name);
-      fmt::print(csv, "\n");
-    }
-
-    control::CascadeController controller(sim, policy);
-    controller.SetCommand({a->vx, a->vy, a->heading});
-    controller.Reset(sim.Measure());
-    const sim::TerrainHeight& ground = sim.world().height();
-    control::GaitStatistics gait;
-    {
-      const sim::Measurements& m0 = sim.Measure();
-      gait.Reset(m0, ground(m0.foot[robot::kLeft].position[0], m0.foot[robot::kLeft].position[1]),
-                 ground(m0.foot[robot::kRight].position[0], m0.foot[robot::kRight].position[1]));
-    }
-    std::vector<double> torques(sim.model()->nu);
-    const double dt = sim.model()->opt.timestep;
-    const long ticks = std::lround(a->seconds / dt);
-    bool fell = false;
-    double fell_at = 0;
-    std::string unstable;  // Why the simulation diverged, if it did.
-    sim::Vec3 final_position{};
-    double final_yaw = 0;
-    // Speed tracking after the first 2 s: per-step averages at each switch.
-    double sum_ex2 = 0, sum_ey2 = 0, max_ex = 0, max_ey = 0;
-    long samples = 0;
-    // When training's early termination (27) would have ended this walk, and why: the
-    // first thing to look at when training episodes end early.
-    train::RewardInputs reward_inputs;
-    train::Termination first_termination = train::Termination::kNone;
-    double terminated_at = 0;
+    eval::EvalOptions options;
+    options.policy_path = a->policy;
+    options.observers = {&watch};
+    if (video) options.observers.push_back(video.get());
+    eval::EvalResult result;
     const auto wall0 = std::chrono::steady_clock::now();
-    for (long i = 0; i < ticks; ++i) {
-      const sim::Measurements& m = sim.Measure();
-      if (eval::HasFallen(sim, m.base_position, m.rpy)) {
-        fell = true;
-        fell_at = m.time;
-        break;
-      }
-      controller.Compute(m, torques.data());
-      const control::ControllerStatus& s = controller.status();
-      const sim::Vec3& swing_foot = m.foot[s.stance == robot::kRight ? robot::kLeft : robot::kRight].position;
-      gait.Tick(s, m, ground(m.base_position[0], m.base_position[1]), ground(swing_foot[0], swing_foot[1]));
-      if (first_termination == train::Termination::kNone) {
-        train::MeasureRewardInputs(asset.description, m, s,
-                                   sim.world().height()(m.base_position[0], m.base_position[1]), a->heading,
-                                   &reward_inputs);
-        first_termination = train::TerminationCause(asset.description.termination, asset.description.planar,
-                                                    reward_inputs);
-        terminated_at = m.time;
-      }
-      if (s.switched && m.time >= 2.0) {
-        sum_ex2 += std::pow(s.step_average_x - a->vx, 2);
-        sum_ey2 += std::pow(s.step_average_y - a->vy, 2);
-        max_ex = std::max(max_ex, std::abs(s.step_average_x - a->vx));
-        max_ey = std::max(max_ey, std::abs(s.step_average_y - a->vy));
-        ++samples;
-      }
-      if (csv && i % 20 == 0) {
-        fmt::print(csv, "{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{:.4f},{},{:.1f},{:.1f},{:.4f},{:.4f}",
-                   m.time, m.base_position[0], m.base_position[1], m.base_position[2], m.rpy[0], m.rpy[1], m.rpy[2],
-                   m.base_velocity_heading[0], m.base_velocity_heading[1], s.velocity.vbar_x, s.velocity.vbar_y, a->vx,
-                   a->vy, a->heading, s.stance == robot::kRight ? "R" : "L", s.phase, s.steps, m.foot[0].grf[2],
-                   m.foot[1].grf[2], s.regulation.slope_pitch, s.regulation.slope_roll);
-        fmt::print(csv, ",{:.4f},{:.4f},{:.4f},{:.4f}", m.foot[0].angular_velocity[2], m.foot[1].angular_velocity[2],
-                   m.foot[0].linear_velocity[0], m.foot[1].linear_velocity[0]);
-        {
-          // COM relative to each foot, heading frame (where the foot is under the robot).
-          const double cy = std::cos(m.rpy[2]), sy = std::sin(m.rpy[2]);
-          double rel[2][2];
-          for (int f = 0; f < 2; ++f) {
-            const double dx = m.com[0] - m.foot[f].position[0], dy = m.com[1] - m.foot[f].position[1];
-            rel[f][0] = cy * dx + sy * dy;
-            rel[f][1] = -sy * dx + cy * dy;
-          }
-          fmt::print(csv, ",{:.4f},{:.4f},{:.4f},{:.4f}", rel[0][0], rel[1][0], rel[0][1], rel[1][1]);
-        }
-        for (size_t k = 0; k < torques.size(); ++k) {
-          const auto& act = sim.index().actuators[k];
-          fmt::print(csv, ",{:.4f},{:.4f},{:.2f}", m.qpos[act.qpos], controller.reference()[k], torques[k]);
-        }
-        fmt::print(csv, "\n");
-      }
-      sim.SetTorques(torques.data());
-      sim.Step();
-      if (sim.Unstable()) {
-        // MuJoCo has reset the state: the run ends at the last state it had (still in m).
-        unstable = sim.InstabilityDescription();
-        fell = true;
-        fell_at = m.time;
-        final_position = m.base_position;
-        final_yaw = m.rpy[2];
-        break;
-      }
-      if (video) video->AfterStep(sim, controller);
-    }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    const control::ControllerStatus& s = controller.status();
-    if (unstable.empty()) {
-      const sim::Measurements& end = sim.Measure();
-      final_position = end.base_position;
-      final_yaw = end.rpy[2];
-    }
-    if (csv && !csv_file.Commit(&error)) {
+    if (!eval::RunScenario(asset, policy, scenario, options, &result, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;
     }
-    if (!unstable.empty()) {
-      fmt::print("UNSTABLE after {:.4f} s ({} steps): {}\n", fell_at, s.steps, unstable);
-    } else if (fell) {
-      fmt::print("FELL after {:.2f} s ({} steps)\n", fell_at, s.steps);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    if (!a->csv.empty() && !csv_file.Commit(&error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    const eval::Summary& s = result.summary;
+    if (!s.unstable.empty()) {
+      fmt::print("UNSTABLE after {:.4f} s ({} steps): {}\n", s.time_survived_s, s.steps, s.unstable);
+    } else if (s.fell) {
+      fmt::print("FELL after {:.2f} s ({} steps)\n", s.time_survived_s, s.steps);
     } else {
-      fmt::print("walked {:.1f} s: {} steps (mean {:.3f} s), {} policy queries\n", a->seconds, s.steps,
-                 s.steps > 1 ? a->seconds / static_cast<double>(s.steps) : 0.0, s.policy_queries);
+      fmt::print("walked {:.1f} s: {} steps (mean {:.3f} s), {} policy queries\n", s.duration_s, s.steps,
+                 s.gait.mean_step_duration_s, s.policy_queries);
     }
-    fmt::print("gait: {}\n", control::DescribeGait(gait.Result()));
-    if (first_termination != train::Termination::kNone) {
-      fmt::print("training's early termination (27) would have ended this walk at {:.2f} s: {} (feet distance "
-                 "{:.3f} m, height {:.3f} m, roll {:.2f}, pitch {:.2f}, yaw error {:.2f} rad)\n",
-                 terminated_at, train::TerminationName(first_termination), reward_inputs.feet_distance,
-                 reward_inputs.height, reward_inputs.roll, reward_inputs.pitch, reward_inputs.yaw_error);
-    }
-    if (samples > 0) {
-      fmt::print("per-step average velocity after 2 s: rmse vx {:.3f} m/s, vy {:.3f} m/s; max error vx {:.3f}, "
+    fmt::print("gait: {}\n", control::DescribeGait(s.gait));
+    watch.PrintTermination();
+    if (s.tracked_steps > 0) {
+      fmt::print("per-step average velocity after {:g} s: rmse vx {:.3f} m/s, vy {:.3f} m/s; max error vx {:.3f}, "
                  "vy {:.3f} m/s; over {} steps\n",
-                 std::sqrt(sum_ex2 / static_cast<double>(samples)), std::sqrt(sum_ey2 / static_cast<double>(samples)),
-                 max_ex, max_ey, samples);
+                 s.tracking_start_s, s.vx_rmse, s.vy_rmse, s.vx_max_error, s.vy_max_error, s.tracked_steps);
     }
-    fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", final_position[0],
-               final_position[1], final_yaw, wall);
+    fmt::print("final position ({:.2f}, {:.2f}) m, yaw {:.3f} rad; {:.1f} s wall\n", s.final_position[0],
+               s.final_position[1], watch.final_yaw(), wall);
     if (video && !FinishVideo(video->video())) {
       *exit_code = kError;
       return;
     }
-    *exit_code = !unstable.empty() ? kUnstable : fell ? kFailedCheck : kOk;
+    *exit_code = !s.unstable.empty() ? kUnstable : s.fell ? kFailedCheck : kOk;
   });
 }
 

@@ -98,7 +98,7 @@ void RegisterRender(CLI::App& app, int* exit_code) {
     VideoObserver video(video_options);
     eval::EvalOptions options;
     options.policy_path = a->policy;
-    options.observer = &video;
+    options.observers = {&video};
     eval::EvalResult result;
     if (!eval::RunScenario(asset, policy, scenario, options, &result, &error)) {
       PrintError(error);

@@ -1,5 +1,5 @@
 # One library per part; each links only what it needs, so the dependency graph is the
-# architecture: mj <- robot <- sim <- control <- train, eval; render depends on mj only.
+# architecture: mj <- robot <- sim <- control <- rollout <- train, eval; render depends on mj only.
 add_library(cascade_io io/files.cc io/plot.cc io/html.cc)
 target_include_directories(cascade_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_io PRIVATE cascade_warnings)
@@ -15,17 +15,21 @@ target_compile_definitions(cascade_robot PRIVATE CASCADE_SOURCE_MODELS_DIR="${CA
 add_library(cascade_sim sim/terrain.cc sim/simulation.cc)
 target_link_libraries(cascade_sim PUBLIC cascade_robot PRIVATE cascade_warnings)
 
-add_library(cascade_control control/balance.cc control/pool.cc control/features.cc control/motion_policy.cc
+add_library(cascade_control control/balance.cc control/features.cc control/motion_policy.cc
   control/step_plan.cc control/regulator.cc control/cascade_controller.cc
   control/gait_statistics.cc)
 target_include_directories(cascade_control PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(cascade_control PUBLIC cascade_sim cascade_io Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt cascade_warnings)
 
+# The one control loop (measure -> control -> step) with its observers and terminators.
+add_library(cascade_rollout rollout/rollout.cc rollout/pool.cc)
+target_link_libraries(cascade_rollout PUBLIC cascade_control PRIVATE fmt::fmt cascade_warnings)
+
 add_subdirectory(render)
 
 add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc train/trainer.cc)
-target_link_libraries(cascade_train PUBLIC cascade_control cascade_es
+target_link_libraries(cascade_train PUBLIC cascade_rollout cascade_es
   PRIVATE cascade_parallel tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)
 add_subdirectory(es)
 
@@ -53,5 +57,5 @@ target_link_libraries(cascade_parallel PUBLIC Threads::Threads PRIVATE cascade_w
 
 add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/suites.cc eval/report.cc
   ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc)
-target_link_libraries(cascade_eval PUBLIC cascade_control
+target_link_libraries(cascade_eval PUBLIC cascade_rollout
   PRIVATE cascade_parallel tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)

@@ -42,23 +42,23 @@ Scenario Parse(const std::string& text) {
 }
 
 // An observer made of two functions (either may be empty).
-class Watch : public EvalObserver {
+class Watch : public rollout::Observer {
  public:
   std::function<void(const sim::Simulation&)> begin;
   std::function<void(const sim::Simulation&, const control::CascadeController&)> after;
-  bool Begin(const sim::Simulation& sim, std::string*) override {
-    if (begin) begin(sim);
+  bool OnStart(rollout::Rollout& run, std::string*) override {
+    if (begin) begin(run.sim());
     return true;
   }
-  void AfterStep(const sim::Simulation& sim, const control::CascadeController& c) override {
-    if (after) after(sim, c);
+  void OnStep(rollout::Rollout& run) override {
+    if (after) after(run.sim(), *run.walking());
   }
 };
 
-EvalResult Evaluate(const Scenario& scenario, EvalObserver* observer = nullptr) {
+EvalResult Evaluate(const Scenario& scenario, rollout::Observer* observer = nullptr) {
   EvalOptions options;
   options.policy_path = kPolicyPath;
-  options.observer = observer;
+  if (observer) options.observers = {observer};
   EvalResult result;
   std::string error;
   EXPECT_TRUE(RunScenario(Cassie(), StepInPlace(), scenario, options, &result, &error)) << error;
@@ -542,6 +542,30 @@ velocity = 0.03
   EXPECT_NE(TimeseriesCsv(Evaluate(only_delay)), base);
   EXPECT_NE(TimeseriesCsv(Evaluate(only_mismatch)), base);
   EXPECT_EQ(TimeseriesCsv(Evaluate(clean)), base);
+  EXPECT_FALSE(SummaryJson(Evaluate(clean))["scenario_as_run"]["mismatch"].contains("randomize"));
+}
+
+// Table 5 randomization in a scenario (what `cascade run --randomize SEED` sets): the masses
+// drawn from the seed, the same seed the same run, another seed another run.
+TEST(EvaluationTest, RandomizationDrawsTheMassesFromItsSeed) {
+  Scenario scenario = Parse("duration = 0.5\n");
+  const std::string base = TimeseriesCsv(Evaluate(scenario));
+  scenario.mismatch.randomize = true;
+  scenario.mismatch.randomize_seed = 4;
+  double mass = 0;
+  Watch watch;
+  watch.begin = [&](const sim::Simulation& sim) { mass = mj_getTotalmass(sim.model()); };
+  const EvalResult a = Evaluate(scenario, &watch);
+  const std::unique_ptr<sim::World> nominal = test::MakeWorld(Cassie(), "flat");
+  EXPECT_NE(mass, mj_getTotalmass(nominal->model()));
+  EXPECT_NEAR(mass, mj_getTotalmass(nominal->model()), 0.15 * mj_getTotalmass(nominal->model()));
+  EXPECT_NE(TimeseriesCsv(a), base);
+  EXPECT_EQ(TimeseriesCsv(Evaluate(scenario)), TimeseriesCsv(a));
+  const auto j = SummaryJson(a);
+  EXPECT_EQ(j["scenario_as_run"]["mismatch"]["randomize"], true);
+  EXPECT_EQ(j["scenario_as_run"]["mismatch"]["randomize_seed"], 4);
+  scenario.mismatch.randomize_seed = 5;
+  EXPECT_NE(TimeseriesCsv(Evaluate(scenario)), TimeseriesCsv(a));
 }
 
 }  // namespace

@@ -83,6 +83,8 @@ half_size = 12
 mass_scale = 1.1
 com_scale = 0.95
 friction_scale = 0.6
+randomize = true
+randomize_seed = 9
 [noise]
 joint_pos = 0.001
 joint_vel = 0.002
@@ -120,6 +122,8 @@ velocity = 0.005
   EXPECT_EQ(s.mismatch.mass_scale, 1.1);
   EXPECT_EQ(s.mismatch.com_scale, 0.95);
   EXPECT_EQ(s.mismatch.friction_scale, 0.6);
+  EXPECT_TRUE(s.mismatch.randomize);
+  EXPECT_EQ(s.mismatch.randomize_seed, 9u);
   EXPECT_EQ(s.noise.joint_pos, 0.001);
   EXPECT_EQ(s.noise.joint_vel, 0.002);
   EXPECT_EQ(s.noise.orientation, 0.003);

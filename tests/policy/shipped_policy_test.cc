@@ -10,6 +10,7 @@
 
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/motion_policy.h"
+#include "cascade/rollout/rollout.h"
 #include "support/robots.h"
 
 namespace cascade::control {
@@ -46,29 +47,36 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   CascadeController controller(sim, p);
   controller.SetCommand({vx, vy, 0});
   controller.Reset(sim.Measure());
-  std::vector<double> torques(sim.model()->nu);
-  WalkResult r;
-  double sum_x2 = 0, sum_y2 = 0;
-  long samples = 0;
-  const long ticks = std::lround(seconds / sim.model()->opt.timestep);
-  for (long i = 0; i < ticks; ++i) {
-    const sim::Measurements& m = sim.Measure();
-    if (m.base_position[2] < asset.description.termination.min_height || std::abs(m.rpy[1]) > 1.0) {
-      r.fell = true;
-      break;
-    }
-    controller.Compute(m, torques.data());
-    if (controller.status().switched && m.time >= 2.0) {
-      const double ex = controller.status().step_average_x - vx, ey = controller.status().step_average_y - vy;
-      r.max_velocity_error = std::max({r.max_velocity_error, std::abs(ex), std::abs(ey)});
+  // The per-step average against the command, after 2 s.
+  struct Tracking final : rollout::Observer {
+    double vx = 0, vy = 0;
+    WalkResult* r = nullptr;
+    double sum_x2 = 0, sum_y2 = 0;
+    long samples = 0;
+    void OnTick(rollout::Rollout& run) override {
+      const control::ControllerStatus& s = run.walking()->status();
+      if (!s.switched || run.measured().time < 2.0) return;
+      const double ex = s.step_average_x - vx, ey = s.step_average_y - vy;
+      r->max_velocity_error = std::max({r->max_velocity_error, std::abs(ex), std::abs(ey)});
       sum_x2 += ex * ex;
       sum_y2 += ey * ey;
       ++samples;
     }
-    sim.SetTorques(torques.data());
-    sim.Step();
-    r.seconds = sim.time();
-  }
+  };
+  WalkResult r;
+  Tracking tracking;
+  tracking.vx = vx;
+  tracking.vy = vy;
+  tracking.r = &r;
+  rollout::FallTerminator fall;
+  rollout::Rollout run(sim, controller);
+  run.AddObserver(&fall);
+  run.AddObserver(&tracking);
+  run.Start(std::lround(seconds / sim.model()->opt.timestep));
+  r.fell = run.Run() != rollout::End::kDuration;
+  r.seconds = run.tick_time();
+  const double sum_x2 = tracking.sum_x2, sum_y2 = tracking.sum_y2;
+  const long samples = tracking.samples;
   if (samples > 0) {
     r.vx_rmse = std::sqrt(sum_x2 / static_cast<double>(samples));
     r.vy_rmse = std::sqrt(sum_y2 / static_cast<double>(samples));

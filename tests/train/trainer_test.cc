@@ -818,8 +818,8 @@ TEST(TrainerFolderTest, HoldsEveryFileAndThePoliciesLoad) {
   robot::RobotDescription d;
   ASSERT_TRUE(robot::ReadDescription(folder + "/" + kRobotFile, &d, &error)) << error;
   EXPECT_EQ(d.name, "rabbit");
-  control::StatePool pool;
-  ASSERT_TRUE(control::LoadPool(folder + "/" + kPoolFile, &pool, &error)) << error;
+  rollout::StatePool pool;
+  ASSERT_TRUE(rollout::LoadPool(folder + "/" + kPoolFile, &pool, &error)) << error;
   EXPECT_EQ(pool.states.size(), 2u);
   std::istringstream progress(test::ReadText(folder + "/" + kProgressFile));
   std::string header;

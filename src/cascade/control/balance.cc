@@ -21,7 +21,7 @@ void Skew(const Eigen::Vector3d& r, Eigen::Ref<Eigen::Matrix3d> out) {
 }  // namespace
 
 StandingController::StandingController(const sim::Simulation& sim)
-    : index_(sim.index()), desc_(sim.description()) {
+    : model_(sim.model()), index_(sim.index()), desc_(sim.description()) {
   const mjModel* m = sim.model();
   posture_.resize(m->nu);
   const double* key = m->key_qpos + static_cast<size_t>(index_.stand_key) * m->nq;

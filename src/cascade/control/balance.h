@@ -8,6 +8,7 @@
 
 #include <vector>
 
+#include "cascade/control/controller.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
 
@@ -23,11 +24,12 @@ struct StandTarget {
   double yaw = 0;         ///< Heading to hold (rad).
 };
 
-class StandingController {
+class StandingController final : public Controller {
  public:
   /// Takes gains, posture (the stand keyframe) and indices from `sim`'s robot. Lifetime:
-  /// holds references into `sim`'s World, which must outlive the controller.
+  /// holds references into `sim`'s World and its model, which must outlive the controller.
   explicit StandingController(const sim::Simulation& sim);
+  ~StandingController() override = default;
   StandingController(const StandingController&) = delete;
   StandingController& operator=(const StandingController&) = delete;
 
@@ -36,8 +38,12 @@ class StandingController {
 
   /// Computes joint-side torques (one per actuator, MuJoCo order). Allocation-free.
   void Compute(const mjModel* m, const mjData* d, const sim::Measurements& meas, double* torques);
+  void ComputeTick(const sim::Measurements& meas, const mjData* state, double* torques) override {
+    Compute(model_, state, meas, torques);
+  }
 
  private:
+  const mjModel* model_;
   const robot::RobotIndex& index_;
   const robot::RobotDescription& desc_;
   StandTarget target_;

@@ -10,6 +10,7 @@
 #include <array>
 #include <vector>
 
+#include "cascade/control/controller.h"
 #include "cascade/control/features.h"
 #include "cascade/control/regulator.h"
 #include "cascade/control/step_plan.h"
@@ -47,7 +48,7 @@ struct ControllerStatus {
   double step_average_x = 0, step_average_y = 0;
 };
 
-class CascadeController {
+class CascadeController final : public Controller {
  public:
   /// Binds to `sim`'s robot. The policy must fit the robot (LoadPolicyForRobot checks it).
   /// Lifetime: holds references into the robot index and description of `sim`'s World,
@@ -74,6 +75,7 @@ class CascadeController {
 
   /// One control tick: joint-side torques, one per actuator (MuJoCo order).
   void Compute(const sim::Measurements& m, double* torques);
+  void ComputeTick(const sim::Measurements& m, const mjData*, double* torques) override { Compute(m, torques); }
 
   const ControllerStatus& status() const { return status_; }
   const StepPlan& plan() const { return plan_; }

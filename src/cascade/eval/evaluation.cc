@@ -13,31 +13,14 @@
 #include "cascade/io/files.h"
 #include "cascade/io/plot.h"
 #include "cascade/math/angle.h"
+#include "cascade/rollout/rollout.h"
 
 namespace cascade::eval {
 namespace {
 
 using math::kPi;
 
-// The robot's true base state, read from mjData directly so that the sensor noise the
-// controller sees (and its random stream) does not touch what is measured.
-struct Truth {
-  sim::Vec3 position{}, rpy{}, velocity_heading{};
-};
-
-Truth TrueState(const sim::Simulation& sim) {
-  const mjModel* m = sim.model();
-  const mjData* d = sim.data();
-  const int base = sim.index().base_body;
-  Truth s;
-  for (int i = 0; i < 3; ++i) s.position[i] = d->xpos[3 * base + i];
-  s.rpy = sim::RollPitchYaw(d->xmat + 9 * base);
-  double vel[6];
-  mj_objectVelocity(m, d, mjOBJ_BODY, base, vel, 0);  // As Simulation::Measure: [rot; lin].
-  const double cy = std::cos(s.rpy[2]), sy = std::sin(s.rpy[2]);
-  s.velocity_heading = {cy * vel[3] + sy * vel[4], -sy * vel[3] + cy * vel[4], vel[5]};
-  return s;
-}
+using Truth = rollout::TrueBase;
 
 using math::WrapAngle;
 
@@ -164,12 +147,119 @@ void SummarizeTracking(const std::vector<StepSample>& steps, Summary* summary) {
   if (n == 0) s.vx_max_error = s.vy_max_error = s.yaw_max_error = NAN;
 }
 
-bool HasFallen(const sim::Simulation& sim, const sim::Vec3& base_position, const sim::Vec3& rpy) {
-  const double min_height = sim.description().termination.min_height * 0.75;
-  const double ground = sim.world().height()(base_position[0], base_position[1]);
-  return sim.Unstable() || base_position[2] - ground < min_height || std::abs(rpy[0]) > 1.0 ||
-         std::abs(rpy[1]) > 1.0;
-}
+namespace {
+
+// Records a scenario run tick by tick: it starts the pushes and moves the command along
+// the schedule before each tick, keeps a sample every sample_period and one per stance
+// switch, the gait statistics, and at the end the final (or fall) state.
+class ScenarioRecorder final : public rollout::Observer {
+ public:
+  ScenarioRecorder(const Scenario& scenario, const EvalOptions& options, const std::vector<int>& push_bodies,
+                   control::CascadeController& controller, EvalResult* result)
+      : scenario_(scenario), options_(options), push_bodies_(push_bodies), controller_(controller), r_(*result) {}
+
+  long every() const { return every_; }
+  const sim::Vec3& end_position() const { return end_; }
+  control::GaitStats gait() const { return gait_.Result(); }
+
+  void ResetGait(sim::Simulation& sim) {
+    const sim::TerrainHeight& ground = sim.world().height();
+    const sim::Measurements& m0 = sim.Measure();
+    gait_.Reset(m0, ground(m0.foot[robot::kLeft].position[0], m0.foot[robot::kLeft].position[1]),
+                ground(m0.foot[robot::kRight].position[0], m0.foot[robot::kRight].position[1]));
+  }
+
+  bool OnStart(rollout::Rollout& run, std::string*) override {
+    every_ = std::max(1L, std::lround(options_.sample_period / run.sim().model()->opt.timestep));
+    truth_ = rollout::MeasureTrueBase(run.sim());
+    end_ = truth_.position;
+    return true;
+  }
+
+  void BeforeTick(rollout::Rollout& run) override {
+    sim::Simulation& sim = run.sim();
+    const double t = run.tick_time();
+    const double dt = sim.model()->opt.timestep;
+    truth_ = rollout::MeasureTrueBase(sim);
+    // A push starts at the first tick at (or within half a step of) its start time.
+    while (next_push_ < scenario_.pushes.size() && t >= scenario_.pushes[next_push_].start - 0.5 * dt) {
+      const PushSpec& p = scenario_.pushes[next_push_];
+      sim::Vec3 force = p.force;
+      if (p.frame == PushFrame::kHeading) {
+        const double c = std::cos(truth_.rpy[2]), s = std::sin(truth_.rpy[2]);
+        force = {c * p.force[0] - s * p.force[1], s * p.force[0] + c * p.force[1], p.force[2]};
+      }
+      sim.Push(force, p.duration, {0, 0, 0}, push_bodies_[next_push_]);
+      ++r_.summary.pushes;
+      ++next_push_;
+    }
+    command_ = CommandAt(scenario_, t);
+    controller_.SetCommand(command_);
+  }
+
+  void OnTick(rollout::Rollout& run) override {
+    const sim::Simulation& sim = run.sim();
+    const double t = run.tick_time();
+    const sim::TerrainHeight& ground = sim.world().height();
+    const sim::Measurements& measured = run.measured();
+    const control::ControllerStatus& s = controller_.status();
+    const sim::Vec3& swing_foot = measured.foot[s.stance == robot::kRight ? robot::kLeft : robot::kRight].position;
+    gait_.Tick(s, measured, ground(truth_.position[0], truth_.position[1]), ground(swing_foot[0], swing_foot[1]));
+    if (s.switched) {
+      ++steps_;
+      StepSample p;
+      p.t = t;
+      p.step = steps_;
+      p.vx = s.step_average_x;
+      p.vy = s.step_average_y;
+      p.command = command_;
+      p.yaw = truth_.rpy[2];
+      p.yaw_error = WrapAngle(truth_.rpy[2] - command_.heading);
+      p.tracked = t >= options_.tracking_start;
+      r_.step_samples.push_back(p);
+    }
+    if (run.ticks() % every_ == 0) {
+      r_.samples.push_back(MakeSample(sim, truth_, controller_, command_, steps_, run.torques()));
+    }
+  }
+
+  void OnEnd(rollout::Rollout& run) override {
+    const sim::Simulation& sim = run.sim();
+    const double t = run.tick_time();
+    Summary& summary = r_.summary;
+    // To the microsecond: the sum of time steps carries round-off in the last digits.
+    summary.time_survived_s = std::round(t * 1e6) / 1e6;
+    if (run.end() == rollout::End::kUnstable) {
+      // MuJoCo has reset the state (time too): the run ends at the last state it had.
+      summary.fell = true;
+      summary.unstable = sim.InstabilityDescription();
+      end_ = truth_.position;
+      return;
+    }
+    // The end of the duration, or a fall: the last row is the state then, so the series
+    // covers exactly the time survived.
+    const Truth truth = rollout::MeasureTrueBase(sim);
+    r_.samples.push_back(MakeSample(sim, truth, controller_, CommandAt(scenario_, t), steps_, run.torques()));
+    summary.fell = rollout::HasFallen(sim, truth.position, truth.rpy);
+    end_ = truth.position;
+  }
+
+ private:
+  const Scenario& scenario_;
+  const EvalOptions& options_;
+  const std::vector<int>& push_bodies_;
+  control::CascadeController& controller_;
+  EvalResult& r_;
+  control::GaitStatistics gait_;
+  long every_ = 1;
+  Truth truth_;  // The true base state at the start of the current tick.
+  control::VelocityCommand command_;
+  size_t next_push_ = 0;
+  long steps_ = 0;
+  sim::Vec3 end_{};
+};
+
+}  // namespace
 
 bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, const Scenario& scenario,
                  const EvalOptions& options, EvalResult* result, std::string* error) {
@@ -197,9 +287,9 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
     if (name.empty()) r.scenario.pushes[i].body = robot.description.base_body;
   }
   sim::Simulation sim(*world, SimOptionsFor(scenario));
+  if (scenario.mismatch.randomize) sim.Randomize(scenario.mismatch.randomize_seed);
   sim.ResetToStand(0, 0, CommandAt(scenario, 0).heading);
   control::CascadeController controller(sim, policy);
-  if (options.observer && !options.observer->Begin(sim, error)) return false;
 
   for (const robot::ActuatorIndex& a : sim.index().actuators) r.joints.push_back(a.name);
   Summary& summary = r.summary;
@@ -212,86 +302,40 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
 
   const double dt = sim.model()->opt.timestep;
   const long ticks = std::lround(scenario.duration / dt);
-  const long every = std::max(1L, std::lround(options.sample_period / dt));
-  std::vector<double> torques(sim.model()->nu, 0.0);
-  const sim::Vec3 start = TrueState(sim).position;
+  const sim::Vec3 start = rollout::MeasureTrueBase(sim).position;
   controller.SetCommand(CommandAt(scenario, 0));
   controller.Reset(sim.Measure());
-  const sim::TerrainHeight& ground = world->height();
-  control::GaitStatistics gait;
-  {
-    const sim::Measurements& m0 = sim.Measure();
-    gait.Reset(m0, ground(m0.foot[robot::kLeft].position[0], m0.foot[robot::kLeft].position[1]),
-               ground(m0.foot[robot::kRight].position[0], m0.foot[robot::kRight].position[1]));
-  }
-  size_t next_push = 0;
-  long steps = 0;
-  sim::Vec3 end = start;
-  r.samples.reserve(static_cast<size_t>(ticks / every + 2));
-  for (long i = 0;; ++i) {
-    const double t = sim.time();
-    const Truth truth = TrueState(sim);
-    const bool fell = HasFallen(sim, truth.position, truth.rpy);
-    if (fell || i == ticks) {
-      // The last row is the state at the end (or at the fall), so the series covers
-      // exactly the time survived.
-      r.samples.push_back(MakeSample(sim, truth, controller, CommandAt(scenario, t), steps, torques));
-      summary.fell = fell;
-      // To the microsecond: the sum of time steps carries round-off in the last digits.
-      summary.time_survived_s = std::round(t * 1e6) / 1e6;
-      end = truth.position;
-      break;
-    }
-    // A push starts at the first tick at (or within half a step of) its start time.
-    while (next_push < scenario.pushes.size() && t >= scenario.pushes[next_push].start - 0.5 * dt) {
-      const PushSpec& p = scenario.pushes[next_push];
-      sim::Vec3 force = p.force;
-      if (p.frame == PushFrame::kHeading) {
-        const double c = std::cos(truth.rpy[2]), s = std::sin(truth.rpy[2]);
-        force = {c * p.force[0] - s * p.force[1], s * p.force[0] + c * p.force[1], p.force[2]};
-      }
-      sim.Push(force, p.duration, {0, 0, 0}, push_bodies[next_push]);
-      ++summary.pushes;
-      ++next_push;
-    }
-    const control::VelocityCommand command = CommandAt(scenario, t);
-    controller.SetCommand(command);
-    const sim::Measurements& measured = sim.Measure();
-    controller.Compute(measured, torques.data());
-    const control::ControllerStatus& s = controller.status();
-    const sim::Vec3& swing_foot = measured.foot[s.stance == robot::kRight ? robot::kLeft : robot::kRight].position;
-    gait.Tick(s, measured, ground(truth.position[0], truth.position[1]), ground(swing_foot[0], swing_foot[1]));
-    if (s.switched) {
-      ++steps;
-      StepSample p;
-      p.t = t;
-      p.step = steps;
-      p.vx = s.step_average_x;
-      p.vy = s.step_average_y;
-      p.command = command;
-      p.yaw = truth.rpy[2];
-      p.yaw_error = WrapAngle(truth.rpy[2] - command.heading);
-      p.tracked = t >= options.tracking_start;
-      r.step_samples.push_back(p);
-    }
-    if (i % every == 0) r.samples.push_back(MakeSample(sim, truth, controller, command, steps, torques));
-    sim.SetTorques(torques.data());
-    sim.Step();
-    if (sim.Unstable()) {
-      // MuJoCo has reset the state (time too): the run ends at the last state it had.
-      summary.fell = true;
-      summary.unstable = sim.InstabilityDescription();
-      summary.time_survived_s = std::round(t * 1e6) / 1e6;
-      end = truth.position;
-      break;
-    }
-    if (options.observer) options.observer->AfterStep(sim, controller);
-  }
-  Summarize(end, start, controller, options.tracking_start, &r);
-  r.summary.gait = gait.Result();
+  ScenarioRecorder recorder(scenario, options, push_bodies, controller, &r);
+  recorder.ResetGait(sim);
+
+  rollout::Rollout run(sim, controller);
+  rollout::FallTerminator fall;
+  run.AddObserver(&fall);
+  run.AddObserver(&recorder);
+  for (rollout::Observer* o : options.observers) run.AddObserver(o);
+  r.samples.reserve(static_cast<size_t>(ticks / recorder.every() + 2));
+  if (!run.Start(ticks, error)) return false;
+  run.Run();
+  Summarize(recorder.end_position(), start, controller, options.tracking_start, &r);
+  r.summary.gait = recorder.gait();
   *result = std::move(r);
   return true;
 }
+
+namespace {
+
+nlohmann::ordered_json MismatchJson(const MismatchSpec& m) {
+  nlohmann::ordered_json j = {
+      {"mass_scale", m.mass_scale}, {"com_scale", m.com_scale}, {"friction_scale", m.friction_scale}};
+  // Only when on, so that the summaries of scenarios without it keep their content.
+  if (m.randomize) {
+    j["randomize"] = true;
+    j["randomize_seed"] = m.randomize_seed;
+  }
+  return j;
+}
+
+}  // namespace
 
 nlohmann::ordered_json SummaryJson(const EvalResult& result) {
   const Summary& s = result.summary;
@@ -352,10 +396,7 @@ nlohmann::ordered_json SummaryJson(const EvalResult& result) {
         {"command", commands},
         {"push", pushes},
         {"terrain", terrain},
-        {"mismatch",
-         {{"mass_scale", sc.mismatch.mass_scale},
-          {"com_scale", sc.mismatch.com_scale},
-          {"friction_scale", sc.mismatch.friction_scale}}},
+        {"mismatch", MismatchJson(sc.mismatch)},
         {"noise",
          {{"joint_pos", sc.noise.joint_pos},
           {"joint_vel", sc.noise.joint_vel},

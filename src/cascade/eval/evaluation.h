@@ -14,6 +14,7 @@
 #include "cascade/control/gait_statistics.h"
 #include "cascade/eval/scenario.h"
 #include "cascade/robot/robot_model.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/sim/simulation.h"
 
 namespace cascade::eval {
@@ -92,30 +93,18 @@ struct EvalResult {
   std::vector<StepSample> step_samples;
 };
 
-/// Watches a run, e.g. to record a video. Called on the thread that runs the scenario.
-class EvalObserver {
- public:
-  virtual ~EvalObserver() = default;
-  /// Once, before the first tick; returning false stops the run with `*error`.
-  virtual bool Begin(const sim::Simulation& sim, std::string* error) = 0;
-  /// After every simulation step.
-  virtual void AfterStep(const sim::Simulation& sim, const control::CascadeController& controller) = 0;
-};
-
 struct EvalOptions {
   double sample_period = 0.01;   ///< Time series spacing (s).
   double tracking_start = 2.0;   ///< Step samples before this time (s) do not count in the errors.
   std::string policy_path;       ///< Recorded in the summary.
-  EvalObserver* observer = nullptr;  ///< Not owned; may be null.
+  /// Watch the run after the scenario's own recording (a video, a CSV), in this order; not
+  /// owned. Their Rollout::walking() is the scenario's cascade controller.
+  std::vector<rollout::Observer*> observers;
 };
 
-/// True when the robot fell as `cascade run` judges it: the state is unstable, the base is
-/// lower than 0.75 x termination.min_height above the ground under it, or |roll| or
-/// |pitch| exceeds 1 rad.
-bool HasFallen(const sim::Simulation& sim, const sim::Vec3& base_position, const sim::Vec3& rpy);
-
 /// Runs `scenario` with the cascade controller from the robot's standing keyframe (facing
-/// the initial commanded heading) until the duration ends or the robot falls. `policy`
+/// the initial commanded heading) until the duration ends or the robot falls
+/// (rollout::HasFallen, checked on the true state at the start of every tick). `policy`
 /// must fit the robot (control::LoadPolicyForRobot). Fails, with one line, only when the
 /// scenario cannot be set up (terrain, a push body the robot lacks, the observer).
 /// Deterministic: the same inputs give the same result.

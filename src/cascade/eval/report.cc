@@ -1037,7 +1037,7 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, con
                   CommandText(config.cycle.vx, config.cycle.vy, {}), hooks.walk_observer ? ", with video" : ""));
   EvalOptions walk;
   walk.policy_path = config.policy_path;
-  walk.observer = hooks.walk_observer;
+  if (hooks.walk_observer) walk.observers = {hooks.walk_observer};
   if (!RunLimitCycle(robot, policy, config.cycle, walk, &r.cycle, error)) return false;
 
   // Everything else in one batch, in suite order.

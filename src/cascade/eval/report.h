@@ -14,7 +14,7 @@
 //
 // The content is a function of the robot, the policy and the config: no dates, no wall
 // times, no thread counts, so two reports of the same inputs are the same. Rendering
-// stays with the caller: the limit-cycle walk takes an EvalObserver, which the CLI uses
+// stays with the caller: the limit-cycle walk takes a rollout::Observer, which the CLI uses
 // to record the video.
 #pragma once
 
@@ -60,7 +60,7 @@ void CompleteReportConfig(const robot::RobotDescription& robot, ReportConfig* co
 struct ReportHooks {
   std::function<void(const std::string&)> log;  ///< One line per stage ("push recovery: 81 runs ...").
   BatchProgressCallback progress;               ///< The batch of sweep runs.
-  EvalObserver* walk_observer = nullptr;        ///< Watches the limit-cycle walk, on the calling thread.
+  rollout::Observer* walk_observer = nullptr;   ///< Watches the limit-cycle walk, on the calling thread.
 };
 
 /// Everything a report shows.

@@ -90,6 +90,8 @@ void ReadScenario(Reader& r, Scenario& s) {
   r("mismatch.mass_scale", s.mismatch.mass_scale);
   r("mismatch.com_scale", s.mismatch.com_scale);
   r("mismatch.friction_scale", s.mismatch.friction_scale);
+  r("mismatch.randomize", s.mismatch.randomize);
+  r("mismatch.randomize_seed", s.mismatch.randomize_seed);
   r("noise.joint_pos", s.noise.joint_pos);
   r("noise.joint_vel", s.noise.joint_vel);
   r("noise.orientation", s.noise.orientation);
@@ -280,7 +282,7 @@ bool FindScenario(const std::string& name_or_file, Scenario* out, std::string* e
 }
 
 sim::SimOptions SimOptionsFor(const Scenario& scenario) {
-  sim::SimOptions o;
+  sim::SimOptions o = scenario.mismatch.randomize ? sim::SimOptions::Table5() : sim::SimOptions{};
   o.torque_delay_steps = scenario.actuator_delay;
   o.noise_joint_pos = scenario.noise.joint_pos;
   o.noise_joint_vel = scenario.noise.joint_vel;

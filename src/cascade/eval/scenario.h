@@ -43,6 +43,10 @@ struct MismatchSpec {
   double mass_scale = 1;      ///< Every link's mass (and inertia) x this.
   double com_scale = 1;       ///< Every link's COM offset from its frame x this.
   double friction_scale = 1;  ///< Every geom's sliding friction x this.
+  /// Table 5 dynamics randomization (every link's mass x U[0.85, 1.15], COM offset
+  /// x U[0.95, 1.05], around the scales above), drawn once from randomize_seed.
+  bool randomize = false;
+  uint64_t randomize_seed = 0;
 };
 
 /// Sensor noise: standard deviations of zero-mean Gaussian noise on what the controller

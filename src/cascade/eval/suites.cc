@@ -108,7 +108,7 @@ bool RunBatch(const robot::RobotAsset& robot, const policy::Policy& policy, cons
   for (const Scenario& s : scenarios) total_seconds += s.duration;
 
   EvalOptions eval = options.eval;
-  eval.observer = nullptr;
+  eval.observers.clear();
   std::vector<std::string> errors(n);
   std::vector<char> failed(n, 0);
   std::mutex mutex;  // Guards the progress counters and the callback.

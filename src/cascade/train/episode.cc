@@ -52,21 +52,138 @@ void MeasureRewardInputs(const robot::RobotDescription& d, const sim::Measuremen
   }
 }
 
-EpisodeRunner::EpisodeRunner(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
-                             const EpisodeConfig& config)
-    : world_(world),
-      pool_(pool),
-      config_(config),
-      sim_(world, EpisodeSimOptions(config)),
-      controller_(sim_, structure),
-      torques_(world.model()->nu) {}
-
 CommandOverride StratifiedCommand(const EpisodeConfig& config, int k, int n) {
   int stride = std::max(1, static_cast<int>(std::lround(0.618 * n)));
   while (std::gcd(stride, n) != 1) ++stride;
   const int j = static_cast<int>((static_cast<long>(k) * stride) % n);
   const auto centre = [n](double lo, double hi, int bin) { return lo + (hi - lo) * (bin + 0.5) / n; };
   return {centre(config.vx_min, config.vx_max, k), centre(config.vy_min, config.vy_max, j)};
+}
+
+// Scores an episode tick by tick: counts the steps by what ended them, ends the episode
+// on (27) (or only on a fall), and sums the reward (13) and the tracking error.
+class EpisodeScorer final : public rollout::Observer {
+ public:
+  EpisodeScorer(const sim::World& world, const control::CascadeController& controller, const EpisodeConfig& config)
+      : world_(world), controller_(controller), config_(config) {}
+
+  void Begin(EpisodeResult* out, double heading, bool fall_only) {
+    out_ = out;
+    heading_ = heading;
+    fall_only_ = fall_only;
+    violated_ = false;
+    error_sum_ = 0;
+    error_count_ = 0;
+  }
+
+  void OnTick(rollout::Rollout& r) override {
+    const robot::RobotDescription& d = world_.description();
+    const sim::Measurements& s = r.measured();
+    const control::ControllerStatus& st = controller_.status();
+    EpisodeResult& out = *out_;
+    if (st.switched && st.steps > 1) {
+      ++out.step_ends[static_cast<size_t>(st.last_step_end)];
+      if (!st.last_step_lifted) ++out.dragged_steps;
+    }
+    // The command the controller follows (ramped toward the sampled one, see GaitSpec).
+    in_.vx_cmd = controller_.command().vx;
+    in_.vy_cmd = controller_.command().vy;
+    MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading_, &in_);
+    const Termination full = TerminationCause(d.termination, d.planar, in_);
+    if (full != Termination::kNone && !violated_) {
+      violated_ = true;
+      out.steps_within_termination = r.ticks();
+    }
+    const Termination cause = fall_only_ ? FallCause(d.termination, d.planar, in_) : full;
+    if (cause != Termination::kNone) {
+      out.terminated = true;
+      out.termination = cause;
+      r.Stop(static_cast<int>(cause));
+      return;
+    }
+    // The torques as handed to the simulation (after its clamp and any delay).
+    const mjModel* m = r.sim().model();
+    const mjData* data = r.sim().data();
+    in_.control_squared = 0;
+    for (int a = 0; a < m->nu; ++a) {
+      // Torque as a fraction of the actuator's limit: dimensionless, so one weight serves
+      // robots of any size and gearing.
+      const robot::ActuatorIndex& act = r.sim().index().actuators[a];
+      const double u = data->ctrl[a] * act.gear / act.torque_limit;
+      in_.control_squared += u * u;
+    }
+    const RewardVector rv = RewardTerms(d.reward, in_);
+    for (int i = 0; i < kRewardTerms; ++i) {
+      const double weighted = d.reward.weights[i] * rv[i];
+      out.terms[i] += weighted;
+      out.total += weighted;
+    }
+    if (st.switched && s.time >= config_.tracking_after) {
+      error_sum_ += std::abs(st.velocity.last_x - in_.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.last_y - in_.vy_cmd));
+      ++error_count_;
+    }
+  }
+
+  void OnEnd(rollout::Rollout& r) override {
+    EpisodeResult& out = *out_;
+    out.sim_steps = r.ticks();
+    if (r.end() == rollout::End::kUnstable) {
+      out.terminated = true;
+      out.termination = Termination::kUnstable;
+    }
+    if (!violated_) out.steps_within_termination = out.sim_steps;
+    out.policy_queries = controller_.status().policy_queries;
+    out.mean_velocity_error = error_count_ > 0 ? error_sum_ / static_cast<double>(error_count_) : NAN;
+  }
+
+ private:
+  const sim::World& world_;
+  const control::CascadeController& controller_;
+  const EpisodeConfig& config_;
+  EpisodeResult* out_ = nullptr;
+  double heading_ = 0;
+  bool fall_only_ = false;
+  bool violated_ = false;  // (27) fired already (in a fall-only episode).
+  double error_sum_ = 0;
+  long error_count_ = 0;
+  RewardInputs in_;
+};
+
+// Shows a benchmark the state before every physics step of a timed episode.
+class EpisodeRunner::RecordingObserver final : public rollout::Observer {
+ public:
+  explicit RecordingObserver(StateRecorder* recorder) : recorder_(recorder) {}
+  void OnTick(rollout::Rollout& r) override { recorder_->Record(r.sim().model(), r.sim().data()); }
+
+ private:
+  StateRecorder* recorder_;
+};
+
+EpisodeRunner::EpisodeRunner(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
+                             const EpisodeConfig& config)
+    : world_(world),
+      pool_(pool),
+      config_(config),
+      sim_(world, EpisodeSimOptions(config)),
+      controller_(sim_, structure),
+      rollout_(sim_, controller_),
+      scorer_(std::make_unique<EpisodeScorer>(world, controller_, config_)) {
+  rollout_.AddObserver(scorer_.get());
+}
+
+EpisodeRunner::~EpisodeRunner() = default;
+
+void EpisodeRunner::set_timing(bool on, StateRecorder* recorder) {
+  timing_ = on;
+  rollout_.set_timing(on);
+  rollout_.ClearObservers();
+  rollout_.AddObserver(scorer_.get());
+  recording_.reset();
+  if (on && recorder) {
+    // After the scorer: the recorder sees the state just before the physics step.
+    recording_ = std::make_unique<RecordingObserver>(recorder);
+    rollout_.AddObserver(recording_.get());
+  }
 }
 
 EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command, int steps,
@@ -93,70 +210,13 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
   controller_.SetCommand({out.vx_cmd, out.vy_cmd, heading});
   controller_.Reset(sim_.Measure());
 
-  const mjModel* m = sim_.model();
-  const mjData* data = sim_.data();
-  double error_sum = 0;
-  long error_count = 0;
-  RewardInputs in;
-  bool violated = false;  // (27) fired already (in a fall-only episode).
-  const int length = steps > 0 ? steps : config_.steps;
-  for (int step = 0; step < length; ++step) {
-    const sim::Measurements& s = sim_.Measure();
-    controller_.Compute(s, torques_.data());
-    const control::ControllerStatus& st = controller_.status();
-    if (st.switched && st.steps > 1) {
-      ++out.step_ends[static_cast<size_t>(st.last_step_end)];
-      if (!st.last_step_lifted) ++out.dragged_steps;
-    }
-    // The command the controller follows (ramped toward the sampled one, see GaitSpec).
-    in.vx_cmd = controller_.command().vx;
-    in.vy_cmd = controller_.command().vy;
-    MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading, &in);
-    const Termination full = TerminationCause(d.termination, d.planar, in);
-    if (full != Termination::kNone && !violated) {
-      violated = true;
-      out.steps_within_termination = out.sim_steps;
-    }
-    Termination cause = fall_only ? FallCause(d.termination, d.planar, in) : full;
-    if (cause == Termination::kNone && sim_.Unstable()) cause = Termination::kUnstable;
-    if (cause != Termination::kNone) {
-      out.terminated = true;
-      out.termination = cause;
-      break;
-    }
-    sim_.SetTorques(torques_.data());
-    in.control_squared = 0;
-    for (int a = 0; a < m->nu; ++a) {
-      // Torque as a fraction of the actuator's limit: dimensionless, so one weight serves
-      // robots of any size and gearing.
-      const robot::ActuatorIndex& act = sim_.index().actuators[a];
-      const double u = data->ctrl[a] * act.gear / act.torque_limit;
-      in.control_squared += u * u;
-    }
-    const RewardVector r = RewardTerms(d.reward, in);
-    for (int i = 0; i < kRewardTerms; ++i) {
-      const double weighted = d.reward.weights[i] * r[i];
-      out.terms[i] += weighted;
-      out.total += weighted;
-    }
-    if (st.switched && s.time >= config_.tracking_after) {
-      error_sum += std::abs(st.velocity.last_x - in.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.last_y - in.vy_cmd));
-      ++error_count;
-    }
-    if (timing_) {
-      if (recorder_) recorder_->Record(sim_.model(), sim_.data());
-      const Clock::time_point t0 = Clock::now();
-      sim_.Step();
-      out.physics_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-    } else {
-      sim_.Step();
-    }
-    ++out.sim_steps;
+  scorer_->Begin(&out, heading, fall_only);
+  rollout_.Start(steps > 0 ? steps : config_.steps);
+  rollout_.Run();
+  if (timing_) {
+    out.physics_seconds = rollout_.physics_seconds();
+    out.wall_seconds = std::chrono::duration<double>(Clock::now() - episode_start).count();
   }
-  if (!violated) out.steps_within_termination = out.sim_steps;
-  out.policy_queries = controller_.status().policy_queries;
-  out.mean_velocity_error = error_count > 0 ? error_sum / static_cast<double>(error_count) : NAN;
-  if (timing_) out.wall_seconds = std::chrono::duration<double>(Clock::now() - episode_start).count();
   return out;
 }
 

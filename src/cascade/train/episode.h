@@ -9,7 +9,8 @@
 #include <memory>
 
 #include "cascade/control/cascade_controller.h"
-#include "cascade/control/pool.h"
+#include "cascade/rollout/pool.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/reward.h"
 
@@ -74,15 +75,18 @@ class StateRecorder {
   virtual void Record(const mjModel* model, const mjData* data) = 0;
 };
 
+class EpisodeScorer;
+
 /// Runs episodes on one thread: owns its Simulation (and model copy for randomization).
 class EpisodeRunner {
  public:
   /// Lifetime: `world` and `pool` are referenced and must outlive the runner; the policy
   /// structure and the config are copied.
-  EpisodeRunner(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
+  EpisodeRunner(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
                 const EpisodeConfig& config);
   EpisodeRunner(const EpisodeRunner&) = delete;
   EpisodeRunner& operator=(const EpisodeRunner&) = delete;
+  ~EpisodeRunner();
 
   /// Runs one episode with `params` (the policy's flat parameters). Everything random in
   /// the episode (start state, command, randomization) comes from `seed`; `command`, when
@@ -95,20 +99,20 @@ class EpisodeRunner {
   /// Times the episodes Run from now on (EpisodeResult::wall_seconds, physics_seconds).
   /// Changes no result; costs two clock reads per simulation step. `recorder` (not owned;
   /// may be null) is shown the state before every step of the timed episodes.
-  void set_timing(bool on, StateRecorder* recorder = nullptr) {
-    timing_ = on;
-    recorder_ = on ? recorder : nullptr;
-  }
+  void set_timing(bool on, StateRecorder* recorder = nullptr);
 
  private:
+  class RecordingObserver;
+
   const sim::World& world_;
-  const control::StatePool& pool_;
+  const rollout::StatePool& pool_;
   EpisodeConfig config_;
   sim::Simulation sim_;
   control::CascadeController controller_;
-  std::vector<double> torques_;
+  rollout::Rollout rollout_;
+  std::unique_ptr<EpisodeScorer> scorer_;  // The reward (13) and termination (27) of each tick.
+  std::unique_ptr<RecordingObserver> recording_;
   bool timing_ = false;
-  StateRecorder* recorder_ = nullptr;
 };
 
 }  // namespace cascade::train

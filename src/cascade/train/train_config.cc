@@ -62,7 +62,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("episode.vy_max", ep.vy_max);
   v("episode.randomize", ep.randomize);
   v("episode.tracking_after", ep.tracking_after);
-  control::PoolOptions& p = c.pool;
+  rollout::PoolOptions& p = c.pool;
   v("pool.count", p.count);
   v("pool.seed", p.seed);
   v("pool.settle_seconds", p.settle_seconds);
@@ -269,7 +269,7 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (!(Finite(e.tracking_after) && e.tracking_after >= 0)) {
     return Bad(error, "episode.tracking_after", "must be finite and >= 0", e.tracking_after);
   }
-  const control::PoolOptions& p = c.pool;
+  const rollout::PoolOptions& p = c.pool;
   if (p.count < 1) return Bad(error, "pool.count", "must be >= 1", p.count);
   if (!(Finite(p.settle_seconds) && p.settle_seconds > 0)) {
     return Bad(error, "pool.settle_seconds", "must be finite and > 0", p.settle_seconds);

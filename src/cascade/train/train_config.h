@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "cascade/control/pool.h"
+#include "cascade/rollout/pool.h"
 #include "cascade/es/evolution_strategy.h"
 #include "cascade/robot/description.h"
 #include "cascade/train/episode.h"
@@ -86,7 +86,7 @@ struct TrainConfig {
   /// Commands a little beyond the report's grid (v_x -0.3..0.6, v_y -0.2..0.2), so that
   /// its edges are inside what training saw.
   EpisodeConfig episode{.steps = 0, .vx_min = -0.35, .vx_max = 0.65, .vy_min = -0.25, .vy_max = 0.25};
-  control::PoolOptions pool;  ///< The pool of balanced initial states built for the run.
+  rollout::PoolOptions pool;  ///< The pool of balanced initial states built for the run.
   GaitSearchConfig gait_search;  ///< The first stage; its updates count in `updates`.
 };
 

@@ -40,7 +40,7 @@ struct RolloutJob {
 /// which job, nor on how many threads there are.
 class RolloutWorkers {
  public:
-  RolloutWorkers(const sim::World& world, const control::StatePool& pool, const policy::Policy& structure,
+  RolloutWorkers(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
                  const EpisodeConfig& config, int threads)
       : config_(config), runners_(static_cast<size_t>(std::max(1, threads))), pool_(threads, [&](int worker) {
           runners_[static_cast<size_t>(worker)] = std::make_unique<EpisodeRunner>(world, pool, structure, config_);
@@ -397,11 +397,11 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
   if (!robot::LoadRobot(folder + "/" + kRobotFile, &asset, error)) return nullptr;
   std::unique_ptr<sim::World> world = sim::World::Create(asset, sim::TerrainSpec{}, error);
   if (!world) return nullptr;
-  control::StatePool pool;
+  rollout::StatePool pool;
   const auto pool_start = std::chrono::steady_clock::now();
-  if (!control::BuildPool(*world, c.pool, &pool, error)) return nullptr;
+  if (!rollout::BuildPool(*world, c.pool, &pool, error)) return nullptr;
   io::CrashPoint("pool-built");
-  if (!control::SavePool(pool, folder + "/" + kPoolFile, error)) {
+  if (!rollout::SavePool(pool, folder + "/" + kPoolFile, error)) {
     return nullptr;
   }
   const double pool_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - pool_start).count();
@@ -496,7 +496,7 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   world_ = sim::World::Create(asset_, sim::TerrainSpec{}, error);
   if (!world_) return false;
   const std::string pool_path = Path(kPoolFile);
-  if (!control::LoadPool(pool_path, &pool_, error)) return false;
+  if (!rollout::LoadPool(pool_path, &pool_, error)) return false;
   const mjModel* m = world_->model();
   if (pool_.robot != asset_.description.name || pool_.nq != m->nq || pool_.nv != m->nv) {
     *error = fmt::format("{}: pool of robot {} (nq {}, nv {}) does not fit robot {} (nq {}, nv {})", pool_path,

@@ -45,7 +45,7 @@
 #include <vector>
 
 #include "cascade/control/motion_policy.h"
-#include "cascade/control/pool.h"
+#include "cascade/rollout/pool.h"
 #include "cascade/es/evolution_strategy.h"
 #include "cascade/io/files.h"
 #include "cascade/robot/robot_model.h"
@@ -300,7 +300,7 @@ class Trainer {
   std::string command_line_;
   robot::RobotAsset asset_;
   std::unique_ptr<sim::World> world_;
-  control::StatePool pool_;
+  rollout::StatePool pool_;
   policy::Policy structure_;
   std::unique_ptr<es::EvolutionStrategy> es_;
   // The gait search (null when gait_search.updates is 0): an ES over the output biases,

@@ -1,4 +1,4 @@
-#include "cascade/control/pool.h"
+#include "cascade/rollout/pool.h"
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -8,9 +8,10 @@
 #include <random>
 
 #include "cascade/control/balance.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/io/files.h"
 
-namespace cascade::control {
+namespace cascade::rollout {
 
 using sim::Measurements;
 namespace {
@@ -99,14 +100,14 @@ BalanceCheck CheckBalanced(Simulation& sim) {
 bool BuildPool(const World& world, const PoolOptions& o, StatePool* pool, std::string* error,
                void (*progress)(int, int)) {
   Simulation sim(world);
-  StandingController controller(sim);
+  control::StandingController controller(sim);
+  Rollout settle(sim, controller);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(-1, 1);
   StatePool out;
   out.robot = world.description().name;
   out.nq = sim.model()->nq;
   out.nv = sim.model()->nv;
-  std::vector<double> torques(sim.model()->nu);
   const bool planar = world.description().planar;
   int attempts = 0;
   std::string last_reason;  // Why the last rejected attempt was not balanced.
@@ -122,7 +123,7 @@ bool BuildPool(const World& world, const PoolOptions& o, StatePool* pool, std::s
     }
     const double yaw = planar ? 0 : o.yaw_range * u(rng);
     sim.ResetToStand(0, 0, yaw);
-    StandTarget target;
+    control::StandTarget target;
     target.height_offset = o.height_range * u(rng);
     target.com_forward = o.com_range * u(rng);
     target.com_left = planar ? 0 : o.com_range * u(rng);
@@ -130,13 +131,8 @@ bool BuildPool(const World& world, const PoolOptions& o, StatePool* pool, std::s
     target.roll = planar ? 0 : o.tilt_range * u(rng);
     target.yaw = yaw;
     controller.SetTarget(target);
-    const int steps = static_cast<int>(o.settle_seconds / sim.model()->opt.timestep);
-    for (int i = 0; i < steps && !sim.Unstable(); ++i) {
-      controller.Compute(sim.model(), sim.data(), sim.Measure(), torques.data());
-      sim.SetTorques(torques.data());
-      sim.Step();
-    }
-    if (sim.Unstable()) {
+    settle.Start(static_cast<int>(o.settle_seconds / sim.model()->opt.timestep));
+    if (settle.Run() == End::kUnstable) {
       last_reason = "the simulation diverged (check the robot's timestep)";
       continue;
     }
@@ -216,4 +212,4 @@ bool LoadPool(const std::string& path, StatePool* pool, std::string* error) {
   return true;
 }
 
-}  // namespace cascade::control
+}  // namespace cascade::rollout

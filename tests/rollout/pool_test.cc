@@ -1,6 +1,6 @@
 // Tests for the pool of balanced initial states: building, balance of every state when
 // re-simulated, the JSON file round trip and its checks, and standing from each state.
-#include "cascade/control/pool.h"
+#include "cascade/rollout/pool.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include "support/robots.h"
 #include "support/stand.h"
 
-namespace cascade::control {
+namespace cascade::rollout {
 namespace {
 
 // One world and one 3-state pool per robot, built once for this program.
@@ -230,4 +230,4 @@ TEST(SavePoolTest, FailsNamingTheFileInAMissingFolder) {
 }
 
 }  // namespace
-}  // namespace cascade::control
+}  // namespace cascade::rollout

@@ -1,6 +1,6 @@
-// The control loop allocates nothing: StandingController::Compute, CascadeController::Compute
-// (stance switches and policy queries included) and Simulation's Measure, SetTorques and
-// Step make no heap allocation once warmed up. This program
+// The control loop allocates nothing: a Rollout's tick (Simulation's Measure, SetTorques and
+// Step, StandingController or CascadeController, stance switches and policy queries
+// included, with a terminator and an observer) makes no heap allocation once warmed up. This program
 // replaces the global operator new/delete with counting versions (hence its own
 // executable) and also counts MuJoCo's own allocations through mju_user_malloc.
 #include <gtest/gtest.h>
@@ -15,6 +15,7 @@
 #include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/motion_policy.h"
+#include "cascade/rollout/rollout.h"
 #include "support/robots.h"
 
 namespace {
@@ -76,13 +77,9 @@ TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
     sim::Simulation sim(*world, options);
     sim.Randomize(3);
     StandingController controller(sim);
-    std::vector<double> torques(sim.model()->nu);
-    auto tick = [&] {
-      const sim::Measurements& m = sim.Measure();
-      controller.Compute(sim.model(), sim.data(), m, torques.data());
-      sim.SetTorques(torques.data());
-      sim.Step();
-    };
+    rollout::Rollout run(sim, controller);
+    run.Start(-1);
+    auto tick = [&] { ASSERT_TRUE(run.Tick()); };
     for (int i = 0; i < 50; ++i) tick();  // Warm-up.
     ASSERT_GT(g_mujoco_allocations.load(), 0) << "the MuJoCo allocation hook is not in use";
     const long before = g_allocations.load();
@@ -122,15 +119,20 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
     CascadeController controller(sim, policy);
     controller.SetCommand({0, 0, 0});
     controller.Reset(sim.Measure());
-    std::vector<double> torques(sim.model()->nu);
-    long switches = 0;
-    auto tick = [&] {
-      const sim::Measurements& m = sim.Measure();
-      controller.Compute(m, torques.data());
-      if (controller.status().switched) ++switches;
-      sim.SetTorques(torques.data());
-      sim.Step();
-    };
+    // The rollout as training steps it: a terminator that checks every tick, a counter.
+    struct Switches final : rollout::Observer {
+      long count = 0;
+      void OnTick(rollout::Rollout& run) override {
+        if (run.walking()->status().switched) ++count;
+      }
+    } counter;
+    rollout::FallTerminator fall;
+    rollout::Rollout run(sim, controller);
+    run.AddObserver(&fall);
+    run.AddObserver(&counter);
+    run.Start(-1);
+    const long& switches = counter.count;
+    auto tick = [&] { ASSERT_TRUE(run.Tick()); };
     for (int i = 0; i < 50; ++i) tick();  // Warm-up.
     ASSERT_GT(g_mujoco_allocations.load(), 0) << "the MuJoCo allocation hook is not in use";
     const long before = g_allocations.load();

@@ -1,5 +1,6 @@
-// The pool of balanced initial states (the episodes' starts, V-C): made by the standing balance
-// controller from varied targets, each state checked to be balanced, saved as JSON.
+// The pool of balanced initial states (the episodes' starts, V-C): made by standing rollouts
+// of the balance controller from varied targets, each state checked to be balanced, saved
+// as JSON. It simulates, so it lives above control/ with the rollout.
 #pragma once
 
 #include <cstdint>
@@ -8,7 +9,7 @@
 
 #include "cascade/sim/simulation.h"
 
-namespace cascade::control {
+namespace cascade::rollout {
 
 using sim::Simulation;
 using sim::State;
@@ -52,4 +53,4 @@ bool BuildPool(const World& world, const PoolOptions& options, StatePool* pool, 
 bool SavePool(const StatePool& pool, const std::string& path, std::string* error);
 bool LoadPool(const std::string& path, StatePool* pool, std::string* error);
 
-}  // namespace cascade::control
+}  // namespace cascade::rollout
