@@ -30,12 +30,14 @@ cascade_gtest(simulation_test sim sim/simulation_test.cc LIBS cascade_sim cascad
 cascade_gtest(balance_test control control/balance_test.cc LIBS cascade_rollout)
 cascade_gtest(pool_test rollout rollout/pool_test.cc LIBS cascade_rollout cascade_io)
 cascade_gtest(rollout_test rollout rollout/rollout_test.cc LIBS cascade_rollout)
-cascade_gtest(bezier_test control control/bezier_test.cc LIBS cascade_control)
-cascade_gtest(motion_policy_test control control/motion_policy_test.cc LIBS cascade_control)
-cascade_gtest(step_plan_test control control/step_plan_test.cc LIBS cascade_control)
+cascade_gtest(bezier_test control control/bezier_test.cc LIBS cascade_control cascade_sim)
+cascade_gtest(motion_policy_test control control/motion_policy_test.cc LIBS cascade_control cascade_sim)
+cascade_gtest(step_plan_test control control/step_plan_test.cc LIBS cascade_control cascade_sim)
 cascade_gtest(regulator_test control control/regulator_test.cc LIBS cascade_rollout)
-cascade_gtest(cascade_controller_test control control/cascade_controller_test.cc LIBS cascade_control)
-cascade_gtest(inference_header_test policy policy/inference_header_test.cc LIBS cascade_control)
+cascade_gtest(cascade_controller_test control control/cascade_controller_test.cc LIBS cascade_control cascade_sim)
+# Links the controllers without the simulation library: a controller for hardware needs no simulator.
+cascade_gtest(controller_without_sim_test control control/controller_without_sim_test.cc LIBS cascade_control)
+cascade_gtest(inference_header_test policy policy/inference_header_test.cc LIBS cascade_control cascade_sim)
 
 # The inference header is dependency-free: this program includes only
 # <cascade/policy_inference.h>, is compiled as C++17 (the header's promise) and links

@@ -109,7 +109,7 @@ struct PhysicsSpeed {
 // mj_step timed; and the full standing tick (measure, balance, step) for comparison.
 PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetitions, int threads) {
   sim::Simulation sim(world);
-  control::StandingController controller(sim);
+  control::StandingController controller(sim.model(), sim.index(), sim.description());
   rollout::Rollout stand(sim, controller);
   const mjModel* m = sim.model();
   PhysicsSpeed out;

@@ -270,7 +270,7 @@ StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seco
   } else {
     sim.ResetToStand();
   }
-  control::StandingController controller(sim);
+  control::StandingController controller(sim.model(), sim.index(), sim.description());
   StandResult r;
   const sim::Vec3 start_pos = sim.Measure().base_position;
   StandWatch watch(&r, video, time_offset, start ? start->time : 0, csv);

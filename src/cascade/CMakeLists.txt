@@ -1,5 +1,5 @@
 # One library per part; each links only what it needs, so the dependency graph is the
-# architecture: mj <- robot <- sim <- control <- rollout <- train, eval; render depends on mj only.
+# architecture: mj <- robot <- {sim, control} <- rollout <- train, eval; render depends on mj only.
 add_library(cascade_io io/files.cc io/plot.cc io/html.cc)
 target_include_directories(cascade_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_io PRIVATE cascade_warnings)
@@ -19,12 +19,14 @@ add_library(cascade_control control/balance.cc control/features.cc control/motio
   control/step_plan.cc control/regulator.cc control/cascade_controller.cc
   control/gait_statistics.cc)
 target_include_directories(cascade_control PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(cascade_control PUBLIC cascade_sim cascade_io Eigen3::Eigen nlohmann_json::nlohmann_json
+# The controllers need no simulation (a hardware build links control without sim); the
+# simulation fills control's Measurements (a header of plain data, control/measurements.h).
+target_link_libraries(cascade_control PUBLIC cascade_robot cascade_io Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt cascade_warnings)
 
 # The one control loop (measure -> control -> step) with its observers and terminators.
 add_library(cascade_rollout rollout/rollout.cc rollout/pool.cc)
-target_link_libraries(cascade_rollout PUBLIC cascade_control PRIVATE fmt::fmt cascade_warnings)
+target_link_libraries(cascade_rollout PUBLIC cascade_control cascade_sim PRIVATE fmt::fmt cascade_warnings)
 
 add_subdirectory(render)
 

@@ -39,7 +39,8 @@ struct Walker {
     world = test::MakeWorld(asset, "flat");
     sim = std::make_unique<sim::Simulation>(*world);
     sim->ResetToStand();
-    controller = std::make_unique<CascadeController>(*sim, LoadCassiePolicy(asset.description));
+    controller = std::make_unique<CascadeController>(sim->model(), sim->index(), sim->description(),
+                                                     LoadCassiePolicy(asset.description));
     controller->SetCommand({0, 0, 0});
     controller->Reset(sim->Measure());
     torques.assign(sim->model()->nu, 0.0);
@@ -270,7 +271,7 @@ TEST(CascadeControllerTest, FallsWithinThreeSecondsWithoutTheRegulators) {
 TEST(CascadeControllerTest, IdenticalInputsGiveBitIdenticalTorques) {
   Walker w(test::LoadAsset("cassie"));
   // A second controller fed the same measurements.
-  CascadeController twin(*w.sim, LoadCassiePolicy(w.asset.description));
+  CascadeController twin(w.sim->model(), w.sim->index(), w.sim->description(), LoadCassiePolicy(w.asset.description));
   twin.SetCommand({0, 0, 0});
   twin.Reset(w.sim->Measure());
   const size_t nu = w.torques.size();

@@ -44,7 +44,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   EXPECT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/" + policy_file, asset.description, &p,
                                  &error))
       << error;
-  CascadeController controller(sim, p);
+  CascadeController controller(sim.model(), sim.index(), sim.description(), p);
   controller.SetCommand({vx, vy, 0});
   controller.Reset(sim.Measure());
   // The per-step average against the command, after 2 s.

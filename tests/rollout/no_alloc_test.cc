@@ -76,7 +76,7 @@ TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
     options.noise_gyro = 0.01;
     sim::Simulation sim(*world, options);
     sim.Randomize(3);
-    StandingController controller(sim);
+    StandingController controller(sim.model(), sim.index(), sim.description());
     rollout::Rollout run(sim, controller);
     run.Start(-1);
     auto tick = [&] { ASSERT_TRUE(run.Tick()); };
@@ -116,7 +116,7 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
     options.noise_gyro = 0.01;
     sim::Simulation sim(*world, options);
     sim.ResetToStand();
-    CascadeController controller(sim, policy);
+    CascadeController controller(sim.model(), sim.index(), sim.description(), policy);
     controller.SetCommand({0, 0, 0});
     controller.Reset(sim.Measure());
     // The rollout as training steps it: a terminator that checks every tick, a counter.

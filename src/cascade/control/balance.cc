@@ -20,9 +20,10 @@ void Skew(const Eigen::Vector3d& r, Eigen::Ref<Eigen::Matrix3d> out) {
 
 }  // namespace
 
-StandingController::StandingController(const sim::Simulation& sim)
-    : model_(sim.model()), index_(sim.index()), desc_(sim.description()) {
-  const mjModel* m = sim.model();
+StandingController::StandingController(const mjModel* model, const robot::RobotIndex& index,
+                                       const robot::RobotDescription& description)
+    : model_(model), index_(index), desc_(description) {
+  const mjModel* m = model;
   posture_.resize(m->nu);
   const double* key = m->key_qpos + static_cast<size_t>(index_.stand_key) * m->nq;
   for (int a = 0; a < m->nu; ++a) posture_[a] = key[index_.actuators[a].qpos];
@@ -45,7 +46,7 @@ StandingController::StandingController(const sim::Simulation& sim)
   ground_offset_ = d->xpos[3 * index_.base_body + 2] - feet_z;
 }
 
-void StandingController::Compute(const mjModel* m, const mjData* d, const sim::Measurements& s,
+void StandingController::Compute(const mjModel* m, const mjData* d, const Measurements& s,
                                  double* torques) {
   const robot::StandSpec& g = desc_.stand;
   // 1. Posture: joint PD toward the stand keyframe.

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "cascade/control/controller.h"
+#include "cascade/control/measurements.h"
 #include "cascade/robot/robot_model.h"
-#include "cascade/sim/simulation.h"
 
 namespace cascade::control {
 
@@ -26,9 +26,10 @@ struct StandTarget {
 
 class StandingController final : public Controller {
  public:
-  /// Takes gains, posture (the stand keyframe) and indices from `sim`'s robot. Lifetime:
-  /// holds references into `sim`'s World and its model, which must outlive the controller.
-  explicit StandingController(const sim::Simulation& sim);
+  /// Takes gains, posture (the stand keyframe) and indices from the robot: `model` is the
+  /// compiled model whose state ComputeTick is given (a simulation's model). Lifetime: holds
+  /// `model`, `index` and `description` by reference; they must outlive the controller.
+  StandingController(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& description);
   ~StandingController() override = default;
   StandingController(const StandingController&) = delete;
   StandingController& operator=(const StandingController&) = delete;
@@ -37,8 +38,8 @@ class StandingController final : public Controller {
   const StandTarget& target() const { return target_; }
 
   /// Computes joint-side torques (one per actuator, MuJoCo order). Allocation-free.
-  void Compute(const mjModel* m, const mjData* d, const sim::Measurements& meas, double* torques);
-  void ComputeTick(const sim::Measurements& meas, const mjData* state, double* torques) override {
+  void Compute(const mjModel* m, const mjData* d, const Measurements& meas, double* torques);
+  void ComputeTick(const Measurements& meas, const mjData* state, double* torques) override {
     Compute(model_, state, meas, torques);
   }
 

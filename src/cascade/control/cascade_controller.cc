@@ -15,18 +15,19 @@ robot::Side Other(robot::Side s) { return s == robot::kRight ? robot::kLeft : ro
 
 }  // namespace
 
-CascadeController::CascadeController(const sim::Simulation& sim, const policy::Policy& policy)
-    : index_(sim.index()),
-      desc_(sim.description()),
+CascadeController::CascadeController(const mjModel* model, const robot::RobotIndex& index,
+                                     const robot::RobotDescription& description, const policy::Policy& policy)
+    : index_(index),
+      desc_(description),
       policy_(policy),
-      plan_(sim.index()),
-      regulator_(sim.model(), sim.index(), sim.description()),
-      average_(std::max(1, static_cast<int>(std::lround(sim.description().step_duration / sim.model()->opt.timestep)))),
-      regulator_average_(std::max(1, static_cast<int>(std::lround((sim.description().regulator.velocity_window > 0
-                                                                        ? sim.description().regulator.velocity_window
-                                                                        : sim.description().step_duration) /
-                                                                   sim.model()->opt.timestep)))) {
-  const mjModel* m = sim.model();
+      plan_(index),
+      regulator_(model, index, description),
+      average_(std::max(1, static_cast<int>(std::lround(description.step_duration / model->opt.timestep)))),
+      regulator_average_(std::max(1, static_cast<int>(std::lround((description.regulator.velocity_window > 0
+                                                                        ? description.regulator.velocity_window
+                                                                        : description.step_duration) /
+                                                                   model->opt.timestep)))) {
+  const mjModel* m = model;
   dt_ = m->opt.timestep;
   features_.assign(FeatureCount(desc_.planar), 0.0);
   action_.assign(policy_.output_count(), 0.0);
@@ -48,7 +49,7 @@ void CascadeController::SetCommand(const VelocityCommand& command) {
 
 void CascadeController::SetPolicyParameters(const double* params) { SetParameters(params, &policy_); }
 
-void CascadeController::Reset(const sim::Measurements& m) {
+void CascadeController::Reset(const Measurements& m) {
   status_ = ControllerStatus{};
   regulator_.Reset();
   average_.Reset(m.base_velocity_heading[0], m.base_velocity_heading[1]);
@@ -72,7 +73,7 @@ void CascadeController::Reset(const sim::Measurements& m) {
   StartStep(m, robot::kRight);
 }
 
-void CascadeController::StartStep(const sim::Measurements& m, robot::Side stance) {
+void CascadeController::StartStep(const Measurements& m, robot::Side stance) {
   status_.stance = stance;
   status_.switched = true;
   status_.last_step_duration = m.time - step_start_;
@@ -96,7 +97,7 @@ void CascadeController::StartStep(const sim::Measurements& m, robot::Side stance
   }
 }
 
-void CascadeController::Compute(const sim::Measurements& m, double* torques) {
+void CascadeController::Compute(const Measurements& m, double* torques) {
   status_.switched = false;
   if (desc_.gait.command_acceleration > 0) {
     const double limit = desc_.gait.command_acceleration * dt_;

@@ -12,9 +12,10 @@
 
 #include "cascade/control/controller.h"
 #include "cascade/control/features.h"
+#include "cascade/control/measurements.h"
 #include "cascade/control/regulator.h"
 #include "cascade/control/step_plan.h"
-#include "cascade/sim/simulation.h"
+#include "cascade/robot/robot_model.h"
 
 namespace cascade::control {
 
@@ -50,16 +51,19 @@ struct ControllerStatus {
 
 class CascadeController final : public Controller {
  public:
-  /// Binds to `sim`'s robot. The policy must fit the robot (LoadPolicyForRobot checks it).
-  /// Lifetime: holds references into the robot index and description of `sim`'s World,
-  /// which must outlive the controller; `policy` is copied. A copy (a snapshot of the
-  /// controller's state, as the tests take) shares the World; assignment is deleted.
-  CascadeController(const sim::Simulation& sim, const policy::Policy& policy);
+  /// Built for a robot: its compiled model (joint directions for the regulator, the control
+  /// period), joint index and description, and a policy that fits it (LoadPolicyForRobot
+  /// checks that). Needs no simulation: on hardware, build the index from the robot's MJCF.
+  /// Lifetime: holds `index` and `description` by reference (they must outlive the
+  /// controller; `model` is only read here); `policy` is copied. A copy (a snapshot of the
+  /// controller's state, as the tests take) shares them; assignment is deleted.
+  CascadeController(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& description,
+                    const policy::Policy& policy);
   CascadeController(const CascadeController&) = default;
   CascadeController& operator=(const CascadeController&) = delete;
 
   /// Starts walking from the current state: right stance first, a fresh step at `m.time`.
-  void Reset(const sim::Measurements& m);
+  void Reset(const Measurements& m);
 
   /// The command to walk at. The velocities followed ramp toward it at
   /// gait.command_acceleration (at once when that is 0); the heading is taken at once.
@@ -74,8 +78,8 @@ class CascadeController final : public Controller {
   const policy::Policy& policy() const { return policy_; }
 
   /// One control tick: joint-side torques, one per actuator (MuJoCo order).
-  void Compute(const sim::Measurements& m, double* torques);
-  void ComputeTick(const sim::Measurements& m, const mjData*, double* torques) override { Compute(m, torques); }
+  void Compute(const Measurements& m, double* torques);
+  void ComputeTick(const Measurements& m, const mjData*, double* torques) override { Compute(m, torques); }
 
   const ControllerStatus& status() const { return status_; }
   const StepPlan& plan() const { return plan_; }
@@ -89,7 +93,7 @@ class CascadeController final : public Controller {
   const std::vector<double>& reference_velocity() const { return qd_ref_; }
 
  private:
-  void StartStep(const sim::Measurements& m, robot::Side stance);
+  void StartStep(const Measurements& m, robot::Side stance);
 
   const robot::RobotIndex& index_;
   const robot::RobotDescription& desc_;

@@ -5,7 +5,7 @@
 
 #include <mujoco/mujoco.h>
 
-#include "cascade/sim/simulation.h"
+#include "cascade/control/measurements.h"
 
 namespace cascade::control {
 
@@ -14,7 +14,7 @@ class Controller {
   virtual ~Controller() = default;
   /// One control tick: joint-side torques, one per actuator (MuJoCo order), from `m` and,
   /// for a model-based controller, `state` (the mjData of the model it was built for).
-  virtual void ComputeTick(const sim::Measurements& m, const mjData* state, double* torques) = 0;
+  virtual void ComputeTick(const Measurements& m, const mjData* state, double* torques) = 0;
 };
 
 }  // namespace cascade::control

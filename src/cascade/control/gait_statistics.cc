@@ -24,7 +24,7 @@ std::string DescribeGait(const GaitStats& g) {
                      g.mean_pelvis_height_m);
 }
 
-void GaitStatistics::Reset(const sim::Measurements& m, double ground_left, double ground_right) {
+void GaitStatistics::Reset(const Measurements& m, double ground_left, double ground_right) {
   rest_height_ = 0.5 * (m.foot[robot::kLeft].position[2] - ground_left + m.foot[robot::kRight].position[2] - ground_right);
   step_peak_ = -std::numeric_limits<double>::infinity();
   step_open_ = false;
@@ -36,7 +36,7 @@ void GaitStatistics::Reset(const sim::Measurements& m, double ground_left, doubl
   peaks_.clear();
 }
 
-void GaitStatistics::Tick(const ControllerStatus& status, const sim::Measurements& m, double ground_base,
+void GaitStatistics::Tick(const ControllerStatus& status, const Measurements& m, double ground_base,
                           double ground_swing) {
   ++ticks_;
   height_sum_ += m.base_position[2] - ground_base;

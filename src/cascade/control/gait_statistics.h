@@ -41,10 +41,10 @@ class GaitStatistics {
   /// `m` is the standing state the run starts from; `ground_left` / `ground_right` the
   /// ground heights under the feet there (their rest height above it is the zero of the
   /// clearance).
-  void Reset(const sim::Measurements& m, double ground_left, double ground_right);
+  void Reset(const Measurements& m, double ground_left, double ground_right);
   /// `ground_base` and `ground_swing` are the ground heights under the base and under the
   /// current swing foot (the foot that is not status.stance).
-  void Tick(const ControllerStatus& status, const sim::Measurements& m, double ground_base, double ground_swing);
+  void Tick(const ControllerStatus& status, const Measurements& m, double ground_base, double ground_swing);
   GaitStats Result() const;
 
  private:

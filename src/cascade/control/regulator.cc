@@ -111,19 +111,19 @@ void FeedbackRegulator::EndStep(const VelocityState& v, const VelocityCommand& c
   integral_y_ = std::clamp(integral_y_ + (v.vbar_y - c.vy), -limit_y, limit_y);
 }
 
-void FeedbackRegulator::FootTilt(const sim::Measurements& m, robot::Side side, double* pitch, double* roll) const {
+void FeedbackRegulator::FootTilt(const Measurements& m, robot::Side side, double* pitch, double* roll) const {
   // Foot in the world = IMU orientation x (base -> foot by forward kinematics).
   const Mat3 imu = FromRollPitchYaw(m.rpy[0], m.rpy[1], m.rpy[2]);
   const Mat3 base_to_foot = Multiply(Transpose(m.base_rotation), m.foot[side].rotation);
   const Mat3 foot = Multiply(imu, base_to_foot);
   // Tilt from the flat standing orientation (the nominal foot with a level, un-yawed base).
   const Mat3 tilt = Multiply(foot, Transpose(foot_rel_nominal_[side]));
-  const sim::Vec3 rpy = sim::RollPitchYaw(tilt.data());
+  const Vec3 rpy = math::RollPitchYaw(tilt.data());
   *roll = rpy[0];
   *pitch = rpy[1];
 }
 
-void FeedbackRegulator::Compute(const sim::Measurements& m, robot::Side stance, double tau, const VelocityState& v,
+void FeedbackRegulator::Compute(const Measurements& m, robot::Side stance, double tau, const VelocityState& v,
                                 const VelocityCommand& c, Regulation* out) const {
   const robot::Side swing = stance == robot::kRight ? robot::kLeft : robot::kRight;
   const robot::SideIndex& sw = index_.side[swing];

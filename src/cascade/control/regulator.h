@@ -12,8 +12,8 @@
 #include <array>
 
 #include "cascade/control/features.h"
+#include "cascade/control/measurements.h"
 #include "cascade/robot/robot_model.h"
-#include "cascade/sim/simulation.h"
 
 namespace cascade::control {
 
@@ -58,7 +58,7 @@ class FeedbackRegulator {
   void EndStep(const VelocityState& v, const VelocityCommand& command);
 
   /// Computes all terms for the current tick. tau is the step phase. Allocation-free.
-  void Compute(const sim::Measurements& m, robot::Side stance, double tau, const VelocityState& v,
+  void Compute(const Measurements& m, robot::Side stance, double tau, const VelocityState& v,
                const VelocityCommand& command, Regulation* out) const;
 
   /// Direction signs and sensitivities read off the model (for tests and inspection).
@@ -75,7 +75,7 @@ class FeedbackRegulator {
 
   /// Pitch and roll of a foot relative to its flat standing orientation, in its heading
   /// frame, from the IMU orientation (measured roll/pitch/yaw) and forward kinematics.
-  void FootTilt(const sim::Measurements& m, robot::Side side, double* pitch, double* roll) const;
+  void FootTilt(const Measurements& m, robot::Side side, double* pitch, double* roll) const;
 
  private:
   const robot::RobotIndex& index_;

@@ -289,7 +289,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   sim::Simulation sim(*world, SimOptionsFor(scenario));
   if (scenario.mismatch.randomize) sim.Randomize(scenario.mismatch.randomize_seed);
   sim.ResetToStand(0, 0, CommandAt(scenario, 0).heading);
-  control::CascadeController controller(sim, policy);
+  control::CascadeController controller(sim.model(), sim.index(), sim.description(), policy);
 
   for (const robot::ActuatorIndex& a : sim.index().actuators) r.joints.push_back(a.name);
   Summary& summary = r.summary;

@@ -100,7 +100,7 @@ BalanceCheck CheckBalanced(Simulation& sim) {
 bool BuildPool(const World& world, const PoolOptions& o, StatePool* pool, std::string* error,
                void (*progress)(int, int)) {
   Simulation sim(world);
-  control::StandingController controller(sim);
+  control::StandingController controller(sim.model(), sim.index(), sim.description());
   Rollout settle(sim, controller);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(-1, 1);

@@ -35,11 +35,6 @@ double GapToTerrain(const mjModel* m, const mjData* d, int g, const TerrainHeigh
 
 }  // namespace
 
-Vec3 RollPitchYaw(const double* R) {
-  // R = Rz(yaw) Ry(pitch) Rx(roll), row-major.
-  return {std::atan2(R[7], R[8]), std::asin(std::clamp(-R[6], -1.0, 1.0)), std::atan2(R[3], R[0])};
-}
-
 std::unique_ptr<World> World::Create(const robot::RobotAsset& robot, const TerrainSpec& terrain,
                                      std::string* error) {
   std::string scene;

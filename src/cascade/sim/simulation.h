@@ -1,6 +1,6 @@
 // The simulation core: a World (robot + terrain compiled once, const, shared by threads)
 // and a Simulation (one per thread: its own mjData and, for dynamics randomization, its
-// own copy of the model). Measurements are what a controller may read.
+// own copy of the model). Measure() fills the Measurements a controller reads.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -12,13 +12,20 @@
 #include <string>
 #include <vector>
 
+#include "cascade/control/measurements.h"
+#include "cascade/math/angle.h"
 #include "cascade/mj/handles.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/terrain.h"
 
 namespace cascade::sim {
 
-using Vec3 = std::array<double, 3>;
+// What a controller reads is the controller's type (control/measurements.h); the
+// simulation fills it, as a robot's state estimator would.
+using control::FootState;
+using control::Measurements;
+using control::Vec3;
+using math::RollPitchYaw;
 
 /// A robot on a terrain, compiled. Immutable after Create.
 class World {
@@ -71,32 +78,6 @@ struct SimOptions {
     o.com_scale_max = 1.05;
     return o;
   }
-};
-
-/// One foot as seen by the controller.
-struct FootState {
-  Vec3 position{};              ///< Sole centre (the description's foot site), world.
-  std::array<double, 9> rotation{};  ///< Foot frame, row-major world-from-foot.
-  Vec3 linear_velocity{};       ///< World.
-  Vec3 angular_velocity{};      ///< World.
-  Vec3 grf{};                   ///< Estimated ground reaction force on the foot, world (N).
-  bool contact = false;
-};
-
-/// What the controller reads each tick. Layout of `rpy`: roll, pitch, yaw (ZYX Euler).
-struct Measurements {
-  double time = 0;
-  Vec3 base_position{};
-  Vec3 base_velocity_world{};
-  Vec3 base_velocity_heading{};  ///< World velocity rotated into the yaw (heading) frame.
-  Vec3 rpy{};
-  Vec3 angular_velocity_heading{};  ///< Base angular velocity in the heading frame.
-  std::array<double, 9> base_rotation{};  ///< Row-major world-from-base.
-  std::array<FootState, 2> foot{};  ///< Indexed by robot::Side.
-  Vec3 com{};
-  Vec3 com_velocity{};
-  std::vector<double> qpos;  ///< Generalized positions, with joint noise (nq).
-  std::vector<double> qvel;  ///< Generalized velocities, with joint noise (nv).
 };
 
 /// A saved physical state (enough to restart bit-identically).
@@ -174,8 +155,5 @@ class Simulation {
   std::mt19937_64 noise_rng_;
   std::normal_distribution<double> normal_{0, 1};
 };
-
-/// ZYX roll, pitch, yaw of a row-major rotation matrix.
-Vec3 RollPitchYaw(const double* rotation);
 
 }  // namespace cascade::sim

@@ -165,7 +165,7 @@ EpisodeRunner::EpisodeRunner(const sim::World& world, const rollout::StatePool& 
       pool_(pool),
       config_(config),
       sim_(world, EpisodeSimOptions(config)),
-      controller_(sim_, structure),
+      controller_(sim_.model(), sim_.index(), sim_.description(), structure),
       rollout_(sim_, controller_),
       scorer_(std::make_unique<EpisodeScorer>(world, controller_, config_)) {
   rollout_.AddObserver(scorer_.get());
