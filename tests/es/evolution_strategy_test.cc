@@ -7,10 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <memory>
 #include <numeric>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,24 @@ bool BitEqual(const Vec& a, const Vec& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
+// A strategy that must start; the test program stops when it does not.
+std::unique_ptr<EvolutionStrategy> Make(Vec x0, const EsOptions& options) {
+  std::string error;
+  std::unique_ptr<EvolutionStrategy> es = EvolutionStrategy::Create(std::move(x0), options, &error);
+  if (!es) {
+    ADD_FAILURE() << error;
+    std::abort();
+  }
+  return es;
+}
+
+// Tell that must succeed; the update's statistics.
+UpdateStats Tell(EvolutionStrategy& es, const Vec& fitness) {
+  std::string error;
+  EXPECT_TRUE(es.Tell(fitness, &error)) << error;
+  return es.last_stats();
+}
+
 // One ask/evaluate/tell round, evaluating members in reverse when asked to.
 UpdateStats Step(EvolutionStrategy& es, const Objective& f, bool reverse = false) {
   const std::vector<Vec>& candidates = es.Ask();
@@ -50,7 +69,7 @@ UpdateStats Step(EvolutionStrategy& es, const Objective& f, bool reverse = false
     const size_t i = reverse ? candidates.size() - 1 - k : k;
     fitness[i] = f(candidates[i]);
   }
-  return es.Tell(fitness);
+  return Tell(es, fitness);
 }
 
 void RunUpdates(EvolutionStrategy& es, const Objective& f, int updates) {
@@ -75,7 +94,8 @@ EsOptions SphereOptions() {
 TEST(EvolutionStrategyTest, SphereReachesOptimumWithinBudget) {
   // 10-D from 3 in every coordinate: f(x0) = -90. With seed 1 the mean first exceeds
   // -1e-3 at update 148; the budget of 300 leaves about a factor two.
-  EvolutionStrategy es(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& es = *es_owner;
   int reached = -1;
   for (int u = 1; u <= 300 && reached < 0; ++u) {
     Step(es, Sphere);
@@ -85,14 +105,18 @@ TEST(EvolutionStrategyTest, SphereReachesOptimumWithinBudget) {
 }
 
 TEST(EvolutionStrategyTest, OptimizeReturnsBestParametersSeen) {
-  EvolutionStrategy es(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& es = *es_owner;
   int calls = 0;
-  const Vec best = es.Optimize(
+  Vec best;
+  std::string error;
+  ASSERT_TRUE(es.Optimize(
       [&](const Vec& x) {
         ++calls;
         return Sphere(x);
       },
-      300);
+      300, &best, &error))
+      << error;
   EXPECT_EQ(es.update(), 300u);
   EXPECT_EQ(calls, 300 * 24 + 301);  // The population each update, plus theta 301 times.
   EXPECT_TRUE(BitEqual(best, es.best_theta()));
@@ -112,7 +136,8 @@ TEST(EvolutionStrategyTest, RosenbrockConvergesToOneOne) {
   o.sigma_min = 1e-3;
   o.learning_rate = 0.02;
   o.learning_rate_decay = 0.999;
-  EvolutionStrategy es({-1.2, 1.0}, o);
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make({-1.2, 1.0}, o);
+  EvolutionStrategy& es = *es_owner;
   RunUpdates(es, Rosenbrock, 1000);
   EXPECT_LT(Distance(es.theta(), {1.0, 1.0}), 0.05) << "theta = (" << es.theta()[0] << ", " << es.theta()[1] << ")";
 }
@@ -131,7 +156,8 @@ TEST(EvolutionStrategyTest, RastriginLargeSigmaEscapesLocalOptima) {
   o.learning_rate_decay = 0.999;
   o.learning_rate_min = 1e-3;
   const Vec x0(5, 2.5);
-  EvolutionStrategy es(x0, o);
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(x0, o);
+  EvolutionStrategy& es = *es_owner;
   RunUpdates(es, Rastrigin, 1000);
   EXPECT_GT(Rastrigin(es.theta()), -1.0);
 
@@ -147,16 +173,20 @@ TEST(EvolutionStrategyTest, RastriginLargeSigmaEscapesLocalOptima) {
 // --- Determinism --------------------------------------------------------------------
 
 TEST(EvolutionStrategyTest, SameSeedGivesBitIdenticalTheta) {
-  EvolutionStrategy a(Vec(10, 3.0), SphereOptions());
-  EvolutionStrategy b(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> a_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& a = *a_owner;
+  const std::unique_ptr<EvolutionStrategy> b_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& b = *b_owner;
   RunUpdates(a, Sphere, 50);
   RunUpdates(b, Sphere, 50);
   EXPECT_TRUE(BitEqual(a.theta(), b.theta()));
 }
 
 TEST(EvolutionStrategyTest, EvaluationOrderDoesNotMatter) {
-  EvolutionStrategy forward(Vec(10, 3.0), SphereOptions());
-  EvolutionStrategy reverse(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> forward_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& forward = *forward_owner;
+  const std::unique_ptr<EvolutionStrategy> reverse_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& reverse = *reverse_owner;
   for (int u = 0; u < 50; ++u) {
     Step(forward, Sphere, /*reverse=*/false);
     Step(reverse, Sphere, /*reverse=*/true);
@@ -174,8 +204,10 @@ TEST(EvolutionStrategyTest, EvaluationOrderDoesNotMatter) {
 TEST(EvolutionStrategyTest, DifferentSeedGivesDifferentTheta) {
   EsOptions other = SphereOptions();
   other.seed = 2;
-  EvolutionStrategy a(Vec(10, 3.0), SphereOptions());
-  EvolutionStrategy b(Vec(10, 3.0), other);
+  const std::unique_ptr<EvolutionStrategy> a_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& a = *a_owner;
+  const std::unique_ptr<EvolutionStrategy> b_owner = Make(Vec(10, 3.0), other);
+  EvolutionStrategy& b = *b_owner;
   RunUpdates(a, Sphere, 50);
   RunUpdates(b, Sphere, 50);
   EXPECT_FALSE(BitEqual(a.theta(), b.theta()));
@@ -184,17 +216,22 @@ TEST(EvolutionStrategyTest, DifferentSeedGivesDifferentTheta) {
 TEST(EvolutionStrategyTest, SeedZeroIsAnOrdinaryReproducibleSeed) {
   EsOptions zero = SphereOptions();
   zero.seed = 0;
-  EvolutionStrategy a(Vec(10, 3.0), zero);
-  EvolutionStrategy b(Vec(10, 3.0), zero);
-  EvolutionStrategy one(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> a_owner = Make(Vec(10, 3.0), zero);
+  EvolutionStrategy& a = *a_owner;
+  const std::unique_ptr<EvolutionStrategy> b_owner = Make(Vec(10, 3.0), zero);
+  EvolutionStrategy& b = *b_owner;
+  const std::unique_ptr<EvolutionStrategy> one_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& one = *one_owner;
   EXPECT_TRUE(BitEqual(a.Perturbation(0, 0), b.Perturbation(0, 0)));
   EXPECT_FALSE(BitEqual(a.Perturbation(0, 0), one.Perturbation(0, 0)));
 }
 
 TEST(EvolutionStrategyTest, PerturbationRegeneratesAskedCandidates) {
-  EvolutionStrategy es(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& es = *es_owner;
   // A "remote worker": a fresh instance that has seen none of the run.
-  const EvolutionStrategy worker(Vec(10, 0.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> worker_owner = Make(Vec(10, 0.0), SphereOptions());
+  const EvolutionStrategy& worker = *worker_owner;
   for (int u = 0; u < 5; ++u) {
     const std::vector<Vec> candidates = es.Ask();
     for (int i = 0; i < es.options().population; ++i) {
@@ -207,14 +244,16 @@ TEST(EvolutionStrategyTest, PerturbationRegeneratesAskedCandidates) {
     }
     Step(es, Sphere);
   }
-  EXPECT_THROW(es.Perturbation(0, 24), std::out_of_range);
-  EXPECT_THROW(es.Perturbation(0, -1), std::out_of_range);
+  // A member outside the population is a caller's bug: it aborts, naming the member.
+  EXPECT_DEATH(es.Perturbation(0, 24), "member 24 is outside \\[0, 24\\)");
+  EXPECT_DEATH(es.Perturbation(0, -1), "member -1 is outside");
 }
 
 TEST(EvolutionStrategyTest, PerturbationsAreStandardNormal) {
   // 24 members x 1000 coordinates of one update: mean ~0 and variance ~1 (the standard
   // errors are 0.009 and 0.013 for the 12 independent vectors).
-  const EvolutionStrategy es(Vec(1000, 0.0), EsOptions{});
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(1000, 0.0), EsOptions{});
+  const EvolutionStrategy& es = *es_owner;
   double sum = 0;
   double sum_sq = 0;
   for (int i = 0; i < 24; i += 2) {
@@ -228,7 +267,8 @@ TEST(EvolutionStrategyTest, PerturbationsAreStandardNormal) {
 }
 
 TEST(EvolutionStrategyTest, AntitheticPairsAreSymmetricAroundTheta) {
-  EvolutionStrategy es({0.3, -1.0, 2.0, 5.0}, EsOptions{});
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make({0.3, -1.0, 2.0, 5.0}, EsOptions{});
+  EvolutionStrategy& es = *es_owner;
   Step(es, Sphere);  // Away from the initial state.
   const std::vector<Vec>& c = es.Ask();
   for (size_t k = 0; 2 * k + 1 < c.size(); ++k) {
@@ -244,7 +284,8 @@ TEST(EvolutionStrategyTest, AntitheticPairsAreSymmetricAroundTheta) {
   // Without antithetic sampling consecutive members are independent.
   EsOptions plain;
   plain.antithetic = false;
-  const EvolutionStrategy independent({0.3, -1.0, 2.0, 5.0}, plain);
+  const std::unique_ptr<EvolutionStrategy> independent_owner = Make({0.3, -1.0, 2.0, 5.0}, plain);
+  const EvolutionStrategy& independent = *independent_owner;
   Vec minus = independent.Perturbation(0, 1);
   for (double& e : minus) e = -e;
   EXPECT_FALSE(BitEqual(minus, independent.Perturbation(0, 0)));
@@ -271,12 +312,15 @@ TEST(CenteredRanksTest, TiesShareTheirMeanRank) {
   EXPECT_DOUBLE_EQ(w[0], w[2]);
   EXPECT_DOUBLE_EQ(w[0], -0.5 + 0.5 / 3);  // Ranks 0 and 1 averaged, over n - 1 = 3.
   EXPECT_EQ(CenteredRanks(Vec(6, 2.5)), Vec(6, 0.0));
-  EXPECT_THROW(CenteredRanks({1.0}), std::invalid_argument);
+  EXPECT_EQ(CenteredRanks({1.0}), Vec{0.0});  // One value has no order.
+  EXPECT_TRUE(CenteredRanks({}).empty());
 }
 
 TEST(CenteredRanksTest, MonotoneTransformOfFitnessGivesIdenticalUpdates) {
-  EvolutionStrategy plain(Vec(10, 3.0), SphereOptions());
-  EvolutionStrategy scaled(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> plain_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& plain = *plain_owner;
+  const std::unique_ptr<EvolutionStrategy> scaled_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& scaled = *scaled_owner;
   RunUpdates(plain, Sphere, 30);
   RunUpdates(scaled, [](const Vec& x) { return 10 * Sphere(x) + 3; }, 30);
   EXPECT_TRUE(BitEqual(plain.theta(), scaled.theta()));
@@ -286,8 +330,10 @@ TEST(CenteredRanksTest, MonotoneTransformOfFitnessGivesIdenticalUpdates) {
   raw.centered_rank = false;
   raw.optimizer = EsOptimizer::kSgd;
   raw.learning_rate = 1e-4;
-  EvolutionStrategy raw_plain(Vec(10, 3.0), raw);
-  EvolutionStrategy raw_scaled(Vec(10, 3.0), raw);
+  const std::unique_ptr<EvolutionStrategy> raw_plain_owner = Make(Vec(10, 3.0), raw);
+  EvolutionStrategy& raw_plain = *raw_plain_owner;
+  const std::unique_ptr<EvolutionStrategy> raw_scaled_owner = Make(Vec(10, 3.0), raw);
+  EvolutionStrategy& raw_scaled = *raw_scaled_owner;
   RunUpdates(raw_plain, Sphere, 5);
   RunUpdates(raw_scaled, [](const Vec& x) { return 10 * Sphere(x) + 3; }, 5);
   EXPECT_FALSE(BitEqual(raw_plain.theta(), raw_scaled.theta()));
@@ -303,7 +349,8 @@ TEST(EvolutionStrategyTest, SigmaAndLearningRateDecayAndStopAtMinimum) {
   o.learning_rate = 0.2;
   o.learning_rate_decay = 0.8;
   o.learning_rate_min = 0.1;
-  EvolutionStrategy es(Vec(3, 1.0), o);
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(3, 1.0), o);
+  EvolutionStrategy& es = *es_owner;
   const Vec sigma = {0.1, 0.05, 0.025, 0.0125, 0.01, 0.01, 0.01};
   const Vec rate = {0.2, 0.16, 0.128, 0.1024, 0.1, 0.1, 0.1};
   for (size_t u = 0; u < sigma.size(); ++u) {
@@ -315,18 +362,20 @@ TEST(EvolutionStrategyTest, SigmaAndLearningRateDecayAndStopAtMinimum) {
   }
 
   // The Table 3 defaults: one update multiplies both by 0.9999.
-  EvolutionStrategy table3(Vec(3, 1.0), EsOptions{});
+  const std::unique_ptr<EvolutionStrategy> table3_owner = Make(Vec(3, 1.0), EsOptions{});
+  EvolutionStrategy& table3 = *table3_owner;
   Step(table3, Sphere);
   EXPECT_DOUBLE_EQ(table3.sigma(), 0.1 * 0.9999);
   EXPECT_DOUBLE_EQ(table3.learning_rate(), 0.01 * 0.9999);
 }
 
 TEST(EvolutionStrategyTest, TellReportsFitnessStatisticsAndBest) {
-  EvolutionStrategy es(Vec(2, 0.0), EsOptions{});
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(2, 0.0), EsOptions{});
+  EvolutionStrategy& es = *es_owner;
   Vec fitness(24);
   for (size_t i = 0; i < fitness.size(); ++i) fitness[i] = static_cast<double>(i % 5) - 1.0;  // -1..3.
   const Vec best_candidate = es.Ask()[4];  // First member with the maximum, 3.
-  const UpdateStats s = es.Tell(fitness);
+  const UpdateStats s = Tell(es, fitness);
   EXPECT_EQ(s.update, 0u);
   EXPECT_EQ(es.update(), 1u);
   EXPECT_DOUBLE_EQ(s.max_fitness, 3.0);
@@ -341,13 +390,16 @@ TEST(EvolutionStrategyTest, TellReportsFitnessStatisticsAndBest) {
 }
 
 TEST(EvolutionStrategyTest, RestoredStateResumesBitIdentically) {
-  EvolutionStrategy original(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> original_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& original = *original_owner;
   RunUpdates(original, Sphere, 20);
   const EsState saved = original.state();
   RunUpdates(original, Sphere, 20);
 
-  EvolutionStrategy resumed(Vec(10, 3.0), SphereOptions());
-  resumed.Restore(saved);
+  const std::unique_ptr<EvolutionStrategy> resumed_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& resumed = *resumed_owner;
+  std::string error;
+  ASSERT_TRUE(resumed.Restore(saved, &error)) << error;
   EXPECT_EQ(resumed.update(), 20u);
   RunUpdates(resumed, Sphere, 20);
   EXPECT_TRUE(BitEqual(resumed.theta(), original.theta()));
@@ -358,18 +410,18 @@ TEST(EvolutionStrategyTest, RestoredStateResumesBitIdentically) {
 }
 
 TEST(EvolutionStrategyTest, RestoreRejectsMismatchedState) {
-  EvolutionStrategy es(Vec(10, 3.0), SphereOptions());
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(10, 3.0), SphereOptions());
+  EvolutionStrategy& es = *es_owner;
   EsState bad = es.state();
   bad.adam_v.pop_back();
-  try {
-    es.Restore(bad);
-    ADD_FAILURE() << "Restore accepted a short adam_v";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("adam_v"), std::string::npos) << e.what();
-  }
+  std::string error;
+  EXPECT_FALSE(es.Restore(bad, &error)) << "Restore accepted a short adam_v";
+  EXPECT_NE(error.find("adam_v"), std::string::npos) << error;
   bad = es.state();
   bad.sigma = 0;
-  EXPECT_THROW(es.Restore(bad), std::invalid_argument);
+  error.clear();
+  EXPECT_FALSE(es.Restore(bad, &error));
+  EXPECT_NE(error.find("sigma"), std::string::npos) << error;
   EXPECT_EQ(es.update(), 0u);
   EXPECT_EQ(es.sigma(), 0.1);  // Unchanged by the failed restores.
 }
@@ -382,14 +434,16 @@ TEST(EvolutionStrategyTest, SgdAndAdamBothImproveSphere) {
   for (EsOptimizer optimizer : {EsOptimizer::kAdam, EsOptimizer::kSgd}) {
     EsOptions o = SphereOptions();
     o.optimizer = optimizer;
-    EvolutionStrategy es(Vec(10, 3.0), o);
+    const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(10, 3.0), o);
+    EvolutionStrategy& es = *es_owner;
     RunUpdates(es, Sphere, 100);
     EXPECT_GT(Sphere(es.theta()), -1.0) << (optimizer == EsOptimizer::kAdam ? "Adam" : "SGD");
   }
   EsOptions momentum = SphereOptions();
   momentum.optimizer = EsOptimizer::kSgd;
   momentum.momentum = 0.9;
-  EvolutionStrategy es(Vec(10, 3.0), momentum);
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(10, 3.0), momentum);
+  EvolutionStrategy& es = *es_owner;
   RunUpdates(es, Sphere, 100);
   EXPECT_GT(Sphere(es.theta()), -1.0) << "SGD with momentum";
 }
@@ -404,13 +458,15 @@ TEST(EvolutionStrategyTest, WeightDecayPullsThetaTowardZeroOnFlatFunction) {
   o.learning_rate = 0.1;
   o.learning_rate_decay = 1.0;
   o.weight_decay = 0.5;
-  EvolutionStrategy sgd(x0, o);
+  const std::unique_ptr<EvolutionStrategy> sgd_owner = Make(x0, o);
+  EvolutionStrategy& sgd = *sgd_owner;
   RunUpdates(sgd, flat, 10);
   for (size_t j = 0; j < x0.size(); ++j) EXPECT_NEAR(sgd.theta()[j], x0[j] * std::pow(0.95, 10), 1e-12);
 
   o.optimizer = EsOptimizer::kAdam;
   o.learning_rate = 0.01;  // Adam moves ~lr per update whatever the gradient's size.
-  EvolutionStrategy adam(x0, o);
+  const std::unique_ptr<EvolutionStrategy> adam_owner = Make(x0, o);
+  EvolutionStrategy& adam = *adam_owner;
   RunUpdates(adam, flat, 10);
   for (size_t j = 0; j < x0.size(); ++j) {
     EXPECT_LT(std::abs(adam.theta()[j]), std::abs(x0[j]));
@@ -418,7 +474,8 @@ TEST(EvolutionStrategyTest, WeightDecayPullsThetaTowardZeroOnFlatFunction) {
   }
 
   o.weight_decay = 0;  // And without decay a flat function moves nothing.
-  EvolutionStrategy none(x0, o);
+  const std::unique_ptr<EvolutionStrategy> none_owner = Make(x0, o);
+  EvolutionStrategy& none = *none_owner;
   RunUpdates(none, flat, 10);
   EXPECT_TRUE(BitEqual(none.theta(), x0));
 }
@@ -469,12 +526,9 @@ TEST(EsOptionsTest, InvalidOptionsAreRejectedNamingTheOption) {
     std::string error;
     EXPECT_FALSE(o.Validate(&error)) << c.expected;
     EXPECT_NE(error.find(c.expected), std::string::npos) << "message: " << error;
-    try {
-      EvolutionStrategy es(Vec(3, 0.0), o);
-      ADD_FAILURE() << "constructor accepted: " << c.expected;
-    } catch (const std::invalid_argument& e) {
-      EXPECT_EQ(std::string(e.what()), error);
-    }
+    std::string create_error;
+    EXPECT_EQ(EvolutionStrategy::Create(Vec(3, 0.0), o, &create_error), nullptr) << "Create accepted: " << c.expected;
+    EXPECT_EQ(create_error, error);
   }
 
   // An odd population is fine without antithetic sampling.
@@ -485,17 +539,28 @@ TEST(EsOptionsTest, InvalidOptionsAreRejectedNamingTheOption) {
 }
 
 TEST(EvolutionStrategyTest, RejectsBadParametersAndFitness) {
-  EXPECT_THROW(EvolutionStrategy(Vec{}, EsOptions{}), std::invalid_argument);
-  EXPECT_THROW(EvolutionStrategy(Vec{1.0, INFINITY}, EsOptions{}), std::invalid_argument);
+  std::string error;
+  EXPECT_EQ(EvolutionStrategy::Create(Vec{}, EsOptions{}, &error), nullptr);
+  EXPECT_NE(error.find("empty"), std::string::npos) << error;
+  EXPECT_EQ(EvolutionStrategy::Create(Vec{1.0, INFINITY}, EsOptions{}, &error), nullptr);
+  EXPECT_NE(error.find("initial parameter 1 is not finite"), std::string::npos) << error;
+  EsOptions odd_population;
+  odd_population.population = 23;
+  EXPECT_EQ(EvolutionStrategy::Create(Vec{1.0}, odd_population, &error), nullptr);
+  EXPECT_NE(error.find("population"), std::string::npos) << error;
 
-  EvolutionStrategy es(Vec(3, 1.0), EsOptions{});
-  EXPECT_THROW(es.Tell(Vec(23, 0.0)), std::invalid_argument);
+  const std::unique_ptr<EvolutionStrategy> es_owner = Make(Vec(3, 1.0), EsOptions{});
+  EvolutionStrategy& es = *es_owner;
+  EXPECT_FALSE(es.Tell(Vec(23, 0.0), &error));
+  EXPECT_NE(error.find("expected 24 fitness values, got 23"), std::string::npos) << error;
   Vec fitness(24, 0.0);
   fitness[5] = NAN;
-  EXPECT_THROW(es.Tell(fitness), std::invalid_argument);
+  EXPECT_FALSE(es.Tell(fitness, &error));
+  EXPECT_NE(error.find("member 5 is not finite"), std::string::npos) << error;
   EXPECT_EQ(es.update(), 0u);  // Nothing changed.
   EXPECT_TRUE(BitEqual(es.theta(), Vec(3, 1.0)));
-  EXPECT_THROW(es.RecordEvaluation(Vec(2, 0.0), 1.0), std::invalid_argument);
+  EXPECT_FALSE(es.RecordEvaluation(Vec(2, 0.0), 1.0, &error));
+  EXPECT_NE(error.find("expected 3 parameters, got 2"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include <random>
-#include <stdexcept>
 #include <utility>
 
 namespace cascade::es {
@@ -114,7 +115,7 @@ bool EsOptions::Validate(std::string* error) const {
 
 std::vector<double> CenteredRanks(const std::vector<double>& fitness) {
   const size_t n = fitness.size();
-  if (n < 2) throw std::invalid_argument("CenteredRanks needs at least 2 values (got " + std::to_string(n) + ")");
+  if (n < 2) return std::vector<double>(n, 0.0);
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return fitness[a] < fitness[b]; });
@@ -132,16 +133,24 @@ std::vector<double> CenteredRanks(const std::vector<double>& fitness) {
   return weights;
 }
 
-EvolutionStrategy::EvolutionStrategy(std::vector<double> initial_parameters, const EsOptions& options)
-    : options_(options), theta_(std::move(initial_parameters)) {
-  std::string error;
-  if (!options_.Validate(&error)) throw std::invalid_argument(error);
-  if (theta_.empty()) throw std::invalid_argument("EvolutionStrategy: initial parameters are empty");
-  for (size_t i = 0; i < theta_.size(); ++i) {
-    if (!std::isfinite(theta_[i])) {
-      throw std::invalid_argument("EvolutionStrategy: initial parameter " + std::to_string(i) + " is not finite");
+std::unique_ptr<EvolutionStrategy> EvolutionStrategy::Create(std::vector<double> initial_parameters,
+                                                             const EsOptions& options, std::string* error) {
+  if (!options.Validate(error)) return nullptr;
+  if (initial_parameters.empty()) {
+    *error = "EvolutionStrategy: initial parameters are empty";
+    return nullptr;
+  }
+  for (size_t i = 0; i < initial_parameters.size(); ++i) {
+    if (!std::isfinite(initial_parameters[i])) {
+      *error = "EvolutionStrategy: initial parameter " + std::to_string(i) + " is not finite";
+      return nullptr;
     }
   }
+  return std::unique_ptr<EvolutionStrategy>(new EvolutionStrategy(std::move(initial_parameters), options));
+}
+
+EvolutionStrategy::EvolutionStrategy(std::vector<double> initial_parameters, const EsOptions& options)
+    : options_(options), theta_(std::move(initial_parameters)) {
   const size_t d = theta_.size();
   adam_m_.assign(d, 0.0);
   adam_v_.assign(d, 0.0);
@@ -156,8 +165,9 @@ EvolutionStrategy::EvolutionStrategy(std::vector<double> initial_parameters, con
 
 void EvolutionStrategy::FillPerturbation(uint64_t update, int member, double* out) const {
   if (member < 0 || member >= options_.population) {
-    throw std::out_of_range("EvolutionStrategy: member " + std::to_string(member) + " is outside [0, " +
-                            std::to_string(options_.population) + ")");
+    // Only a caller's bug gets here (members come from the population it configured).
+    std::fprintf(stderr, "EvolutionStrategy: member %d is outside [0, %d)\n", member, options_.population);
+    std::abort();
   }
   // An antithetic pair shares one stream; the odd member takes its mirror image.
   const uint64_t stream = static_cast<uint64_t>(options_.antithetic ? member / 2 : member);
@@ -197,16 +207,17 @@ const std::vector<std::vector<double>>& EvolutionStrategy::Ask() {
   return candidates_;
 }
 
-UpdateStats EvolutionStrategy::Tell(const std::vector<double>& fitness) {
+bool EvolutionStrategy::Tell(const std::vector<double>& fitness, std::string* error) {
   const size_t n = static_cast<size_t>(options_.population);
   if (fitness.size() != n) {
-    throw std::invalid_argument("EvolutionStrategy::Tell: expected " + std::to_string(n) + " fitness values, got " +
-                                std::to_string(fitness.size()));
+    *error = "EvolutionStrategy::Tell: expected " + std::to_string(n) + " fitness values, got " +
+             std::to_string(fitness.size());
+    return false;
   }
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(fitness[i])) {
-      throw std::invalid_argument("EvolutionStrategy::Tell: fitness of member " + std::to_string(i) +
-                                  " is not finite");
+      *error = "EvolutionStrategy::Tell: fitness of member " + std::to_string(i) + " is not finite";
+      return false;
     }
   }
   GenerateCandidates();
@@ -278,31 +289,35 @@ UpdateStats EvolutionStrategy::Tell(const std::vector<double>& fitness) {
   ++update_;
   candidates_ready_ = false;
   last_stats_ = stats;
-  return stats;
+  return true;
 }
 
-void EvolutionStrategy::RecordEvaluation(const std::vector<double>& parameters, double fitness) {
+bool EvolutionStrategy::RecordEvaluation(const std::vector<double>& parameters, double fitness, std::string* error) {
   if (parameters.size() != theta_.size()) {
-    throw std::invalid_argument("EvolutionStrategy::RecordEvaluation: expected " + std::to_string(theta_.size()) +
-                                " parameters, got " + std::to_string(parameters.size()));
+    *error = "EvolutionStrategy::RecordEvaluation: expected " + std::to_string(theta_.size()) + " parameters, got " +
+             std::to_string(parameters.size());
+    return false;
   }
   if (fitness > best_fitness_) {  // False for NaN, which is therefore ignored.
     best_fitness_ = fitness;
     best_theta_ = parameters;
   }
+  return true;
 }
 
-std::vector<double> EvolutionStrategy::Optimize(const std::function<double(const std::vector<double>&)>& f,
-                                                int updates) {
-  RecordEvaluation(theta_, f(theta_));
+bool EvolutionStrategy::Optimize(const std::function<double(const std::vector<double>&)>& f, int updates,
+                                 std::vector<double>* best, std::string* error) {
+  // theta_ always has dimension() values, so recording it cannot fail.
+  RecordEvaluation(theta_, f(theta_), error);
   std::vector<double> fitness(static_cast<size_t>(options_.population));
   for (int u = 0; u < updates; ++u) {
     const std::vector<std::vector<double>>& candidates = Ask();
     for (size_t i = 0; i < candidates.size(); ++i) fitness[i] = f(candidates[i]);
-    Tell(fitness);
-    RecordEvaluation(theta_, f(theta_));
+    if (!Tell(fitness, error)) return false;
+    RecordEvaluation(theta_, f(theta_), error);
   }
-  return best_theta_;
+  *best = best_theta_;
+  return true;
 }
 
 EsState EvolutionStrategy::state() const {
@@ -319,30 +334,32 @@ EsState EvolutionStrategy::state() const {
   return s;
 }
 
-void EvolutionStrategy::Restore(const EsState& s) {
+bool EvolutionStrategy::Restore(const EsState& s, std::string* error) {
   const size_t d = theta_.size();
-  auto check_size = [d](const char* name, const std::vector<double>& v) {
+  auto size_ok = [d, error](const char* name, const std::vector<double>& v) {
     if (v.size() != d) {
-      throw std::invalid_argument(std::string("EvolutionStrategy::Restore: EsState.") + name + " has " +
-                                  std::to_string(v.size()) + " values, expected " + std::to_string(d));
+      *error = std::string("EvolutionStrategy::Restore: EsState.") + name + " has " + std::to_string(v.size()) +
+               " values, expected " + std::to_string(d);
+      return false;
     }
     if (!AllFinite(v)) {
-      throw std::invalid_argument(std::string("EvolutionStrategy::Restore: EsState.") + name +
-                                  " has a non-finite value");
+      *error = std::string("EvolutionStrategy::Restore: EsState.") + name + " has a non-finite value";
+      return false;
     }
+    return true;
   };
-  check_size("theta", s.theta);
-  check_size("adam_m", s.adam_m);
-  check_size("adam_v", s.adam_v);
-  check_size("sgd_velocity", s.sgd_velocity);
-  if (!s.best_theta.empty()) check_size("best_theta", s.best_theta);
+  if (!size_ok("theta", s.theta) || !size_ok("adam_m", s.adam_m) || !size_ok("adam_v", s.adam_v) ||
+      !size_ok("sgd_velocity", s.sgd_velocity) || (!s.best_theta.empty() && !size_ok("best_theta", s.best_theta))) {
+    return false;
+  }
   if (!(std::isfinite(s.sigma) && s.sigma > 0)) {
-    throw std::invalid_argument("EvolutionStrategy::Restore: EsState.sigma must be finite and > 0 (got " +
-                                ToText(s.sigma) + ")");
+    *error = "EvolutionStrategy::Restore: EsState.sigma must be finite and > 0 (got " + ToText(s.sigma) + ")";
+    return false;
   }
   if (!(std::isfinite(s.learning_rate) && s.learning_rate > 0)) {
-    throw std::invalid_argument("EvolutionStrategy::Restore: EsState.learning_rate must be finite and > 0 (got " +
-                                ToText(s.learning_rate) + ")");
+    *error = "EvolutionStrategy::Restore: EsState.learning_rate must be finite and > 0 (got " +
+             ToText(s.learning_rate) + ")";
+    return false;
   }
   theta_ = s.theta;
   adam_m_ = s.adam_m;
@@ -355,6 +372,7 @@ void EvolutionStrategy::Restore(const EsState& s) {
   best_fitness_ = s.best_theta.empty() ? -std::numeric_limits<double>::infinity() : s.best_fitness;
   last_stats_ = UpdateStats{};
   candidates_ready_ = false;
+  return true;
 }
 
 }  // namespace cascade::es

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -91,27 +92,33 @@ struct EsState {
 /// Centred-rank fitness shaping: the smallest fitness maps to -0.5, the largest to +0.5,
 /// the others linearly by rank in between; tied values share their mean rank, so equal
 /// fitness gives equal weight (a flat function gives all zeros). The weights sum to 0 and
-/// do not change under any strictly increasing transform of the fitness. Needs size >= 2.
+/// do not change under any strictly increasing transform of the fitness. Fewer than 2
+/// values carry no order: all zeros.
 std::vector<double> CenteredRanks(const std::vector<double>& fitness);
 
 /// Evolution Strategies maximizing a black-box function f(theta), used either as an
 /// ask/tell loop (the caller evaluates the candidates, possibly in parallel or on other
 /// machines) or through the one-call Optimize().
 ///
-///   EvolutionStrategy es(x0, options);
+///   std::unique_ptr<EvolutionStrategy> es = EvolutionStrategy::Create(x0, options, &error);
 ///   for (int u = 0; u < updates; ++u) {
-///     const auto& candidates = es.Ask();
+///     const auto& candidates = es->Ask();
 ///     std::vector<double> fitness(candidates.size());
 ///     for (size_t i = 0; i < candidates.size(); ++i) fitness[i] = f(candidates[i]);
-///     es.Tell(fitness);
+///     if (!es->Tell(fitness, &error)) ...;
 ///   }
 ///
-/// Const methods do not modify shared state and may be called from several threads.
+/// Errors follow the library's one model (docs/architecture.md, "Errors"): what can fail on
+/// its input returns false (or null) with one line in `*error` and changes nothing; a broken
+/// precondition that only a caller's bug can cause (a member index out of range) aborts
+/// with a message. Nothing throws. Const methods do not modify shared state and may be
+/// called from several threads.
 class EvolutionStrategy {
  public:
-  /// Starts the search at `initial_parameters`. Throws std::invalid_argument when the
-  /// options do not validate, or the parameters are empty or not finite.
-  EvolutionStrategy(std::vector<double> initial_parameters, const EsOptions& options);
+  /// Starts the search at `initial_parameters`; null with `*error` when the options do not
+  /// validate, or the parameters are empty or not finite.
+  static std::unique_ptr<EvolutionStrategy> Create(std::vector<double> initial_parameters, const EsOptions& options,
+                                                   std::string* error);
 
   /// The population of the current update: options().population vectors, member i being
   /// theta() + sigma() * Perturbation(update(), i). The reference stays valid (and the
@@ -122,24 +129,27 @@ class EvolutionStrategy {
   /// they were computed does not matter), and performs one update: shaped weights w_i,
   /// gradient g = 1/(n sigma) sum_i w_i eps_i - weight_decay * theta, an Adam or SGD step of
   /// size learning_rate along g, then sigma and learning_rate decay toward their minimums.
-  /// Also updates the best candidate seen. Throws std::invalid_argument when the size is not
-  /// options().population or a value is not finite; nothing changes in that case.
-  UpdateStats Tell(const std::vector<double>& fitness);
+  /// Also updates the best candidate seen; last_stats() describes the update. False with
+  /// `*error` when the size is not options().population or a value is not finite; nothing
+  /// changes in that case.
+  bool Tell(const std::vector<double>& fitness, std::string* error);
 
   /// Records a fitness the caller computed for any parameter vector (typically f(theta())
-  /// without noise), so best_theta() can include points other than candidates. Throws
-  /// std::invalid_argument when the size differs from dimension(); ignores NaN.
-  void RecordEvaluation(const std::vector<double>& parameters, double fitness);
+  /// without noise), so best_theta() can include points other than candidates. False with
+  /// `*error` when the size differs from dimension(); ignores NaN.
+  bool RecordEvaluation(const std::vector<double>& parameters, double fitness, std::string* error);
 
   /// Runs `updates` ask/evaluate/tell rounds with `f` (evaluated sequentially) and also
   /// evaluates theta() before the first and after every update, which costs one extra call
-  /// per update. Returns the best parameters seen, candidates and means alike.
-  std::vector<double> Optimize(const std::function<double(const std::vector<double>&)>& f, int updates);
+  /// per update. `*best` gets the best parameters seen, candidates and means alike; false
+  /// with `*error` when `f` returned a non-finite value for a candidate.
+  bool Optimize(const std::function<double(const std::vector<double>&)>& f, int updates, std::vector<double>* best,
+                std::string* error);
 
   /// The unit-variance noise of `member` at `update` (sign included: -eps for the odd member
   /// of an antithetic pair). A pure function of (options().seed, update, member): any
   /// process with the same options and dimension regenerates it bit for bit, in any order.
-  /// Throws std::out_of_range unless 0 <= member < options().population.
+  /// Needs 0 <= member < options().population (else a bug: it aborts).
   std::vector<double> Perturbation(uint64_t update, int member) const;
 
   /// Writes Perturbation(update, member) into `out`, which must hold dimension() doubles;
@@ -154,9 +164,9 @@ class EvolutionStrategy {
   /// Copy of everything that changes during the run (see EsState).
   EsState state() const;
 
-  /// Continues from a saved state. Throws std::invalid_argument (leaving this instance
-  /// unchanged) when the vector sizes differ from dimension() or a scalar is out of range.
-  void Restore(const EsState& state);
+  /// Continues from a saved state. False with `*error` (leaving this instance unchanged)
+  /// when the vector sizes differ from dimension() or a scalar is out of range.
+  bool Restore(const EsState& state, std::string* error);
 
   /// Current mean of the search distribution (dimension() values).
   const std::vector<double>& theta() const { return theta_; }
@@ -178,6 +188,7 @@ class EvolutionStrategy {
   const UpdateStats& last_stats() const { return last_stats_; }
 
  private:
+  EvolutionStrategy(std::vector<double> initial_parameters, const EsOptions& options);
   // Fills noise_ and candidates_ for update_ unless they already are.
   void GenerateCandidates();
 

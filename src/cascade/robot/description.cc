@@ -1,4 +1,5 @@
 #include "cascade/robot/description.h"
+#include "cascade/robot/robot_model.h"
 
 #include "cascade/io/toml_fields.h"
 
@@ -17,16 +18,7 @@ namespace {
 // collections go through visitor.Map / visitor.Array with a per-element callback.
 template <class V>
 void VisitSide(V& v, const std::string& p, SideJoints& s) {
-  v(p + "hip_roll", s.hip_roll);
-  v(p + "hip_yaw", s.hip_yaw);
-  v(p + "hip_pitch", s.hip_pitch);
-  v(p + "knee", s.knee);
-  v(p + "toe_pitch", s.toe_pitch);
-  v(p + "toe_roll", s.toe_roll);
-  v(p + "shoulder_roll", s.shoulder_roll);
-  v(p + "shoulder_pitch", s.shoulder_pitch);
-  v(p + "shoulder_yaw", s.shoulder_yaw);
-  v(p + "elbow", s.elbow);
+  for (const JointRoleInfo& r : kJointRoles) v(p + r.name, s.*r.joint_name);
   v(p + "foot_body", s.foot_body);
   v(p + "foot_site", s.foot_site);
   v(p + "foot_geoms", s.foot_geoms);

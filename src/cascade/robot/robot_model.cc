@@ -59,16 +59,9 @@ bool ResolveJoint(const mjModel* m, const std::string& key, const std::string& n
 
 bool ResolveSide(const mjModel* m, const std::string& p, const SideJoints& s, int base_body,
                  SideIndex* out, Checker* check) {
-  ResolveJoint(m, p + "hip_roll", s.hip_roll, &out->hip_roll, check);
-  ResolveJoint(m, p + "hip_yaw", s.hip_yaw, &out->hip_yaw, check);
-  ResolveJoint(m, p + "hip_pitch", s.hip_pitch, &out->hip_pitch, check);
-  ResolveJoint(m, p + "knee", s.knee, &out->knee, check);
-  ResolveJoint(m, p + "toe_pitch", s.toe_pitch, &out->toe_pitch, check);
-  ResolveJoint(m, p + "toe_roll", s.toe_roll, &out->toe_roll, check);
-  ResolveJoint(m, p + "shoulder_roll", s.shoulder_roll, &out->shoulder_roll, check);
-  ResolveJoint(m, p + "shoulder_pitch", s.shoulder_pitch, &out->shoulder_pitch, check);
-  ResolveJoint(m, p + "shoulder_yaw", s.shoulder_yaw, &out->shoulder_yaw, check);
-  ResolveJoint(m, p + "elbow", s.elbow, &out->elbow, check);
+  for (const JointRoleInfo& r : kJointRoles) {
+    ResolveJoint(m, p + r.name, s.*r.joint_name, &(out->*r.joint_index), check);
+  }
   if (!check->ok()) return false;
   if (!out->hip_pitch.present()) return check->Fail(p + "hip_pitch", "required");
   if (!out->knee.present()) return check->Fail(p + "knee", "required");
@@ -100,10 +93,6 @@ bool ResolveSide(const mjModel* m, const std::string& p, const SideJoints& s, in
   return true;
 }
 
-const char* const kJointRoleNames[kJointRoleCount] = {
-    "hip_roll", "hip_yaw", "hip_pitch", "knee", "toe_pitch", "toe_roll",
-    "shoulder_roll", "shoulder_pitch", "shoulder_yaw", "elbow"};
-
 }  // namespace
 
 bool ParseGaitRole(const std::string& text, GaitRole* out) {
@@ -117,9 +106,9 @@ bool ParseGaitRole(const std::string& text, GaitRole* out) {
   } else {
     return false;
   }
-  for (int i = 0; i < kJointRoleCount; ++i) {
-    if (rest == kJointRoleNames[i]) {
-      out->joint = static_cast<JointRole>(i);
+  for (const JointRoleInfo& r : kJointRoles) {
+    if (rest == r.name) {
+      out->joint = r.role;
       return true;
     }
   }
@@ -128,23 +117,7 @@ bool ParseGaitRole(const std::string& text, GaitRole* out) {
 
 std::string GaitRoleName(const GaitRole& role) {
   return std::string(role.leg == LegRole::kStance ? "stance_" : "swing_") +
-         kJointRoleNames[static_cast<int>(role.joint)];
-}
-
-const JointIndex& SideIndex::joint(JointRole role) const {
-  switch (role) {
-    case JointRole::kHipRoll: return hip_roll;
-    case JointRole::kHipYaw: return hip_yaw;
-    case JointRole::kHipPitch: return hip_pitch;
-    case JointRole::kKnee: return knee;
-    case JointRole::kToePitch: return toe_pitch;
-    case JointRole::kToeRoll: return toe_roll;
-    case JointRole::kShoulderRoll: return shoulder_roll;
-    case JointRole::kShoulderPitch: return shoulder_pitch;
-    case JointRole::kShoulderYaw: return shoulder_yaw;
-    case JointRole::kElbow: return elbow;
-  }
-  return hip_pitch;
+         kJointRoles[static_cast<size_t>(role.joint)].name;
 }
 
 bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string& file,
@@ -279,7 +252,7 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
     const JointIndex& left = index.side[kLeft].joint(static_cast<JointRole>(r));
     const JointIndex& right = index.side[kRight].joint(static_cast<JointRole>(r));
     if (left.present() != right.present()) {
-      check.Fail(std::string("joints.") + (left.present() ? "right." : "left.") + kJointRoleNames[r],
+      check.Fail(std::string("joints.") + (left.present() ? "right." : "left.") + kJointRoles[static_cast<size_t>(r)].name,
                  "the role is given on one side only");
       break;
     }
@@ -307,7 +280,7 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
       break;
     }
     if (!index.side[kLeft].joint(role.joint).present()) {
-      check.Fail(key + ".role", "the robot has no " + std::string(kJointRoleNames[static_cast<int>(role.joint)]) + " joint");
+      check.Fail(key + ".role", "the robot has no " + std::string(kJointRoles[static_cast<size_t>(role.joint)].name) + " joint");
       break;
     }
     if (!(j.lo < j.hi)) {

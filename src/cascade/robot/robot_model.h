@@ -57,6 +57,39 @@ struct SideIndex {
   std::vector<int> leg_dofs;  ///< Every dof between the base and the foot body.
 };
 
+/// The joint roles as one table: a role's name (robot.toml's `[joints.left]` key and the
+/// gait-role suffix), where the description names its joint and where the index keeps it.
+/// Everything that walks the roles (parsing, resolving, the TOML visitor) reads this table,
+/// so a new role is one enum value and one row.
+struct JointRoleInfo {
+  JointRole role;
+  const char* name;
+  std::string SideJoints::*joint_name;
+  JointIndex SideIndex::*joint_index;
+};
+inline constexpr std::array<JointRoleInfo, kJointRoleCount> kJointRoles = {{
+    {JointRole::kHipRoll, "hip_roll", &SideJoints::hip_roll, &SideIndex::hip_roll},
+    {JointRole::kHipYaw, "hip_yaw", &SideJoints::hip_yaw, &SideIndex::hip_yaw},
+    {JointRole::kHipPitch, "hip_pitch", &SideJoints::hip_pitch, &SideIndex::hip_pitch},
+    {JointRole::kKnee, "knee", &SideJoints::knee, &SideIndex::knee},
+    {JointRole::kToePitch, "toe_pitch", &SideJoints::toe_pitch, &SideIndex::toe_pitch},
+    {JointRole::kToeRoll, "toe_roll", &SideJoints::toe_roll, &SideIndex::toe_roll},
+    {JointRole::kShoulderRoll, "shoulder_roll", &SideJoints::shoulder_roll, &SideIndex::shoulder_roll},
+    {JointRole::kShoulderPitch, "shoulder_pitch", &SideJoints::shoulder_pitch, &SideIndex::shoulder_pitch},
+    {JointRole::kShoulderYaw, "shoulder_yaw", &SideJoints::shoulder_yaw, &SideIndex::shoulder_yaw},
+    {JointRole::kElbow, "elbow", &SideJoints::elbow, &SideIndex::elbow},
+}};
+static_assert([] {
+  for (int i = 0; i < kJointRoleCount; ++i) {
+    if (static_cast<int>(kJointRoles[static_cast<size_t>(i)].role) != i) return false;
+  }
+  return true;
+}(), "kJointRoles must list the roles in JointRole order");
+
+inline const JointIndex& SideIndex::joint(JointRole role) const {
+  return this->*kJointRoles[static_cast<size_t>(role)].joint_index;
+}
+
 /// Per actuator: the joint it drives, its gear and the description's limits and gains.
 struct ActuatorIndex {
   std::string name;

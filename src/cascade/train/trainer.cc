@@ -510,7 +510,7 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   structure_ = control::MakePolicy(asset_.description);
   es::EsOptions options = config_.es;
   options.seed = config_.seed;
-  try {
+  {
     std::vector<double> theta0 = config_.init == "zeros"
                                      ? control::GetParameters(structure_)
                                      : control::RandomParameters(structure_, config_.seed, config_.init_output_scale);
@@ -533,7 +533,8 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
       theta0 = control::GetParameters(start);
     }
     theta0_ = theta0;
-    es_ = std::make_unique<es::EvolutionStrategy>(std::move(theta0), options);
+    es_ = es::EvolutionStrategy::Create(std::move(theta0), options, error);
+    if (!es_) return false;
     bias_offset_ = theta0_.size() - static_cast<size_t>(structure_.output_count());
     if (config_.gait_search.updates > 0) {
       es::EsOptions g = options;
@@ -542,14 +543,12 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
       g.sigma_min = std::min(g.sigma_min, g.sigma);
       g.learning_rate = config_.gait_search.learning_rate;
       g.learning_rate_min = std::min(g.learning_rate_min, g.learning_rate);
-      gait_es_ = std::make_unique<es::EvolutionStrategy>(
-          std::vector<double>(theta0_.begin() + static_cast<std::ptrdiff_t>(bias_offset_), theta0_.end()), g);
+      gait_es_ = es::EvolutionStrategy::Create(
+          std::vector<double>(theta0_.begin() + static_cast<std::ptrdiff_t>(bias_offset_), theta0_.end()), g, error);
+      if (!gait_es_) return false;
       gait_candidates_.assign(static_cast<size_t>(g.population), theta0_);
       gait_theta_ = theta0_;
     }
-  } catch (const std::invalid_argument& e) {
-    *error = e.what();
-    return false;
   }
   // One per hardware thread unless told, and never more than the most episodes one Run()
   // hands out (a thread without work only costs its model copy).
@@ -610,7 +609,11 @@ bool Trainer::LoadCheckpoint(std::string* error) {
         return false;
       }
       const es::EsState gs = EsStateFromJson(j.at("gait_search"));
-      gait_es_->Restore(gs);
+      std::string es_error;
+      if (!gait_es_->Restore(gs, &es_error)) {
+        *error = path + ": " + es_error;
+        return false;
+      }
       gait_updates = gs.update;
       if (gait_updates < static_cast<uint64_t>(config_.gait_search.updates) && s.update != 0) {
         *error = path + ": the gait search is unfinished, but the whole network's ES has updates";
@@ -626,7 +629,11 @@ bool Trainer::LoadCheckpoint(std::string* error) {
       *error = fmt::format("{}: best_theta has {} values, expected {}", path, best.size(), es_->dimension());
       return false;
     }
-    es_->Restore(s);  // Checks every size against the policy's parameter count.
+    std::string es_error;
+    if (!es_->Restore(s, &es_error)) {  // Checks every size against the policy's parameter count.
+      *error = path + ": " + es_error;
+      return false;
+    }
     episodes_ = j.at("episodes").get<long>();
     sim_steps_ = j.at("sim_steps").get<long>();
     policy_queries_ = j.at("policy_queries").get<long>();
@@ -729,7 +736,9 @@ void Trainer::StartFullSearch() {
   std::copy(gait_es_->theta().begin(), gait_es_->theta().end(), start.begin() + static_cast<std::ptrdiff_t>(bias_offset_));
   es::EsOptions options = config_.es;
   options.seed = config_.seed;
-  es_ = std::make_unique<es::EvolutionStrategy>(std::move(start), options);
+  std::string error;
+  // The same options and dimension as the gait search's start, which validated them.
+  es_ = es::EvolutionStrategy::Create(std::move(start), options, &error);
 }
 
 void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int per, int steps,
@@ -856,13 +865,12 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
     *finished = std::move(pending_row_);
     pending_row_.reset();
   }
-  es::UpdateStats stats;
-  try {
-    stats = search.Tell(fitness_);
-  } catch (const std::invalid_argument& e) {
-    *error = fmt::format("update {}: {}", u + 1, e.what());
+  std::string es_error;
+  if (!search.Tell(fitness_, &es_error)) {
+    *error = fmt::format("update {}: {}", u + 1, es_error);
     return false;
   }
+  const es::UpdateStats& stats = search.last_stats();
   row->return_mean = stats.mean_fitness;
   row->return_max = stats.max_fitness;
   row->return_min = stats.min_fitness;
