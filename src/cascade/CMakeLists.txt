@@ -1,5 +1,6 @@
 # One library per part; each links only what it needs, so the dependency graph is the
-# architecture: mj <- robot <- {sim, control} <- rollout <- train, eval; render depends on mj only.
+# architecture: mj <- robot <- control <- sim <- rollout <- train, eval; render depends on mj only.
+# (sim needs only control's Measurements header: the simulator plays the robot's sensors.)
 add_library(cascade_io io/files.cc io/plot.cc io/html.cc)
 target_include_directories(cascade_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_io PRIVATE cascade_warnings)
