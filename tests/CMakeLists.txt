@@ -60,7 +60,7 @@ cascade_gtest(reward_test train train/reward_test.cc LIBS cascade_train)
 cascade_gtest(trainer_learning_test slow train/trainer_learning_test.cc TIMEOUT 300 LIBS cascade_train)
 
 # Counts heap allocations with a replaced global operator new, so it is its own program.
-cascade_gtest(no_alloc_test rollout rollout/no_alloc_test.cc LIBS cascade_rollout)
+cascade_gtest(no_alloc_test rollout rollout/no_alloc_test.cc LIBS cascade_train)
 
 # CLI smoke tests: exit codes and output of the cascade binary (tests/cli/cli_test.sh).
 set(cli_script ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)

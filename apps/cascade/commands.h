@@ -57,7 +57,7 @@ class VideoObserver : public rollout::Observer {
   explicit VideoObserver(render::VideoOptions options, std::string hint = "");
   bool OnStart(rollout::Rollout& run, std::string* error) override;
   void OnStep(rollout::Rollout& run) override;
-  /// Null until Begin() succeeded.
+  /// Null until OnStart() succeeded.
   render::VideoRecorder* video() { return video_.get(); }
 
  private:

@@ -12,7 +12,6 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/gait_statistics.h"
 #include "cascade/control/motion_policy.h"
@@ -219,6 +218,10 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       return;
     }
     scenario.terrain.half_size = 0;  // Sized for the commanded path (eval::TerrainFor).
+    // As in a scenario file, a slope without a heading rises along the commanded heading.
+    if (scenario.terrain.kind == sim::TerrainSpec::Kind::kSlope && std::count(a->terrain.begin(), a->terrain.end(), ':') < 2) {
+      scenario.terrain.slope_heading = a->heading;
+    }
     scenario.actuator_delay = a->delay;
     if (a->randomize >= 0) {
       scenario.mismatch.randomize = true;
@@ -244,6 +247,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
     }
     eval::EvalOptions options;
     options.policy_path = a->policy;
+    options.record_time_series = false;  // The summary and the step samples are all `run` prints.
     options.observers = {&watch};
     if (video) options.observers.push_back(video.get());
     eval::EvalResult result;

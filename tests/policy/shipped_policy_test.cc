@@ -63,6 +63,16 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
       ++samples;
     }
   };
+  // Stricter than rollout::HasFallen (0.75 x min_height): the base below min_height or
+  // |pitch| > 1 rad counts as a fall here.
+  struct Crouch final : rollout::Observer {
+    double min_height = 0;
+    void OnTick(rollout::Rollout& run) override {
+      const sim::Measurements& m = run.measured();
+      if (m.base_position[2] < min_height || std::abs(m.rpy[1]) > 1.0) run.Stop();
+    }
+  } crouch;
+  crouch.min_height = asset.description.termination.min_height;
   WalkResult r;
   Tracking tracking;
   tracking.vx = vx;
@@ -71,6 +81,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   rollout::FallTerminator fall;
   rollout::Rollout run(sim, controller);
   run.AddObserver(&fall);
+  run.AddObserver(&crouch);
   run.AddObserver(&tracking);
   run.Start(std::lround(seconds / sim.model()->opt.timestep));
   r.fell = run.Run() != rollout::End::kDuration;

@@ -15,7 +15,9 @@
 #include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/motion_policy.h"
+#include "cascade/rollout/pool.h"
 #include "cascade/rollout/rollout.h"
+#include "cascade/train/episode.h"
 #include "support/robots.h"
 
 namespace {
@@ -148,6 +150,43 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
     EXPECT_GE(controller.status().policy_queries - queries_before, 2);
     EXPECT_FALSE(sim.Unstable());
     EXPECT_GT(sim.Measure().base_position[2], 0.8);
+  }
+  mju_user_malloc = nullptr;
+  mju_user_free = nullptr;
+}
+
+// A whole training episode (EpisodeRunner::Run: the pool state, the command, Table 5
+// randomization, the rollout with its scorer) allocates nothing once the runner exists.
+TEST(NoAllocTest, TrainingEpisodesAllocateNothing) {
+  mju_user_malloc = MujocoMalloc;
+  mju_user_free = MujocoFree;
+  {
+    const robot::RobotAsset asset = test::LoadAsset("cassie");
+    policy::Policy policy;
+    std::string error;
+    ASSERT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json",
+                                   asset.description, &policy, &error))
+        << error;
+    std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
+    ASSERT_NE(world, nullptr);
+    rollout::PoolOptions pool_options;
+    pool_options.count = 2;
+    rollout::StatePool pool;
+    ASSERT_TRUE(rollout::BuildPool(*world, pool_options, &pool, &error)) << error;
+    train::EpisodeConfig config;
+    config.steps = 2000;
+    train::EpisodeRunner runner(*world, pool, policy, config);
+    const std::vector<double> params = GetParameters(policy);
+    runner.Run(params.data(), 1);  // Warm-up.
+    const long before = g_allocations.load();
+    const long mujoco_before = g_mujoco_allocations.load();
+    const train::EpisodeResult r = runner.Run(params.data(), 2);
+    const long allocated = g_allocations.load() - before;
+    const long mujoco_allocated = g_mujoco_allocations.load() - mujoco_before;
+    EXPECT_EQ(allocated, 0) << "operator new calls in one training episode";
+    EXPECT_EQ(mujoco_allocated, 0) << "mju_malloc calls in one training episode";
+    EXPECT_GT(r.sim_steps, 100);
+    EXPECT_GE(r.policy_queries, 1);
   }
   mju_user_malloc = nullptr;
   mju_user_free = nullptr;

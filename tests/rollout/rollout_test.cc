@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cascade/control/balance.h"
 #include "support/robots.h"
 
 namespace cascade::rollout {

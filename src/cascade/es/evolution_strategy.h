@@ -59,7 +59,7 @@ struct EsOptions {
   bool Validate(std::string* error) const;
 };
 
-/// Summary of one update, returned by EvolutionStrategy::Tell (one row of a training log).
+/// Summary of one update, EvolutionStrategy::last_stats() after Tell (one row of a training log).
 struct UpdateStats {
   uint64_t update = 0;        ///< Index of the update these numbers describe (0-based).
   double mean_fitness = 0;    ///< Mean of the population's fitness.

@@ -155,8 +155,13 @@ namespace {
 class ScenarioRecorder final : public rollout::Observer {
  public:
   ScenarioRecorder(const Scenario& scenario, const EvalOptions& options, const std::vector<int>& push_bodies,
-                   control::CascadeController& controller, EvalResult* result)
-      : scenario_(scenario), options_(options), push_bodies_(push_bodies), controller_(controller), r_(*result) {}
+                   double dt, control::CascadeController& controller, EvalResult* result)
+      : scenario_(scenario),
+        options_(options),
+        push_bodies_(push_bodies),
+        controller_(controller),
+        r_(*result),
+        every_(std::max(1L, std::lround(options.sample_period / dt))) {}
 
   long every() const { return every_; }
   const sim::Vec3& end_position() const { return end_; }
@@ -170,7 +175,6 @@ class ScenarioRecorder final : public rollout::Observer {
   }
 
   bool OnStart(rollout::Rollout& run, std::string*) override {
-    every_ = std::max(1L, std::lround(options_.sample_period / run.sim().model()->opt.timestep));
     truth_ = rollout::MeasureTrueBase(run.sim());
     end_ = truth_.position;
     return true;
@@ -218,7 +222,7 @@ class ScenarioRecorder final : public rollout::Observer {
       p.tracked = t >= options_.tracking_start;
       r_.step_samples.push_back(p);
     }
-    if (run.ticks() % every_ == 0) {
+    if (options_.record_time_series && run.ticks() % every_ == 0) {
       r_.samples.push_back(MakeSample(sim, truth_, controller_, command_, steps_, run.torques()));
     }
   }
@@ -239,7 +243,9 @@ class ScenarioRecorder final : public rollout::Observer {
     // The end of the duration, or a fall: the last row is the state then, so the series
     // covers exactly the time survived.
     const Truth truth = rollout::MeasureTrueBase(sim);
-    r_.samples.push_back(MakeSample(sim, truth, controller_, CommandAt(scenario_, t), steps_, run.torques()));
+    if (options_.record_time_series) {
+      r_.samples.push_back(MakeSample(sim, truth, controller_, CommandAt(scenario_, t), steps_, run.torques()));
+    }
     summary.fell = rollout::HasFallen(sim, truth.position, truth.rpy);
     end_ = truth.position;
   }
@@ -251,7 +257,7 @@ class ScenarioRecorder final : public rollout::Observer {
   control::CascadeController& controller_;
   EvalResult& r_;
   control::GaitStatistics gait_;
-  long every_ = 1;
+  long every_;  // Ticks between time-series samples.
   Truth truth_;  // The true base state at the start of the current tick.
   control::VelocityCommand command_;
   size_t next_push_ = 0;
@@ -305,7 +311,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   const sim::Vec3 start = rollout::MeasureTrueBase(sim).position;
   controller.SetCommand(CommandAt(scenario, 0));
   controller.Reset(sim.Measure());
-  ScenarioRecorder recorder(scenario, options, push_bodies, controller, &r);
+  ScenarioRecorder recorder(scenario, options, push_bodies, dt, controller, &r);
   recorder.ResetGait(sim);
 
   rollout::Rollout run(sim, controller);
@@ -313,7 +319,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   run.AddObserver(&fall);
   run.AddObserver(&recorder);
   for (rollout::Observer* o : options.observers) run.AddObserver(o);
-  r.samples.reserve(static_cast<size_t>(ticks / recorder.every() + 2));
+  if (options.record_time_series) r.samples.reserve(static_cast<size_t>(ticks / recorder.every() + 2));
   if (!run.Start(ticks, error)) return false;
   run.Run();
   Summarize(recorder.end_position(), start, controller, options.tracking_start, &r);

@@ -97,6 +97,9 @@ struct EvalOptions {
   double sample_period = 0.01;   ///< Time series spacing (s).
   double tracking_start = 2.0;   ///< Step samples before this time (s) do not count in the errors.
   std::string policy_path;       ///< Recorded in the summary.
+  /// Keep EvalResult::samples (the time series). Off for a caller that needs only the
+  /// summary and the step samples (`cascade run`): an hour's run keeps no 100 Hz series.
+  bool record_time_series = true;
   /// Watch the run after the scenario's own recording (a video, a CSV), in this order; not
   /// owned. Their Rollout::walking() is the scenario's cascade controller.
   std::vector<rollout::Observer*> observers;

@@ -62,6 +62,10 @@ bool Rollout::Notify(void (Observer::*hook)(Rollout&)) {
 bool Rollout::Tick() {
   if (end_ != End::kRunning) return false;
   tick_time_ = sim_.time();
+  if (stop_requested_) {  // Stopped from OnStart or between ticks.
+    Finish(End::kStopped);
+    return false;
+  }
   if (tick_limit_ >= 0 && ticks_done_ >= tick_limit_) {
     Finish(End::kDuration);
     return false;

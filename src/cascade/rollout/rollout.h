@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
+#include "cascade/control/controller.h"
 #include "cascade/sim/simulation.h"
 
 namespace cascade::rollout {
@@ -90,8 +90,10 @@ class Rollout {
   /// The simulation time at the start of the current (or last) tick: when the rollout ended
   /// unstable, the time of the last state it had.
   double tick_time() const { return tick_time_; }
-  /// This tick's measurements and torques (valid from OnTick of the first tick on).
+  /// This tick's measurements and torques. measured() is valid from the first tick's
+  /// OnTick on (in OnEnd only when a tick measured: has_measured()).
   const sim::Measurements& measured() const { return *measured_; }
+  bool has_measured() const { return measured_ != nullptr; }
   const std::vector<double>& torques() const { return torques_; }
   End end() const { return end_; }
   int stop_cause() const { return stop_cause_; }

@@ -213,6 +213,7 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
   scorer_->Begin(&out, heading, fall_only);
   rollout_.Start(steps > 0 ? steps : config_.steps);
   rollout_.Run();
+  scorer_->Begin(nullptr, 0, false);  // `out` is about to go.
   if (timing_) {
     out.physics_seconds = rollout_.physics_seconds();
     out.wall_seconds = std::chrono::duration<double>(Clock::now() - episode_start).count();

@@ -3,6 +3,8 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -737,8 +739,13 @@ void Trainer::StartFullSearch() {
   es::EsOptions options = config_.es;
   options.seed = config_.seed;
   std::string error;
-  // The same options and dimension as the gait search's start, which validated them.
   es_ = es::EvolutionStrategy::Create(std::move(start), options, &error);
+  if (!es_) {
+    // The options and the dimension are those Open validated, and the gait search keeps
+    // its parameters finite: only a bug gets here.
+    std::fprintf(stderr, "cascade: internal error: the whole network's search cannot start: %s\n", error.c_str());
+    std::abort();
+  }
 }
 
 void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int per, int steps,
