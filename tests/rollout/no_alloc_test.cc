@@ -65,6 +65,12 @@ TEST(CountingAllocatorTest, CountsAllocations) {
 
 class NoAllocTest : public ::testing::TestWithParam<const char*> {};
 
+// Cassie's hand-chosen stepping gait: a policy that steps from the first tick.
+bool LoadStepInPlace(const robot::RobotAsset& asset, policy::Policy* policy, std::string* error) {
+  return LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json", asset.description,
+                            policy, error);
+}
+
 TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
   // MuJoCo's allocator hooks must be set before any MuJoCo object exists.
   mju_user_malloc = MujocoMalloc;
@@ -107,9 +113,7 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
     const robot::RobotAsset asset = test::LoadAsset("cassie");
     policy::Policy policy;
     std::string error;
-    ASSERT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json",
-                                   asset.description, &policy, &error))
-        << error;
+    ASSERT_TRUE(LoadStepInPlace(asset, &policy, &error)) << error;
     std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
     ASSERT_NE(world, nullptr);
     sim::SimOptions options;
@@ -164,9 +168,7 @@ TEST(NoAllocTest, TrainingEpisodesAllocateNothing) {
     const robot::RobotAsset asset = test::LoadAsset("cassie");
     policy::Policy policy;
     std::string error;
-    ASSERT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json",
-                                   asset.description, &policy, &error))
-        << error;
+    ASSERT_TRUE(LoadStepInPlace(asset, &policy, &error)) << error;
     std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
     ASSERT_NE(world, nullptr);
     rollout::PoolOptions pool_options;
