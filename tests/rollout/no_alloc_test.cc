@@ -65,16 +65,37 @@ TEST(CountingAllocatorTest, CountsAllocations) {
 
 class NoAllocTest : public ::testing::TestWithParam<const char*> {};
 
-// Cassie's hand-chosen stepping gait: a policy that steps from the first tick.
-bool LoadStepInPlace(const robot::RobotAsset& asset, policy::Policy* policy, std::string* error) {
-  return LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json", asset.description,
-                            policy, error);
-}
+// Counts MuJoCo's own allocations while it lives; it must outlive every MuJoCo object
+// made under it (declare it first).
+struct MujocoAllocationHooks {
+  MujocoAllocationHooks() {
+    mju_user_malloc = MujocoMalloc;
+    mju_user_free = MujocoFree;
+  }
+  ~MujocoAllocationHooks() {
+    mju_user_malloc = nullptr;
+    mju_user_free = nullptr;
+  }
+};
+
+// Cassie on flat ground with its hand-chosen stepping gait: a policy that steps from the
+// first tick. `error` says why it could not be loaded.
+struct Stepping {
+  Stepping() : asset(test::LoadAsset("cassie")), world(test::MakeWorld(asset, "flat")) {
+    if (!LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie_step_in_place.json", asset.description,
+                            &policy, &error)) {
+      return;
+    }
+    if (!world) error = "cannot make Cassie's world";
+  }
+  robot::RobotAsset asset;
+  policy::Policy policy;
+  std::unique_ptr<sim::World> world;
+  std::string error;
+};
 
 TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
-  // MuJoCo's allocator hooks must be set before any MuJoCo object exists.
-  mju_user_malloc = MujocoMalloc;
-  mju_user_free = MujocoFree;
+  const MujocoAllocationHooks hooks;  // Before any MuJoCo object exists.
   {
     std::unique_ptr<sim::World> world = test::MakeWorld(test::LoadAsset(GetParam()), "flat");
     ASSERT_NE(world, nullptr);
@@ -99,23 +120,19 @@ TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
     EXPECT_EQ(mujoco_allocated, 0) << "mju_malloc calls in 100 control ticks";
     EXPECT_FALSE(sim.Unstable());
   }
-  mju_user_malloc = nullptr;
-  mju_user_free = nullptr;
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, NoAllocTest, ::testing::Values("rabbit", "cassie", "digit"),
                          test::StringParamName());
 
 TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
-  mju_user_malloc = MujocoMalloc;
-  mju_user_free = MujocoFree;
+  const MujocoAllocationHooks hooks;
   {
-    const robot::RobotAsset asset = test::LoadAsset("cassie");
-    policy::Policy policy;
+    const Stepping cassie;
+    ASSERT_TRUE(cassie.error.empty()) << cassie.error;
+    const policy::Policy& policy = cassie.policy;
+    const std::unique_ptr<sim::World>& world = cassie.world;
     std::string error;
-    ASSERT_TRUE(LoadStepInPlace(asset, &policy, &error)) << error;
-    std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
-    ASSERT_NE(world, nullptr);
     sim::SimOptions options;
     options.torque_delay_steps = 2;
     options.noise_joint_pos = 0.001;
@@ -155,22 +172,18 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
     EXPECT_FALSE(sim.Unstable());
     EXPECT_GT(sim.Measure().base_position[2], 0.8);
   }
-  mju_user_malloc = nullptr;
-  mju_user_free = nullptr;
 }
 
 // A whole training episode (EpisodeRunner::Run: the pool state, the command, Table 5
 // randomization, the rollout with its scorer) allocates nothing once the runner exists.
 TEST(NoAllocTest, TrainingEpisodesAllocateNothing) {
-  mju_user_malloc = MujocoMalloc;
-  mju_user_free = MujocoFree;
+  const MujocoAllocationHooks hooks;
   {
-    const robot::RobotAsset asset = test::LoadAsset("cassie");
-    policy::Policy policy;
+    const Stepping cassie;
+    ASSERT_TRUE(cassie.error.empty()) << cassie.error;
+    const policy::Policy& policy = cassie.policy;
+    const std::unique_ptr<sim::World>& world = cassie.world;
     std::string error;
-    ASSERT_TRUE(LoadStepInPlace(asset, &policy, &error)) << error;
-    std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
-    ASSERT_NE(world, nullptr);
     rollout::PoolOptions pool_options;
     pool_options.count = 2;
     rollout::StatePool pool;
@@ -190,8 +203,6 @@ TEST(NoAllocTest, TrainingEpisodesAllocateNothing) {
     EXPECT_GT(r.sim_steps, 100);
     EXPECT_GE(r.policy_queries, 1);
   }
-  mju_user_malloc = nullptr;
-  mju_user_free = nullptr;
 }
 
 }  // namespace
