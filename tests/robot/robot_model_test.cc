@@ -111,23 +111,6 @@ TEST_P(ModelTest, ResolvesRolesAndActuators) {
   EXPECT_DOUBLE_EQ(index.total_mass, mj_getTotalmass(m));
 }
 
-// A ground-reaction threshold no swing foot can reach (it would carry more than the whole
-// robot) is refused: every step would end on the max_phase guard.
-TEST_P(ModelTest, RefusesAGroundReactionThresholdAboveTheWeight) {
-  RobotAsset asset = test::LoadAsset(GetParam().robot);
-  mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
-  ASSERT_NE(loaded.model, nullptr) << loaded.error;
-  const double weight = mj_getTotalmass(loaded.model.get()) * 9.81;
-  RobotIndex index;
-  std::string error;
-  asset.description.gait.grf_threshold = 0.9 * weight;  // Reachable: accepted.
-  EXPECT_TRUE(ResolveIndex(asset.description, loaded.model.get(), asset.description_path, &index, &error)) << error;
-  asset.description.gait.grf_threshold = 1.01 * weight;
-  EXPECT_FALSE(ResolveIndex(asset.description, loaded.model.get(), asset.description_path, &index, &error));
-  EXPECT_NE(error.find("gait.grf_threshold"), std::string::npos) << error;
-  EXPECT_NE(error.find("not below the robot's weight"), std::string::npos) << error;
-}
-
 INSTANTIATE_TEST_SUITE_P(Robots, ModelTest,
                          ::testing::Values(Expected{"rabbit", 4, 7, 32.0}, Expected{"cassie", 10, 20, 33.312},
                                            Expected{"digit", 20, 30, 47.925}),

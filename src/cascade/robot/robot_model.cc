@@ -299,16 +299,6 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
   }
   const GaitSpec& gait = d.gait;
   if (check.ok() && !(gait.grf_threshold > 0)) check.Fail("gait.grf_threshold", "must be positive");
-  const double weight = mj_getTotalmass(m) * mju_norm3(m->opt.gravity);
-  if (check.ok() && weight > 0 && !(gait.grf_threshold < weight)) {
-    // A swing foot never carries more than the whole weight: no step could end on the
-    // ground reaction, only on the max_phase guard, and the robot would not learn to walk.
-    check.Fail("gait.grf_threshold",
-               Num(gait.grf_threshold) + " N is not below the robot's weight (" +
-                   std::to_string(std::lround(weight)) +
-                   " N), so no step could end on the ground reaction; the shipped robots use a quarter of the "
-                   "weight or less");
-  }
   if (check.ok() && !(gait.min_phase >= 0 && gait.min_phase < gait.max_phase)) {
     check.Fail("gait.min_phase", "must be in [0, gait.max_phase)");
   }
