@@ -130,16 +130,13 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
   {
     const Stepping cassie;
     ASSERT_TRUE(cassie.error.empty()) << cassie.error;
-    const policy::Policy& policy = cassie.policy;
-    const std::unique_ptr<sim::World>& world = cassie.world;
-    std::string error;
     sim::SimOptions options;
     options.torque_delay_steps = 2;
     options.noise_joint_pos = 0.001;
     options.noise_gyro = 0.01;
-    sim::Simulation sim(*world, options);
+    sim::Simulation sim(*cassie.world, options);
     sim.ResetToStand();
-    CascadeController controller(sim.model(), sim.index(), sim.description(), policy);
+    CascadeController controller(sim.model(), sim.index(), sim.description(), cassie.policy);
     controller.SetCommand({0, 0, 0});
     controller.Reset(sim.Measure());
     // The rollout as training steps it: a terminator that checks every tick, a counter.
@@ -181,17 +178,15 @@ TEST(NoAllocTest, TrainingEpisodesAllocateNothing) {
   {
     const Stepping cassie;
     ASSERT_TRUE(cassie.error.empty()) << cassie.error;
-    const policy::Policy& policy = cassie.policy;
-    const std::unique_ptr<sim::World>& world = cassie.world;
     std::string error;
     rollout::PoolOptions pool_options;
     pool_options.count = 2;
     rollout::StatePool pool;
-    ASSERT_TRUE(rollout::BuildPool(*world, pool_options, &pool, &error)) << error;
+    ASSERT_TRUE(rollout::BuildPool(*cassie.world, pool_options, &pool, &error)) << error;
     train::EpisodeConfig config;
     config.steps = 2000;
-    train::EpisodeRunner runner(*world, pool, policy, config);
-    const std::vector<double> params = GetParameters(policy);
+    train::EpisodeRunner runner(*cassie.world, pool, cassie.policy, config);
+    const std::vector<double> params = GetParameters(cassie.policy);
     runner.Run(params.data(), 1);  // Warm-up.
     const long before = g_allocations.load();
     const long mujoco_before = g_mujoco_allocations.load();
