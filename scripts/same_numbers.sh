@@ -2,12 +2,13 @@
 # Checks that a change computes the same numbers: the first updates of every shipped recipe
 # (policies/*_train.toml) reproduce their recorded rows of policies/*_progress.csv bit for
 # bit (every column but wall_seconds), and `cascade report --quick` on every shipped policy
-# gives report.json files that can be saved before a change and compared after it.
+# gives report folders (report.json, report.html with its embedded plots, every CSV and
+# gnuplot script) that can be saved before a change and compared after it.
 #
 #   scripts/same_numbers.sh [--updates N] [--save DIR | --compare DIR] [--cascade BIN]
 #
-# --save DIR stores the quick reports' report.json in DIR; --compare DIR compares with the
-# ones stored there. Exit 0 when everything matched, 1 otherwise.
+# --save DIR stores the quick reports in DIR; --compare DIR compares with the ones stored
+# there (report.json always; the page and the suite files when DIR holds them). Exit 0 when everything matched, 1 otherwise.
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -57,8 +58,17 @@ if [[ -n "$save" || -n "$compare" ]]; then
       { echo "FAIL report $name"; tail -3 "$work/report_$name.log"; status=1; continue; }
     if [[ -n "$save" ]]; then
       cp "$work/report_$name/report.json" "$save/$name.report.json"
+      rm -rf "$save/$name.report" && cp -r "$work/report_$name" "$save/$name.report"
       echo "saved report $name"
     else
+      if [[ -d "$compare/$name.report" ]]; then
+        # Everything but the PNGs themselves, which the page embeds byte for byte.
+        if diff -r -q -x '*.png' "$compare/$name.report" "$work/report_$name" >"$work/$name.files.diff"; then
+          echo "same report files $name (report.html, CSVs, scripts)"
+        else
+          echo "DIFF report files $name:"; head -8 "$work/$name.files.diff"; status=1
+        fi
+      fi
       if cmp -s "$compare/$name.report.json" "$work/report_$name/report.json"; then
         echo "same report $name"
       else

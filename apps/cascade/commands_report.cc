@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 
 #include "cascade/control/motion_policy.h"
 #include "cascade/eval/report.h"
+#include "cascade/eval/suites/command_grid.h"
 #include "cascade/render/video_recorder.h"
 #include "cascade/robot/robot_model.h"
 #include "commands.h"
@@ -103,44 +105,13 @@ class BatchPrinter {
   bool tty_;
 };
 
-std::string Number(double x, int digits) { return std::isfinite(x) ? fmt::format("{:.{}f}", x, digits) : "n/a"; }
-
-void PrintHeadlines(const eval::ReportResults& r) {
-  const eval::Summary& sp = r.speed.run.summary;
-  fmt::print("speed tracking   {}: vx rmse {} m/s, vy rmse {} m/s{}\n", sp.scenario, Number(r.speed.vx_rmse, 3),
-             Number(r.speed.vy_rmse, 3), sp.fell ? fmt::format(" (FELL at {:.2f} s)", sp.time_survived_s) : "");
-  const eval::Summary& cy = r.cycle.run.summary;
-  double spread = NAN;
-  for (const eval::JointCycle& j : r.cycle.joints) {
-    if (std::isfinite(j.section_q_std) && !(j.section_q_std <= spread)) spread = j.section_q_std;
-  }
-  fmt::print("limit cycle      {:.1f} s of {:g} s at vx {:g}; largest Poincare spread of q {} rad\n",
-             cy.time_survived_s, cy.duration_s, r.config.cycle.vx, Number(spread, 4));
-  std::string limits;
-  for (size_t d = 0; d < r.push.directions_deg.size(); ++d) {
-    limits += fmt::format("{}{} {:g}", d ? ", " : "", eval::DirectionName(r.push.directions_deg[d]),
-                          r.push.max_survived_impulse_ns[d]);
-  }
-  fmt::print("push recovery    {}/{} survived{}; largest survived impulse (N s): {}\n", r.push.survived,
-             r.push.cells_total, r.push.baseline.fell ? " (the walk without a push FELL)" : "", limits);
-  fmt::print("slopes           {}/{} walked; every angle up to {:g} deg up and {:g} deg down\n", r.slopes.survived,
-             r.slopes.runs.size(), r.slopes.max_up_deg, r.slopes.max_down_deg);
-  std::string rough;
-  for (const eval::TerrainRun& t : r.rough.runs) {
-    rough += fmt::format("{}{}: {}", rough.empty() ? "" : ", ", t.label,
-                         t.survived ? "vx rmse " + Number(t.summary.vx_rmse, 3) : std::string("fell"));
-  }
-  fmt::print("rough terrain    {}/{} walked; {}\n", r.rough.survived, r.rough.runs.size(), rough);
-  const eval::CommandGridResult& g = r.grid;
-  fmt::print("command grid     {}/{} walked, {}/{} within {:g} m/s at every step; worst rms {} m/s{}\n", g.walked,
-             g.cells_total, g.within_tolerance, g.cells_total, g.options.tolerance, Number(g.worst_rmse, 3),
-             std::isfinite(g.worst_rmse) ? fmt::format(" at vx {:g} vy {:g}", g.worst_vx, g.worst_vy) : "");
-  if (r.have_curve) {
-    const eval::LearningCurveSummary s = eval::SummarizeLearningCurve(r.curve);
-    fmt::print("learning curve   {} updates; best eval return {} at update {:g}\n", s.updates,
-               Number(s.best_eval_return, 1), s.best_eval_update);
-  } else {
-    fmt::print("learning curve   skipped: {}\n", r.curve_note);
+// Every suite's at-a-glance line, as on the page: "push recovery    24/24 pushes survived; ...".
+void PrintHeadlines(const eval::Report& report) {
+  for (const std::unique_ptr<eval::Suite>& suite : report.suites()) {
+    std::string name = suite->title();
+    name = name.substr(0, name.find(" ("));  // "Push recovery (Figs. 11-12)" -> "push recovery".
+    for (char& ch : name) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    fmt::print("{:<16} {}\n", name, suite->Glance());
   }
 }
 
@@ -229,21 +200,23 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     eval::ReportConfig config = a->quick ? eval::QuickReportConfig(a->vx) : eval::FullReportConfig(a->vx);
     config.policy_path = a->policy;
     config.progress_csv = a->progress;
-    eval::CompleteReportConfig(asset.description, &config);
-    if (!a->grid_vx.empty()) config.grid.vx = grid.vx;
-    if (!a->grid_vy.empty()) config.grid.vy = grid.vy;
+    eval::Report report(config, asset.description);
+    eval::CommandGridSuite& grid_suite = report.Get<eval::CommandGridSuite>();
+    eval::CommandGridOptions& report_grid = grid_suite.options();
+    if (!a->grid_vx.empty()) report_grid.vx = grid.vx;
+    if (!a->grid_vy.empty()) report_grid.vy = grid.vy;
     if (!a->grid_vx.empty() || !a->grid_vy.empty()) {
       // Part of a planar robot's grid may still be its default: say which part.
-      config.grid_note = !asset.description.planar
+      grid_suite.note() = !asset.description.planar
                              ? ""
                              : fmt::format("{} is planar; the grid: v_x = {} m/s ({}), v_y = {} m/s ({})",
-                                           asset.description.name, fmt::join(config.grid.vx, ", "),
+                                           asset.description.name, fmt::join(report_grid.vx, ", "),
                                            a->grid_vx.empty() ? "the default for a planar robot" : "--grid-vx",
-                                           fmt::join(config.grid.vy, ", "),
+                                           fmt::join(report_grid.vy, ", "),
                                            a->grid_vy.empty() ? "the default for a planar robot" : "--grid-vy");
     }
-    if (has_seconds) config.grid.duration = a->grid_seconds;
-    if (has_tolerance) config.grid.tolerance = a->grid_tolerance;
+    if (has_seconds) report_grid.duration = a->grid_seconds;
+    if (has_tolerance) report_grid.tolerance = a->grid_tolerance;
     const std::string video_path = a->out + "/" + eval::kWalkVideo;
     std::unique_ptr<VideoObserver> video;
     if (!a->no_video) video = std::make_unique<VideoObserver>(WalkVideoOptions(video_path, a->quick),
@@ -260,8 +233,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
                a->policy, a->out);
 
     const auto wall0 = std::chrono::steady_clock::now();
-    eval::ReportResults results;
-    if (!eval::RunReport(asset, policy, config, a->threads, hooks, &results, &error)) {
+    if (!eval::RunReport(asset, policy, a->threads, hooks, &report, &error)) {
       PrintError(error);
       return;
     }
@@ -281,14 +253,14 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     if (extras.video_path.empty()) RemoveStaleOutput(video_path);
     fmt::print(stderr, "writing {}/{} and the suite folders...\n", a->out, eval::kReportHtml);
     std::vector<std::string> warnings;
-    if (!eval::WriteReport(results, a->out, extras, &warnings, &error)) {
+    if (!eval::WriteReport(report, a->out, extras, &warnings, &error)) {
       PrintError(error);
       return;
     }
     for (const std::string& w : warnings) fmt::print(stderr, "cascade: warning: {}\n", w);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
-    PrintHeadlines(results);
+    PrintHeadlines(report);
     const std::string html = a->out + "/" + eval::kReportHtml;
     std::error_code ec;
     const auto bytes = std::filesystem::file_size(html, ec);

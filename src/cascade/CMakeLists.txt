@@ -58,7 +58,11 @@ add_library(cascade_parallel parallel/worker_pool.cc)
 target_include_directories(cascade_parallel PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_parallel PUBLIC Threads::Threads PRIVATE cascade_warnings)
 
-add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/suites.cc eval/report.cc
+# One file pair per report suite under eval/suites/; eval/suites/registry.cc lists them.
+add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/batch.cc eval/suite.cc eval/report.cc
+  eval/suites/checks.cc eval/suites/terrain.cc eval/suites/speed_tracking.cc eval/suites/limit_cycle.cc
+  eval/suites/push_recovery.cc eval/suites/slopes.cc eval/suites/rough_terrain.cc eval/suites/command_grid.cc
+  eval/suites/learning_curve.cc eval/suites/registry.cc
   ${CMAKE_CURRENT_BINARY_DIR}/eval/builtin_scenarios.cc)
 target_link_libraries(cascade_eval PUBLIC cascade_rollout
   PRIVATE cascade_parallel tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)

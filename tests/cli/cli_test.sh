@@ -306,10 +306,10 @@ case "$case_name" in
     # The whole report, shrunk: every section, its plots and the walk video in one page.
     run report --policy "$policies/cassie_step_in_place.json" --out "$scratch/r" --quick --threads 2
     expect_code 0
-    expect_output '^push recovery +[0-9]+/24 survived'
+    expect_output '^push recovery +[0-9]+/24 pushes survived'
     expect_output '^slopes +[0-9]/5 walked'
-    expect_output '^command grid +[0-9]/4 walked, [0-9]/4 within 0.1 m/s'
-    expect_output '^speed tracking +speed_profile: vx rmse [0-9.]+ m/s'
+    expect_output '^command grid +[0-9]/4 commands walked 6 s, [0-9]/4 within 0.1 m/s'
+    expect_output '^speed tracking +v_x rmse [0-9.]+ m/s'
     expect_output '^learning curve +skipped: no training progress.csv'
     expect_output '^report +.*/r/report.html'
     html="$scratch/r/report.html"

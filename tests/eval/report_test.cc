@@ -9,12 +9,20 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cascade/control/motion_policy.h"
+#include "cascade/eval/suites/command_grid.h"
+#include "cascade/eval/suites/learning_curve.h"
+#include "cascade/eval/suites/limit_cycle.h"
+#include "cascade/eval/suites/push_recovery.h"
+#include "cascade/eval/suites/rough_terrain.h"
+#include "cascade/eval/suites/slopes.h"
+#include "cascade/eval/suites/speed_tracking.h"
 #include "cascade/io/html.h"
 #include "support/policies.h"
 #include "support/robots.h"
@@ -29,24 +37,31 @@ const std::string kPolicyPath = test::StepInPlacePath();
 
 // A report with every suite, each as small as still means something: a few seconds of
 // simulation in all.
-ReportConfig TinyConfig() {
+std::unique_ptr<Report> TinyReport(const std::string& progress_csv = "") {
   ReportConfig c = QuickReportConfig(0.1);
   c.policy_path = kPolicyPath;
-  c.speed.max_duration = 2.5;
-  c.cycle.duration = 2.5;
-  c.cycle.skip = 1;
-  c.push.settle = 1;
-  c.push.observe = 0.5;
-  c.push.directions = 2;
-  c.push.magnitudes = {20, 4000};
-  c.slopes.degrees = {0, 3};
-  c.slopes.duration = 1;
-  c.rough.amplitudes = {0.02};
-  c.rough.duration = 1;
-  c.grid.vx = {0, 0.1};
-  c.grid.vy = {0, 0.05};
-  c.grid.duration = 2.5;
-  return c;
+  c.progress_csv = progress_csv;
+  auto report = std::make_unique<Report>(c, Cassie().description);
+  report->Get<SpeedTrackingSuite>().options().max_duration = 2.5;
+  LimitCycleOptions& cycle = report->Get<LimitCycleSuite>().options();
+  cycle.duration = 2.5;
+  cycle.skip = 1;
+  PushSweepOptions& push = report->Get<PushRecoverySuite>().options();
+  push.settle = 1;
+  push.observe = 0.5;
+  push.directions = 2;
+  push.magnitudes = {20, 4000};
+  SlopeSuiteOptions& slopes = report->Get<SlopeSuite>().options();
+  slopes.degrees = {0, 3};
+  slopes.duration = 1;
+  RoughSuiteOptions& rough = report->Get<RoughTerrainSuite>().options();
+  rough.amplitudes = {0.02};
+  rough.duration = 1;
+  CommandGridOptions& grid = report->Get<CommandGridSuite>().options();
+  grid.vx = {0, 0.1};
+  grid.vy = {0, 0.05};
+  grid.duration = 2.5;
+  return report;
 }
 
 size_t Count(const std::string& text, const std::string& what) {
@@ -56,34 +71,55 @@ size_t Count(const std::string& text, const std::string& what) {
 }
 
 TEST(ReportConfigTest, QuickShrinksTheSweeps) {
-  const ReportConfig full = FullReportConfig(0.4), quick = QuickReportConfig(0.4);
-  EXPECT_FALSE(full.quick);
-  EXPECT_TRUE(quick.quick);
-  for (const ReportConfig* c : {&full, &quick}) {
-    EXPECT_EQ(c->cycle.vx, 0.4);
-    EXPECT_EQ(c->push.vx, 0.4);
-    EXPECT_EQ(c->slopes.vx, 0.4);
-    EXPECT_EQ(c->rough.vx, 0.4);
-    EXPECT_EQ(c->push.directions, 8);
-    EXPECT_EQ(c->push.push_duration, 0.1);
-    EXPECT_EQ(c->speed.scenario, "speed_profile");
+  const Report full(FullReportConfig(0.4), Cassie().description), quick(QuickReportConfig(0.4), Cassie().description);
+  EXPECT_FALSE(full.config().quick);
+  EXPECT_TRUE(quick.config().quick);
+  for (const Report* r : {&full, &quick}) {
+    EXPECT_EQ(r->Get<LimitCycleSuite>().options().vx, 0.4);
+    EXPECT_EQ(r->Get<PushRecoverySuite>().options().vx, 0.4);
+    EXPECT_EQ(r->Get<SlopeSuite>().options().vx, 0.4);
+    EXPECT_EQ(r->Get<RoughTerrainSuite>().options().vx, 0.4);
+    EXPECT_EQ(r->Get<PushRecoverySuite>().options().directions, 8);
+    EXPECT_EQ(r->Get<PushRecoverySuite>().options().push_duration, 0.1);
+    EXPECT_EQ(r->Get<SpeedTrackingSuite>().options().scenario, "speed_profile");
   }
-  EXPECT_EQ(full.push.magnitudes.size(), 10u);
-  EXPECT_EQ(full.slopes.degrees.size(), 23u);  // 0 and 1..11 up and down.
-  EXPECT_EQ(full.cycle.duration, 20);
-  EXPECT_EQ(quick.push.magnitudes.size(), 3u);
-  EXPECT_EQ(quick.slopes.degrees, (std::vector<double>{0, 5, 10, -5, -10}));
-  EXPECT_LT(quick.cycle.duration, full.cycle.duration);
-  EXPECT_LT(quick.slopes.duration, full.slopes.duration);
+  EXPECT_EQ(full.Get<PushRecoverySuite>().options().magnitudes.size(), 10u);
+  EXPECT_EQ(full.Get<SlopeSuite>().options().degrees.size(), 23u);  // 0 and 1..11 up and down.
+  EXPECT_EQ(full.Get<LimitCycleSuite>().options().duration, 20);
+  EXPECT_EQ(quick.Get<PushRecoverySuite>().options().magnitudes.size(), 3u);
+  EXPECT_EQ(quick.Get<SlopeSuite>().options().degrees, (std::vector<double>{0, 5, 10, -5, -10}));
+  EXPECT_LT(quick.Get<LimitCycleSuite>().options().duration, full.Get<LimitCycleSuite>().options().duration);
+  EXPECT_LT(quick.Get<SlopeSuite>().options().duration, full.Get<SlopeSuite>().options().duration);
+  EXPECT_EQ(quick.Get<SpeedTrackingSuite>().options().max_duration, 12);
+  EXPECT_EQ(full.Get<SpeedTrackingSuite>().options().max_duration, 0) << "the whole profile";
   // The command grid: the suite's default, and 2 x 2 short cells when quick.
-  EXPECT_EQ(full.grid.vx, CommandGridOptions().vx);
-  EXPECT_EQ(full.grid.vy, CommandGridOptions().vy);
-  EXPECT_EQ(full.grid.duration, 20);
-  EXPECT_EQ(full.grid.tolerance, 0.1);
-  EXPECT_EQ(quick.grid.vx.size() * quick.grid.vy.size(), 4u);
-  EXPECT_LE(quick.grid.duration, 6);
-  EXPECT_GT(quick.grid.duration, 2) << "longer than the 2 s before tracking counts";
-  EXPECT_TRUE(full.grid_note.empty());
+  const CommandGridOptions& full_grid = full.Get<CommandGridSuite>().options();
+  const CommandGridOptions& quick_grid = quick.Get<CommandGridSuite>().options();
+  EXPECT_EQ(full_grid.vx, CommandGridOptions().vx);
+  EXPECT_EQ(full_grid.vy, CommandGridOptions().vy);
+  EXPECT_EQ(full_grid.duration, 20);
+  EXPECT_EQ(full_grid.tolerance, 0.1);
+  EXPECT_EQ(quick_grid.vx.size() * quick_grid.vy.size(), 4u);
+  EXPECT_LE(quick_grid.duration, 6);
+  EXPECT_GT(quick_grid.duration, 2) << "longer than the 2 s before tracking counts";
+  EXPECT_TRUE(full.Get<CommandGridSuite>().note().empty());
+}
+
+// The registry: every suite once, in the page's order, each with its own folder and anchor.
+TEST(ReportConfigTest, EverySuiteOnceInPageOrder) {
+  const Report report(FullReportConfig(), Cassie().description);
+  std::vector<std::string> folders, anchors;
+  for (const std::unique_ptr<Suite>& s : report.suites()) {
+    folders.push_back(s->folder());
+    anchors.push_back(s->anchor());
+  }
+  EXPECT_EQ(folders, (std::vector<std::string>{"speed_tracking", "limit_cycle", "push_recovery", "slopes",
+                                               "rough_terrain", "command_grid", "learning_curve"}));
+  EXPECT_EQ(anchors, (std::vector<std::string>{"speed", "cycle", "push", "slopes", "rough", "grid", "curve"}));
+  int watched = 0;
+  for (const std::unique_ptr<Suite>& s : report.suites()) watched += s->watched() ? 1 : 0;
+  EXPECT_EQ(watched, 1) << "one walk for the video";
+  EXPECT_TRUE(report.Get<LimitCycleSuite>().watched());
 }
 
 // A planar robot (Rabbit walks forward only) gets the forward-only grid, and the report
@@ -91,73 +127,78 @@ TEST(ReportConfigTest, QuickShrinksTheSweeps) {
 TEST(ReportConfigTest, PlanarRobotGetsAForwardGrid) {
   const robot::RobotAsset rabbit = test::LoadAsset("rabbit");
   ASSERT_TRUE(rabbit.description.planar);
-  ReportConfig full = FullReportConfig();
-  CompleteReportConfig(rabbit.description, &full);
-  EXPECT_EQ(full.grid.vx, (std::vector<double>{0.2, 0.5, 0.8}));
-  EXPECT_EQ(full.grid.vy, (std::vector<double>{0}));
-  EXPECT_EQ(full.grid.duration, 20);
-  EXPECT_EQ(full.grid_note, "rabbit is planar: the grid commands v_x = 0.2, 0.5, 0.8 m/s with v_y = 0 (the default "
-                            "grid for a planar robot)");
-  ReportConfig quick = QuickReportConfig();
-  CompleteReportConfig(rabbit.description, &quick);
-  EXPECT_EQ(quick.grid.vx, (std::vector<double>{0.2, 0.8}));
-  EXPECT_EQ(quick.grid.vy, (std::vector<double>{0}));
-  EXPECT_EQ(quick.grid.duration, QuickReportConfig().grid.duration);
+  const Report full_report(FullReportConfig(), rabbit.description);
+  const CommandGridOptions& full = full_report.Get<CommandGridSuite>().options();
+  EXPECT_EQ(full.vx, (std::vector<double>{0.2, 0.5, 0.8}));
+  EXPECT_EQ(full.vy, (std::vector<double>{0}));
+  EXPECT_EQ(full.duration, 20);
+  EXPECT_EQ(full_report.Get<CommandGridSuite>().note(),
+            "rabbit is planar: the grid commands v_x = 0.2, 0.5, 0.8 m/s with v_y = 0 (the default "
+            "grid for a planar robot)");
+  const Report quick_report(QuickReportConfig(), rabbit.description);
+  const CommandGridOptions& quick = quick_report.Get<CommandGridSuite>().options();
+  EXPECT_EQ(quick.vx, (std::vector<double>{0.2, 0.8}));
+  EXPECT_EQ(quick.vy, (std::vector<double>{0}));
+  EXPECT_EQ(quick.duration,
+            Report(QuickReportConfig(), Cassie().description).Get<CommandGridSuite>().options().duration);
 
-  ReportConfig cassie = FullReportConfig();
-  CompleteReportConfig(Cassie().description, &cassie);
-  EXPECT_EQ(cassie.grid.vx, CommandGridOptions().vx);
-  EXPECT_EQ(cassie.grid.vy, CommandGridOptions().vy);
-  EXPECT_TRUE(cassie.grid_note.empty());
+  const Report cassie_report(FullReportConfig(), Cassie().description);
+  const CommandGridOptions& cassie = cassie_report.Get<CommandGridSuite>().options();
+  EXPECT_EQ(cassie.vx, CommandGridOptions().vx);
+  EXPECT_EQ(cassie.vy, CommandGridOptions().vy);
+  EXPECT_TRUE(cassie_report.Get<CommandGridSuite>().note().empty());
 }
 
 class ReportTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    ReportConfig config = TinyConfig();
-    config.progress_csv = kPoliciesDir + "/rabbit_progress.csv";  // Any progress.csv will do.
+    report_ = TinyReport(kPoliciesDir + "/rabbit_progress.csv").release();  // Any progress.csv will do.
     std::vector<std::string> lines;
     ReportHooks hooks;
     hooks.log = [&](const std::string& line) { lines.push_back(line); };
     std::string error;
-    results_ = new ReportResults;
-    ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), config, 2, hooks, results_, &error)) << error;
+    ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), 2, hooks, report_, &error)) << error;
     ASSERT_GE(lines.size(), 3u) << "the report says what it is doing";
   }
   static void TearDownTestSuite() {
-    delete results_;
-    results_ = nullptr;
+    delete report_;
+    report_ = nullptr;
   }
-  static ReportResults* results_;
+  static Report* report_;
 };
-ReportResults* ReportTest::results_ = nullptr;
+Report* ReportTest::report_ = nullptr;
 
 TEST_F(ReportTest, RunsEverySuite) {
-  const ReportResults& r = *results_;
-  EXPECT_EQ(r.robot, "cassie");
-  EXPECT_EQ(r.speed.run.summary.scenario, "speed_profile");
-  EXPECT_EQ(r.speed.run.summary.duration_s, 2.5);
-  EXPECT_FALSE(r.speed.run.samples.empty()) << "the Fig. 7 plot needs the time series";
-  EXPECT_EQ(r.cycle.joints.size(), 10u);
-  ASSERT_EQ(r.push.cells.size(), 2u);
-  EXPECT_EQ(r.push.cells[0].size(), 2u);
-  EXPECT_TRUE(r.push.cells[0][0].survived);
-  EXPECT_FALSE(r.push.cells[0][1].survived);
-  EXPECT_EQ(r.slopes.runs.size(), 2u);
-  EXPECT_EQ(r.rough.runs.size(), 1u);
-  ASSERT_EQ(r.grid.cells.size(), 2u);
-  ASSERT_EQ(r.grid.cells[1].size(), 2u);
-  EXPECT_EQ(r.grid.cells_total, 4);
-  EXPECT_EQ(r.grid.cells[1][0].vx, 0.1);
-  EXPECT_EQ(r.grid.cells[1][1].vy, 0.05);
-  for (const std::vector<CommandCell>& row : r.grid.cells) {
+  const Report& r = *report_;
+  EXPECT_EQ(r.robot(), "cassie");
+  const SpeedTrackingResult& speed = r.Get<SpeedTrackingSuite>().result();
+  EXPECT_EQ(speed.run.summary.scenario, "speed_profile");
+  EXPECT_EQ(speed.run.summary.duration_s, 2.5);
+  EXPECT_FALSE(speed.run.samples.empty()) << "the Fig. 7 plot needs the time series";
+  const LimitCycleResult& cycle = r.Get<LimitCycleSuite>().result();
+  EXPECT_EQ(cycle.joints.size(), 10u);
+  EXPECT_FALSE(cycle.run.samples.empty()) << "the phase portraits need the time series";
+  const PushSweepResult& push = r.Get<PushRecoverySuite>().result();
+  ASSERT_EQ(push.cells.size(), 2u);
+  EXPECT_EQ(push.cells[0].size(), 2u);
+  EXPECT_TRUE(push.cells[0][0].survived);
+  EXPECT_FALSE(push.cells[0][1].survived);
+  EXPECT_EQ(r.Get<SlopeSuite>().result().runs.size(), 2u);
+  EXPECT_EQ(r.Get<RoughTerrainSuite>().result().runs.size(), 1u);
+  const CommandGridResult& grid = r.Get<CommandGridSuite>().result();
+  ASSERT_EQ(grid.cells.size(), 2u);
+  ASSERT_EQ(grid.cells[1].size(), 2u);
+  EXPECT_EQ(grid.cells_total, 4);
+  EXPECT_EQ(grid.cells[1][0].vx, 0.1);
+  EXPECT_EQ(grid.cells[1][1].vy, 0.05);
+  for (const std::vector<CommandCell>& row : grid.cells) {
     for (const CommandCell& c : row) {
       EXPECT_GT(c.steps, 0);
       EXPECT_LE(c.time_survived_s, 2.5 + 1e-9);
     }
   }
-  ASSERT_TRUE(r.have_curve);
-  EXPECT_EQ(r.curve.update.size(), 934u);
+  ASSERT_TRUE(r.Get<LearningCurveSuite>().have_curve());
+  EXPECT_EQ(r.Get<LearningCurveSuite>().curve().update.size(), 934u);
 }
 
 // The page is one file with everything in it: every section, the numbers, the plots as
@@ -167,13 +208,15 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   const std::string out = dir / "report";
   // Any bytes stand in for the video here; the CLI test records a real one.
   const std::string video = dir / "walk.mp4";
-  test::WriteText(video, std::string("\0\0\0\x18" "ftypmp42 fake video", 23));
+  test::WriteText(video, std::string("\0\0\0\x18"
+                                     "ftypmp42 fake video",
+                                     23));
   ReportExtras extras;
   extras.video_path = video;
   extras.generator = "cascade test";
   std::vector<std::string> warnings;
   std::string error;
-  ASSERT_TRUE(WriteReport(*results_, out, extras, &warnings, &error)) << error;
+  ASSERT_TRUE(WriteReport(*report_, out, extras, &warnings, &error)) << error;
   EXPECT_TRUE(warnings.empty()) << warnings.front();
 
   const std::string html = test::ReadText(out + "/" + kReportHtml);
@@ -207,7 +250,7 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   EXPECT_NE(html.find("<td class=\"fell\">fell "), std::string::npos);
   // The command grid: a line at a glance, and a table of v_x rows by v_y columns whose
   // cells say walked or fell and mark those within tolerance.
-  const CommandGridResult& g = results_->grid;
+  const CommandGridResult& g = report_->Get<CommandGridSuite>().result();
   EXPECT_NE(html.find(fmt::format("<td>Command grid</td><td>{}/4 commands walked 2.5 s, {}/4 within 0.1 m/s at every "
                                   "step; worst rms ",
                                   g.walked, g.within_tolerance)),
@@ -215,8 +258,7 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   const size_t grid_at = html.find("<h2 id=\"grid\">");
   ASSERT_NE(grid_at, std::string::npos);
   const std::string grid = html.substr(grid_at, html.find("<h2 id=\"curve\">") - grid_at);
-  EXPECT_NE(grid.find("<tr><th>v_x \\ v_y</th><th>v_y = 0 m/s</th><th>v_y = 0.05 m/s</th></tr>"),
-            std::string::npos);
+  EXPECT_NE(grid.find("<tr><th>v_x \\ v_y</th><th>v_y = 0 m/s</th><th>v_y = 0.05 m/s</th></tr>"), std::string::npos);
   EXPECT_NE(grid.find("<tr><td>v_x = 0 m/s</td>"), std::string::npos);
   EXPECT_NE(grid.find("<tr><td>v_x = 0.1 m/s</td>"), std::string::npos);
   EXPECT_EQ(Count(grid, "<td class=\"ok\">walked, within tolerance<br>rms "), static_cast<size_t>(g.within_tolerance));
@@ -238,8 +280,8 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   EXPECT_EQ(j["format"], "cascade-report");
   EXPECT_EQ(j["robot"], "cassie");
   EXPECT_EQ(j["policy"], kPolicyPath);
-  for (const char* key : {"speed_tracking", "limit_cycle", "push_recovery", "slopes", "rough_terrain",
-                          "learning_curve", "video"}) {
+  for (const char* key :
+       {"speed_tracking", "limit_cycle", "push_recovery", "slopes", "rough_terrain", "learning_curve", "video"}) {
     ASSERT_TRUE(j.contains(key)) << key;
   }
   EXPECT_EQ(j["speed_tracking"]["summary"]["scenario"], "speed_profile");
@@ -267,8 +309,8 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   EXPECT_EQ(jg["cells"][1]["vx"], 0.0);
   EXPECT_EQ(jg["cells"][1]["vy"], 0.05);
   EXPECT_EQ(jg["cells"][2]["vx"], 0.1);
-  for (const char* key : {"survived", "time_survived_s", "steps", "tracked_steps", "vx_rmse", "vy_rmse",
-                          "vx_max_error", "vy_max_error", "within_tolerance"}) {
+  for (const char* key : {"survived", "time_survived_s", "steps", "tracked_steps", "vx_rmse", "vy_rmse", "vx_max_error",
+                          "vy_max_error", "within_tolerance"}) {
     EXPECT_TRUE(jg["cells"][3].contains(key)) << key;
   }
   EXPECT_EQ(jg["cells"][3]["steps"], g.cells[1][1].steps);
@@ -281,9 +323,10 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   std::stringstream csv_lines(csv);
   for (std::string line; std::getline(csv_lines, line);) lines.push_back(line);
   ASSERT_EQ(lines.size(), 5u) << csv;
-  EXPECT_EQ(lines[0], "vx_index,vy_index,vx,vy,survived,time_survived_s,steps,tracked_steps,vx_rmse,vy_rmse,"
-                      "vx_max_error,vy_max_error,within_tolerance,steps_ended_by_guard,mean_step_s,"
-                      "median_swing_clearance_m,mean_pelvis_height_m");
+  EXPECT_EQ(lines[0],
+            "vx_index,vy_index,vx,vy,survived,time_survived_s,steps,tracked_steps,vx_rmse,vy_rmse,"
+            "vx_max_error,vy_max_error,within_tolerance,steps_ended_by_guard,mean_step_s,"
+            "median_swing_clearance_m,mean_pelvis_height_m");
   EXPECT_EQ(lines[2].rfind("0,1,0,0.05,", 0), 0u) << lines[2];
   EXPECT_EQ(lines[3].rfind("1,0,0.1,0,", 0), 0u) << lines[3];
   EXPECT_EQ(j["video"]["file"], kWalkVideo);
@@ -311,8 +354,7 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   for (const char* file : {"push_recovery/push_grid.csv", "push_recovery/push_limits.csv", "slopes/slopes.csv",
                            "rough_terrain/rough_terrain.csv", "limit_cycle/limit_cycle.csv",
                            "learning_curve/learning_curve.csv", "speed_tracking/summary.json",
-                           "command_grid/command_grid.csv", "command_grid/command_grid.png",
-                           "command_grid/plots.gp"}) {
+                           "command_grid/command_grid.csv", "command_grid/command_grid.png", "command_grid/plots.gp"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + file)) << file;
   }
   // Rabbit's progress.csv evaluates every 2nd update: the evaluation line must skip the
@@ -327,15 +369,16 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
 }
 
 TEST_F(ReportTest, SaysWhatIsMissing) {
-  ReportResults r = *results_;
-  r.have_curve = false;
-  r.curve_note = "no training progress.csv found for this policy";
+  LearningCurveSuite& curve = report_->Get<LearningCurveSuite>();
+  curve.Skip("no training progress.csv found for this policy");
   test::TempDir dir;
   ReportExtras extras;
   extras.video_note = "not recorded (--no-video)";
   std::vector<std::string> warnings;
   std::string error;
-  ASSERT_TRUE(WriteReport(r, dir / "r", extras, &warnings, &error)) << error;
+  ASSERT_TRUE(WriteReport(*report_, dir / "r", extras, &warnings, &error)) << error;
+  ASSERT_TRUE(curve.Prepare(&error)) << error;  // The curve back, for the other tests.
+  ASSERT_TRUE(curve.have_curve());
   const std::string html = test::ReadText(dir / "r/report.html");
   EXPECT_NE(html.find("no video: not recorded (--no-video)"), std::string::npos);
   EXPECT_NE(html.find("skipped: no training progress.csv found for this policy"), std::string::npos);
@@ -349,59 +392,140 @@ TEST_F(ReportTest, SaysWhatIsMissing) {
 
 // How the grid was chosen (e.g. a planar robot's default) is on the page and in report.json.
 TEST_F(ReportTest, ShowsHowTheGridWasChosen) {
-  ReportResults r = *results_;
-  r.config.grid_note = "testbot is planar: the grid commands v_x = 0, 0.1 m/s with v_y = 0";
+  const std::string note = "testbot is planar: the grid commands v_x = 0, 0.1 m/s with v_y = 0";
+  std::string& grid_note = report_->Get<CommandGridSuite>().note();
+  grid_note = note;
   test::TempDir dir;
   std::vector<std::string> warnings;
   std::string error;
-  ASSERT_TRUE(WriteReport(r, dir / "r", {}, &warnings, &error)) << error;
+  const bool written = WriteReport(*report_, dir / "r", {}, &warnings, &error);
+  grid_note.clear();
+  ASSERT_TRUE(written) << error;
   const std::string html = test::ReadText(dir / "r/report.html");
   const size_t grid_at = html.find("<h2 id=\"grid\">");
   ASSERT_NE(grid_at, std::string::npos);
-  EXPECT_NE(html.find("<p class=\"warn\">testbot is planar: the grid commands v_x = 0, 0.1 m/s with v_y = 0.</p>",
-                      grid_at),
-            std::string::npos);
+  EXPECT_NE(
+      html.find("<p class=\"warn\">testbot is planar: the grid commands v_x = 0, 0.1 m/s with v_y = 0.</p>", grid_at),
+      std::string::npos);
   const nlohmann::json j = nlohmann::json::parse(test::ReadText(dir / "r/report.json"));
-  EXPECT_EQ(j["command_grid"]["note"], r.config.grid_note);
+  EXPECT_EQ(j["command_grid"]["note"], note);
 }
 
 // Reproducible: the same inputs give the same report, whatever the thread count.
 TEST_F(ReportTest, DoesNotDependOnTheThreadCount) {
-  ReportConfig config = TinyConfig();
-  config.progress_csv = kPoliciesDir + "/rabbit_progress.csv";
-  ReportResults one;
+  std::unique_ptr<Report> one = TinyReport(kPoliciesDir + "/rabbit_progress.csv");
   std::string error;
-  ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), config, 1, {}, &one, &error)) << error;
-  EXPECT_EQ(ReportJson(one, {}).dump(), ReportJson(*results_, {}).dump());
+  ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), 1, {}, one.get(), &error)) << error;
+  EXPECT_EQ(ReportJson(*one, {}).dump(), ReportJson(*report_, {}).dump());
+}
+
+// A suite is a plugin: one class, and the report runs it, lists it, gives it a section, a
+// line at a glance, its folder and its entry of report.json, with nothing else changed.
+class StandStillSuite : public Suite {
+ public:
+  std::string folder() const override { return "stand_still"; }
+  std::string anchor() const override { return "still"; }
+  std::string title() const override { return "Standing <still> & steady"; }  // Escaped where shown.
+  bool Prepare(std::string* /*error*/) override {
+    prepared = true;
+    return true;
+  }
+  std::string Plan() const override { return "1 zero-command walk"; }
+  std::vector<Scenario> Scenarios() const override {
+    Scenario s;
+    s.name = "stand_still";
+    s.duration = 1;
+    s.command = {{.t = 0, .vx = 0, .vy = 0}};
+    return {s};
+  }
+  void Collect(std::vector<EvalResult> runs) override {
+    ASSERT_EQ(runs.size(), 1u);
+    summary = runs[0].summary;
+  }
+  std::string Glance() const override { return fmt::format("{} steps in {:g} s", summary.steps, summary.duration_s); }
+  nlohmann::ordered_json Json() const override { return {{"folder", folder()}, {"steps", summary.steps}}; }
+  bool WriteFiles(const SuiteFolder& folder) const override {
+    return folder.Text("still.csv", fmt::format("steps\n{}\n", summary.steps));
+  }
+  void Section(const SuiteFiles& files, Page* page) const override {
+    page->Note(fmt::format("<b>{}</b> files", files.files.size()));
+  }
+
+  bool prepared = false;
+  Summary summary;
+};
+
+TEST(ReportPluginTest, AnAddedSuiteIsRunListedAndWritten) {
+  std::unique_ptr<Report> report = TinyReport();
+  // The registry's suites as small as they go, so the test is about the added one.
+  report->Get<PushRecoverySuite>().options().directions = 1;
+  report->Get<PushRecoverySuite>().options().magnitudes = {20};
+  report->Get<SlopeSuite>().options().degrees = {0};
+  report->Get<CommandGridSuite>().options().vx = {0};
+  report->Get<CommandGridSuite>().options().vy = {0};
+  report->Get<CommandGridSuite>().options().duration = 1;
+  auto added = std::make_unique<StandStillSuite>();
+  StandStillSuite* still = added.get();
+  report->Add(std::move(added));
+  std::vector<std::string> lines;
+  ReportHooks hooks;
+  hooks.log = [&](const std::string& line) { lines.push_back(line); };
+  std::string error;
+  ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), 2, hooks, report.get(), &error)) << error;
+  EXPECT_TRUE(still->prepared);
+  EXPECT_EQ(still->summary.scenario, "stand_still");
+  EXPECT_EQ(still->summary.duration_s, 1);
+  bool planned = false;
+  for (const std::string& line : lines) planned = planned || line.find("1 zero-command walk") != std::string::npos;
+  EXPECT_TRUE(planned) << "its runs are in the batch's log line";
+
+  test::TempDir dir;
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(WriteReport(*report, dir / "r", {}, &warnings, &error)) << error;
+  const std::string html = test::ReadText(dir / "r/report.html");
+  const std::string title = "Standing &lt;still&gt; &amp; steady";
+  EXPECT_NE(html.find("<li><a href=\"#still\">" + title + "</a></li>"), std::string::npos) << "in the contents";
+  EXPECT_NE(html.find("<td>" + title + "</td><td>" + still->Glance() + "</td>"), std::string::npos) << "at a glance";
+  const size_t section = html.find("<h2 id=\"still\">" + title + "</h2>\n<div class=\"note\"><b>1</b> files</div>");
+  EXPECT_NE(section, std::string::npos);
+  EXPECT_LT(section, html.find("<h2 id=\"files\">")) << "after the registry's suites, before the files";
+  EXPECT_GT(section, html.find("<h2 id=\"curve\">"));
+  EXPECT_NE(html.find("<li><code>stand_still/</code>: still.csv</li>"), std::string::npos);
+  EXPECT_EQ(test::ReadText(dir / "r/stand_still/still.csv"), fmt::format("steps\n{}\n", still->summary.steps));
+  const nlohmann::json j = nlohmann::json::parse(test::ReadText(dir / "r/report.json"));
+  EXPECT_EQ(j["stand_still"]["steps"], still->summary.steps);
+  EXPECT_EQ(j["stand_still"]["folder"], "stand_still");
 }
 
 TEST(ReportErrorsTest, RejectsBadInputBeforeRunning) {
-  ReportConfig config = TinyConfig();
-  ReportResults r;
   std::string error;
   int logged = 0;
   ReportHooks hooks;
   hooks.log = [&](const std::string&) { ++logged; };
-  config.push.magnitudes = {};
-  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  std::unique_ptr<Report> r = TinyReport();
+  r->Get<PushRecoverySuite>().options().magnitudes = {};
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), 1, hooks, r.get(), &error));
   EXPECT_EQ(error, "push sweep: no force magnitudes");
   EXPECT_EQ(logged, 0) << "nothing ran";
-  config = TinyConfig();
-  config.grid.vy = {};
-  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  r = TinyReport();
+  r->Get<CommandGridSuite>().options().vy = {};
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), 1, hooks, r.get(), &error));
   EXPECT_EQ(error, "command grid: no vy commands");
-  config.grid.vy = {0};
-  config.grid.tolerance = -1;
-  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  r->Get<CommandGridSuite>().options().vy = {0};
+  r->Get<CommandGridSuite>().options().tolerance = -1;
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), 1, hooks, r.get(), &error));
   EXPECT_EQ(error, "command grid: tolerance must be >= 0 m/s (got -1)");
+  r = TinyReport();
+  r->Get<LimitCycleSuite>().options().skip = 3;
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), 1, hooks, r.get(), &error));
+  EXPECT_EQ(error, "limit cycle: skip must be in [0, duration = 2.5) s (got 3)");
   EXPECT_EQ(logged, 0) << "nothing ran";
 
   // An explicit progress file must be readable; the error names it.
-  config = TinyConfig();
   test::TempDir dir;
   test::WriteText(dir / "bad.csv", "update,episodes\n1,2\n");
-  config.progress_csv = dir / "bad.csv";
-  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), config, 1, hooks, &r, &error));
+  r = TinyReport(dir / "bad.csv");
+  EXPECT_FALSE(RunReport(Cassie(), StepInPlace(), 1, hooks, r.get(), &error));
   EXPECT_EQ(error, (dir / "bad.csv") + ":1: no column 'sim_steps' (not a cascade train progress.csv?)");
 }
 

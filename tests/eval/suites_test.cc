@@ -4,7 +4,14 @@
 // limits over a list of angles), limit cycles (the Poincare section), and the learning
 // curve reader (the shipped Rabbit log; malformed files named in the error). Real, short
 // runs of the shipped hand-made Cassie policy, which steps in place and walks slowly.
-#include "cascade/eval/suites.h"
+#include "cascade/eval/batch.h"
+#include "cascade/eval/suites/command_grid.h"
+#include "cascade/eval/suites/learning_curve.h"
+#include "cascade/eval/suites/limit_cycle.h"
+#include "cascade/eval/suites/push_recovery.h"
+#include "cascade/eval/suites/rough_terrain.h"
+#include "cascade/eval/suites/slopes.h"
+#include "cascade/eval/suites/speed_tracking.h"
 
 #include <fmt/core.h>
 #include <gtest/gtest.h>
