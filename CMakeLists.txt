@@ -11,6 +11,7 @@ endif()
 
 option(CASCADE_WERROR "Treat compiler warnings as errors (CI turns it on)" OFF)
 option(CASCADE_WITH_RENDER "Video and the interactive viewer (GLFW, OpenGL); OFF: a headless build that trains and evaluates" ON)
+option(CASCADE_WITH_MPI "Training across the processes of an MPI job (mpirun -n K cascade train; Open MPI); OFF: one process" ON)
 option(CASCADE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CASCADE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CASCADE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
@@ -43,6 +44,13 @@ if(CASCADE_WITH_RENDER)
   find_package(OpenGL REQUIRED)
 endif()
 find_package(Threads REQUIRED)
+if(CASCADE_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "CASCADE_WITH_MPI is on but no MPI was found: install libopenmpi-dev and openmpi-bin "
+                        "(scripts/setup.sh does), or configure with -DCASCADE_WITH_MPI=OFF")
+  endif()
+endif()
 
 # Where the robot models live; the CLI also looks next to the binary and in $CASCADE_MODELS.
 set(CASCADE_SOURCE_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")

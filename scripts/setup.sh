@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglfw3-dev libgl-dev xvfb xauth ffmpeg   # offscreen video
   gnuplot-nox                         # plots
+  libopenmpi-dev openmpi-bin          # training across machines (mpirun -n K cascade train)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -95,6 +95,18 @@ add_test(NAME robustness.kill_and_resume
 set_tests_properties(robustness.hostile_inputs robustness.kill_and_resume PROPERTIES LABELS robustness TIMEOUT 300
                      ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 
+# Training across the ranks of an MPI job (tests/mpi/): the same bits on 3 ranks as on one,
+# resumes across rank counts, a dead rank ends the job. mpirun as root needs
+# --allow-run-as-root (CI runs as root); 3 ranks on 2 cores need --oversubscribe.
+if(CASCADE_WITH_MPI AND MPIEXEC_EXECUTABLE)
+  foreach(case same_bits resume rank_dies other_commands)
+    add_test(NAME mpi.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_train_test.sh $<TARGET_FILE:cascade>
+                                      ${MPIEXEC_EXECUTABLE} ${case})
+    set_tests_properties(mpi.${case} PROPERTIES LABELS mpi TIMEOUT 120
+                         ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
+  endforeach()
+endif()
+
 # The shipped, trained policies walk (a short real simulation each).
 cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_rollout)
 

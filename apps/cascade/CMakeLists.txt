@@ -1,6 +1,6 @@
 add_executable(cascade main.cc commands_robot.cc commands_bench.cc commands_run.cc commands_train.cc commands_eval.cc
   commands_report.cc commands_watch.cc commands_play.cc)
-target_link_libraries(cascade PRIVATE cascade_control cascade_train cascade_eval cascade_render CLI11::CLI11 fmt::fmt
+target_link_libraries(cascade PRIVATE cascade_control cascade_train cascade_parallel cascade_eval cascade_render CLI11::CLI11 fmt::fmt
   tomlplusplus::tomlplusplus cascade_warnings)
 if(CASCADE_WITH_RENDER)
   # `cascade play` opens its own GLFW window.

@@ -13,7 +13,9 @@
 #include <optional>
 
 #include "cascade/io/files.h"
+#include "cascade/parallel/cluster.h"
 #include "cascade/robot/robot_model.h"
+#include "cascade/train/rollout_workers.h"
 #include "cascade/train/trainer.h"
 #include "commands.h"
 
@@ -284,6 +286,15 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
     fmt::print("sim steps        {} (+ {} in evaluation episodes)\n", trainer->sim_steps(), trainer->eval_sim_steps());
     fmt::print("policy queries   {}\n", trainer->policy_queries());
     fmt::print("wall time        {} ({:.1f} s)\n", Duration(trainer->wall_seconds()), trainer->wall_seconds());
+    const train::ClusterTraffic& traffic = trainer->cluster_traffic();
+    const uint64_t session = trainer->updates_done() - first;
+    if (parallel::Cluster::size() > 1 && session > 0) {
+      const double n = static_cast<double>(session);
+      fmt::print("MPI ranks        {}: per update {:.1f} kB to the ranks, {:.1f} kB of results back, {:.1f} ms waiting "
+                 "for the slowest rank ({} batches)\n",
+                 parallel::Cluster::size(), traffic.bytes_sent / n / 1e3, traffic.bytes_gathered / n / 1e3,
+                 1e3 * traffic.wait_seconds / n, traffic.batches);
+    }
     if (std::isfinite(trainer->best_eval_return())) {
       fmt::print("best eval return {:.2f} (after update {})\n", trainer->best_eval_return(),
                  trainer->best_eval_update());

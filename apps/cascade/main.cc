@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "cascade/parallel/cluster.h"
+#include "cascade/train/rollout_workers.h"
 #include "commands.h"
 
 namespace {
@@ -92,11 +94,28 @@ std::string Suggestion(const CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // In an MPI job (mpirun -n K cascade train ...) rank 0 runs the command and the other
+  // ranks run its episodes; the job ends when rank 0 does.
+  cascade::parallel::Cluster::Init(&argc, &argv);
+  struct LeaveCluster {
+    ~LeaveCluster() { cascade::parallel::Cluster::Finalize(); }
+  } leave_cluster;
   mju_user_error = MujocoError;
   mju_user_warning = MujocoWarning;
   // Past a file size limit, a write should fail (EFBIG) and be reported like a full disk,
   // not kill the process with a half-written .part left behind.
   std::signal(SIGXFSZ, SIG_IGN);
+  if (!cascade::parallel::Cluster::leader()) {
+    cascade::train::ServeEpisodes();
+    return cascade::app::kOk;
+  }
+  if (cascade::parallel::Cluster::size() > 1 && !(argc > 1 && std::string(argv[1]) == "train")) {
+    // Only training spreads its work over the ranks; anything else would run on rank 0
+    // while the others wait.
+    std::fprintf(stderr, "cascade: error: under mpirun only 'cascade train' uses the ranks; run '%s' without "
+                         "mpirun\n", argc > 1 ? argv[1] : "cascade");
+    return cascade::app::kError;
+  }
   CLI::App app{"cascade: learn robust velocity-commanded walking controllers for bipeds (MuJoCo)"};
   app.set_version_flag("--version", std::string("cascade ") + CASCADE_VERSION + " (MuJoCo " + mj_versionString() + ")");
   app.require_subcommand(1);

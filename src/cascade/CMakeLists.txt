@@ -31,7 +31,7 @@ target_link_libraries(cascade_rollout PUBLIC cascade_control cascade_sim PRIVATE
 
 add_subdirectory(render)
 
-add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc train/trainer.cc)
+add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc train/rollout_workers.cc train/trainer.cc)
 target_link_libraries(cascade_train PUBLIC cascade_rollout cascade_es
   PRIVATE cascade_parallel tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)
 add_subdirectory(es)
@@ -54,9 +54,14 @@ configure_file(eval/builtin_scenarios.cc.in ${CMAKE_CURRENT_BINARY_DIR}/eval/bui
 
 # The suites of Section VI run their sweeps on a thread pool; the report writes them out.
 # One thread pool for the trainer's rollouts and the report's runs.
-add_library(cascade_parallel parallel/worker_pool.cc)
+# Beyond one machine: the processes of an MPI job (parallel/cluster.h).
+add_library(cascade_parallel parallel/worker_pool.cc parallel/cluster.cc)
 target_include_directories(cascade_parallel PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_parallel PUBLIC Threads::Threads PRIVATE cascade_warnings)
+if(CASCADE_WITH_MPI)
+  target_link_libraries(cascade_parallel PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(cascade_parallel PRIVATE CASCADE_WITH_MPI=1)
+endif()
 
 # One file pair per report suite under eval/suites/; eval/suites/registry.cc lists them.
 add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/batch.cc eval/suite.cc eval/report.cc

@@ -22,58 +22,9 @@
 #include "cascade/io/files.h"
 #include "cascade/io/plot.h"
 #include "cascade/parallel/worker_pool.h"
+#include "cascade/train/rollout_workers.h"
 
 namespace cascade::train {
-
-/// One episode to run: the policy parameters (dimension doubles, alive until Run returns),
-/// the episode's seed, optionally its command instead of a drawn one, and its length
-/// (0: the configured one).
-struct RolloutJob {
-  const double* params = nullptr;
-  uint64_t seed = 0;
-  std::optional<CommandOverride> command;
-  int steps = 0;
-  bool fall_only = false;
-};
-
-/// One EpisodeRunner per thread of a parallel::WorkerPool (so one mjData and model copy per
-/// thread: nothing mutable is shared, and each is built on the thread that uses it). Run()
-/// stores each result at its job's index, so the results do not depend on which thread ran
-/// which job, nor on how many threads there are.
-class RolloutWorkers {
- public:
-  RolloutWorkers(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
-                 const EpisodeConfig& config, int threads)
-      : config_(config), runners_(static_cast<size_t>(std::max(1, threads))), pool_(threads, [&](int worker) {
-          runners_[static_cast<size_t>(worker)] = std::make_unique<EpisodeRunner>(world, pool, structure, config_);
-        }) {}
-
-  /// The job list of the next Run(); the caller fills it.
-  std::vector<RolloutJob>& jobs() { return jobs_; }
-  /// Whether the next Run()s time their episodes (EpisodeRunner::set_timing).
-  void set_timing(bool on, StateRecorder* recorder) {
-    for (std::unique_ptr<EpisodeRunner>& r : runners_) r->set_timing(on, recorder);
-  }
-  /// Results of the last Run(), one per job, in job order.
-  const std::vector<EpisodeResult>& results() const { return results_; }
-
-  /// Runs every job on the worker threads and waits for all of them.
-  void Run() {
-    results_.resize(jobs_.size());
-    pool_.Run(jobs_.size(), [this](size_t i, int worker) {
-      const RolloutJob& job = jobs_[i];
-      results_[i] = runners_[static_cast<size_t>(worker)]->Run(job.params, job.seed, job.command ? &*job.command : nullptr,
-                                                               job.steps, job.fall_only);
-    });
-  }
-
- private:
-  const EpisodeConfig config_;
-  std::vector<std::unique_ptr<EpisodeRunner>> runners_;
-  std::vector<RolloutJob> jobs_;
-  std::vector<EpisodeResult> results_;
-  parallel::WorkerPool pool_;  // Last: its threads stop before the runners go.
-};
 
 namespace {
 
@@ -560,7 +511,7 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   threads_ = std::min(threads_, most_jobs);
   fitness_.assign(static_cast<size_t>(config_.es.population), 0.0);
   eval_theta_.assign(static_cast<size_t>(es_->dimension()), 0.0);
-  workers_ = std::make_unique<RolloutWorkers>(*world_, pool_, structure_, config_.episode, threads_);
+  workers_ = std::make_unique<RolloutWorkers>(*world_, pool_, structure_, config_.episode, threads_, folder_, config_text_);
   return true;
 }
 
@@ -800,6 +751,8 @@ void Trainer::ScoreCandidates(size_t first, int per, bool fall_only, UpdateRow* 
 }
 
 void Trainer::SetTiming(bool on, StateRecorder* recorder) { workers_->set_timing(on, recorder); }
+
+const ClusterTraffic& Trainer::cluster_traffic() const { return workers_->traffic(); }
 
 size_t Trainer::AddEvaluationJobs() {
   std::vector<RolloutJob>& jobs = workers_->jobs();

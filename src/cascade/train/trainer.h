@@ -160,6 +160,7 @@ struct ResumeOptions {
 };
 
 class RolloutWorkers;
+struct ClusterTraffic;
 
 /// Where rollout time went, summed over every episode (training and evaluation) since
 /// Trainer::SetTiming(true): each episode's wall time on its thread, and the part of it
@@ -243,6 +244,8 @@ class Trainer {
   long sim_steps() const { return sim_steps_; }
   /// Motion policy queries of the training episodes so far, as in progress.csv.
   long policy_queries() const { return policy_queries_; }
+  /// In an MPI job, what the leader exchanged with the other ranks this session.
+  const ClusterTraffic& cluster_traffic() const;
   /// Simulation steps of evaluation episodes (not in progress.csv's sim_steps).
   long eval_sim_steps() const { return eval_sim_steps_; }
   /// Times every episode from now on (RolloutTiming); changes no result. `recorder` (not
