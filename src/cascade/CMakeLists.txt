@@ -14,7 +14,7 @@ target_link_libraries(cascade_robot PUBLIC cascade_mj PRIVATE tomlplusplus::toml
 target_compile_definitions(cascade_robot PRIVATE CASCADE_SOURCE_MODELS_DIR="${CASCADE_SOURCE_MODELS_DIR}")
 
 add_library(cascade_sim sim/terrain.cc sim/simulation.cc)
-target_link_libraries(cascade_sim PUBLIC cascade_robot PRIVATE cascade_warnings)
+target_link_libraries(cascade_sim PUBLIC cascade_robot PRIVATE fmt::fmt cascade_warnings)
 
 add_library(cascade_control control/balance.cc control/features.cc control/motion_policy.cc
   control/step_plan.cc control/regulator.cc control/cascade_controller.cc

@@ -312,6 +312,42 @@ TEST(SimulationTest, ResetToStandPlacesTheFeetOnTheTerrain) {
   }
 }
 
+// A foot that MuJoCo's contype/conaffinity rule keeps off the terrain, or a floor of the
+// model's that the feet would stand on instead, is refused at load with what to change.
+TEST(WorldTest, RefusesFeetThatCannotTouchTheTerrainAndFloorsOfItsOwn) {
+  robot::RobotAsset rabbit = test::LoadAsset("rabbit");
+  std::string error;
+  ASSERT_NE(World::Create(rabbit, TerrainSpec{}, &error), nullptr) << error;
+
+  robot::RobotAsset off = rabbit;
+  const std::string foot = "<geom name=\"left_foot\" type=\"sphere\"";
+  const size_t at = off.model_xml.find(foot);
+  ASSERT_NE(at, std::string::npos);
+  off.model_xml.insert(at + foot.size(), " contype=\"2\" conaffinity=\"4\"");
+  EXPECT_EQ(World::Create(off, TerrainSpec{}, &error), nullptr);
+  EXPECT_EQ(error, rabbit.description_path +
+                       ": joints.left.foot_geoms: geom 'left_foot' (contype 2, conaffinity 4) can never touch "
+                       "cascade's terrain (contype 1, conaffinity 0): MuJoCo lets two geoms touch when one's contype "
+                       "shares a bit with the other's conaffinity; give the foot an odd conaffinity (e.g. "
+                       "conaffinity=\"1\") in " +
+                       rabbit.model_path);
+
+  robot::RobotAsset floor = rabbit;
+  const size_t world = floor.model_xml.find("<worldbody>");
+  ASSERT_NE(world, std::string::npos);
+  floor.model_xml.insert(world + 11, "<geom type=\"plane\" size=\"5 5 0.1\" contype=\"1\" conaffinity=\"1\"/>");
+  EXPECT_EQ(World::Create(floor, TerrainSpec{}, &error), nullptr);
+  EXPECT_NE(error.find(rabbit.model_path + ": world geom #0 (unnamed) (contype 1, conaffinity 1) can touch the foot "
+                                           "'left_foot': every experiment builds its own ground"),
+            std::string::npos)
+      << error;
+  // A decorative world geom that touches nothing is fine.
+  robot::RobotAsset decor = rabbit;
+  decor.model_xml.insert(world + 11, "<geom name=\"decor\" type=\"box\" size=\"1 1 1\" pos=\"0 5 0\" "
+                                     "contype=\"0\" conaffinity=\"0\"/>");
+  EXPECT_NE(World::Create(decor, TerrainSpec{}, &error), nullptr) << error;
+}
+
 TEST(SimulationTest, RollPitchYawInvertsZyxRotation) {
   const double roll = 0.3, pitch = -0.2, yaw = 2.5;
   double q[4], qx[4] = {std::cos(roll / 2), std::sin(roll / 2), 0, 0};

@@ -1,5 +1,7 @@
 #include "cascade/sim/simulation.h"
 
+#include <fmt/core.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -33,6 +35,54 @@ double GapToTerrain(const mjModel* m, const mjData* d, int g, const TerrainHeigh
   return best;
 }
 
+// MuJoCo's filter: two geoms may touch when one's contype shares a bit with the other's
+// conaffinity.
+bool CanTouch(const mjModel* m, int a, int b) {
+  return (m->geom_contype[a] & m->geom_conaffinity[b]) != 0 || (m->geom_contype[b] & m->geom_conaffinity[a]) != 0;
+}
+
+std::string GeomName(const mjModel* m, int g) {
+  const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+  return name && *name ? fmt::format("'{}'", name) : fmt::format("#{} (unnamed)", g);
+}
+
+// The feet must reach cascade's terrain, and nothing else of the world may stand in for it
+// (a vendor's floor would silently replace every slope and rough ground).
+bool CheckFootContacts(const mjModel* m, const robot::RobotIndex& index, const robot::RobotAsset& robot,
+                       std::string* error) {
+  const int terrain = mj_name2id(m, mjOBJ_GEOM, kTerrainGeom);
+  if (terrain < 0) return true;
+  for (const robot::Side side : {robot::kLeft, robot::kRight}) {
+    for (const int foot : index.side[side].foot_geoms) {
+      if (CanTouch(m, foot, terrain)) continue;
+      *error = fmt::format("{}: joints.{}.foot_geoms: geom {} (contype {}, conaffinity {}) can never touch cascade's "
+                           "terrain (contype {}, conaffinity {}): MuJoCo lets two geoms touch when one's contype "
+                           "shares a bit with the other's conaffinity; give the foot an odd conaffinity (e.g. "
+                           "conaffinity=\"1\") in {}",
+                           robot.description_path, side == robot::kLeft ? "left" : "right", GeomName(m, foot),
+                           m->geom_contype[foot], m->geom_conaffinity[foot], m->geom_contype[terrain],
+                           m->geom_conaffinity[terrain], robot.model_path);
+      return false;
+    }
+  }
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (g == terrain || m->geom_bodyid[g] != 0) continue;
+    for (const robot::Side side : {robot::kLeft, robot::kRight}) {
+      for (const int foot : index.side[side].foot_geoms) {
+        if (!CanTouch(m, foot, g)) continue;
+        *error = fmt::format("{}: world geom {} (contype {}, conaffinity {}) can touch the foot {}: every experiment "
+                             "builds its own ground (the geom 'terrain'), and a floor of the model's would stand in "
+                             "for its slopes and bumps; remove the geom from the model, or give it contype=\"0\" "
+                             "conaffinity=\"0\"",
+                             robot.model_path, GeomName(m, g), m->geom_contype[g], m->geom_conaffinity[g],
+                             GeomName(m, foot));
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 std::unique_ptr<World> World::Create(const robot::RobotAsset& robot, const TerrainSpec& terrain,
@@ -50,7 +100,8 @@ std::unique_ptr<World> World::Create(const robot::RobotAsset& robot, const Terra
   std::unique_ptr<World> world(new World(terrain));
   world->height_.FillModel(loaded.model.get());
   if (!robot::ResolveIndex(robot.description, loaded.model.get(), robot.description_path, &world->index_,
-                           error)) {
+                           error) ||
+      !CheckFootContacts(loaded.model.get(), world->index_, robot, error)) {
     return nullptr;
   }
   world->model_ = std::move(loaded.model);

@@ -29,7 +29,10 @@ bool ParseTerrain(const std::string& text, TerrainSpec* out, std::string* error)
 /// One-line description, e.g. "slope 5 deg heading 0 rad".
 std::string DescribeTerrain(const TerrainSpec& t);
 
-/// Inserts the terrain (geom named "terrain", plus an hfield asset when rough) into an
+/// The name of the terrain's geom in every compiled scene.
+inline constexpr const char* kTerrainGeom = "terrain";
+
+/// Inserts the terrain (geom named kTerrainGeom, plus an hfield asset when rough) into an
 /// MJCF document that has a <worldbody>. Returns false when the text has no </worldbody>.
 bool AddTerrainToXml(const std::string& robot_xml, const TerrainSpec& terrain, std::string* scene,
                      std::string* error);

@@ -979,7 +979,7 @@ void Trainer::WriteLearningCurve() {
       "set datafile separator ','\n"
       "# Rows without an evaluation hold nan: skipped, so the evaluation points stay joined.\n"
       "set datafile missing 'nan'\n"
-      "set title {}\n"
+      "set title {} noenhanced\n"  // A robot name like agility_cassie keeps its underscore.
       "set xlabel 'update'\n"
       "set ylabel 'return (sum of the weighted reward (13) over an episode)'\n"
       "set grid\n"
