@@ -100,8 +100,13 @@ void RemoveStaleOutput(const std::string& path);
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);
 
-/// Loads the robot (`robot_arg`, or the policy file's own robot when empty) and the policy,
-/// checked against it. Errors name the file.
+/// The robot to load for a policy: `robot_arg` when given; else the run folder's own copy
+/// (robot.toml next to the policy, when it describes the policy's robot); else the policy's
+/// robot by name. False when the policy file cannot be read.
+bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
+                    std::string* error);
+
+/// Loads the robot (RobotForPolicy) and the policy, checked against it. Errors name the file.
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
                         policy::Policy* policy, std::string* error);
 

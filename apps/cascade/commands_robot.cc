@@ -101,15 +101,33 @@ CLI::Validator FiniteIn(double lo, double hi) {
       fmt::format("in [{:g}, {:g}]", lo, hi));
 }
 
+bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
+                    std::string* error) {
+  if (!robot_arg.empty()) {
+    *robot = robot_arg;
+    return true;
+  }
+  policy::Policy peek;
+  if (!policy::LoadPolicyFile(policy_path, &peek, error)) return false;
+  *robot = peek.robot;
+  // A policy in a training run folder runs on the run's own copy of its robot, so a robot
+  // brought from anywhere needs no --robot (and an edited models/ changes nothing).
+  const std::filesystem::path folder = std::filesystem::path(policy_path).parent_path();
+  const std::filesystem::path copy = (folder.empty() ? std::filesystem::path(".") : folder) / "robot.toml";
+  std::error_code ec;
+  robot::RobotDescription description;
+  std::string ignored;
+  if (std::filesystem::is_regular_file(copy, ec) && robot::ReadDescription(copy.string(), &description, &ignored) &&
+      description.name == peek.robot) {
+    *robot = copy.parent_path().string();
+  }
+  return true;
+}
+
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
                         policy::Policy* policy, std::string* error) {
-  std::string robot_name = robot_arg;
-  if (robot_name.empty()) {
-    policy::Policy peek;
-    if (!policy::LoadPolicyFile(policy_path, &peek, error)) return false;
-    robot_name = peek.robot;
-  }
-  return robot::LoadRobot(robot_name, asset, error) &&
+  std::string robot_name;
+  return RobotForPolicy(robot_arg, policy_path, &robot_name, error) && robot::LoadRobot(robot_name, asset, error) &&
          control::LoadPolicyForRobot(policy_path, asset->description, policy, error);
 }
 

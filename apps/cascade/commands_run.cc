@@ -183,15 +183,11 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       *exit_code = kError;
       return;
     }
-    std::string robot_name = a->robot;
-    if (robot_name.empty()) {
-      policy::Policy peek;
-      if (!policy::LoadPolicyFile(a->policy, &peek, &error)) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
-      robot_name = peek.robot;
+    std::string robot_name;
+    if (!RobotForPolicy(a->robot, a->policy, &robot_name, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
     }
     robot::RobotAsset asset;
     if (!robot::LoadRobot(robot_name, &asset, &error) ||

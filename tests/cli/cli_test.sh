@@ -383,6 +383,24 @@ case "$case_name" in
     run run --policy "$policies/cassie.json" --seconds 0.2 --disable all
     expect_code 0
     ;;
+  robot_from_run_folder)
+    # A robot brought from anywhere: its run folder's copy serves every later command, no --robot.
+    cp -r "$(dirname "$policies")/models/rabbit" "$scratch/bot"
+    sed -i 's/^name = "rabbit"/name = "my_rabbit"/' "$scratch/bot/robot.toml"
+    run train --robot "$scratch/bot" --out "$scratch/run" --updates 1 --set episode.steps=400 --set pool.count=2 \
+      --set eval_episodes=2 --set eval_every=1
+    expect_code 0
+    run run --policy "$scratch/run/best.json" --seconds 0.5
+    expect_code 0
+    expect_output 'walked|FELL|fell'
+    run eval --policy "$scratch/run/best.json" --scenario forward --out "$scratch/e"
+    expect_output 'robot my_rabbit'  # Exit 0, or 3 when the one-update policy falls.
+    [ -f "$scratch/e/summary.json" ] || fail "eval wrote no summary.json"
+    rm -rf "$scratch/run/robot.toml"
+    run run --policy "$scratch/run/best.json" --seconds 0.5
+    expect_code 1
+    expect_output "my_rabbit"
+    ;;
   headless_refuses_video)
     # A build with CASCADE_WITH_RENDER=OFF trains and evaluates; video is refused in one line.
     run render --policy "$policies/cassie.json" --seconds 1 --out "$scratch/walk.mp4"
