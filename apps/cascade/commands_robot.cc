@@ -217,6 +217,7 @@ struct StandArgs {
   std::string csv;
   int delay = 0;
   double tolerance = 0.03;
+  double max_slide = 0.02;
 };
 
 // Stands from one start state; returns the largest height deviation from nominal, or a
@@ -227,8 +228,14 @@ struct StandResult {
   double min_height = INFINITY, max_height = -INFINITY;
   double max_tilt = 0;
   double drift = 0;
+  /// The farthest either foot moved over the ground after the first second (the settling),
+  /// horizontally (m): a stance that slides down a slope stands on no firm footing.
+  double foot_slide = 0;
   double seconds = 0;
 };
+
+// The feet settle onto the ground in the first moments; sliding is counted after this.
+constexpr double kSettleSeconds = 1.0;
 
 // Watches a standing rollout: the pelvis height over the feet and the tilt each tick (a
 // fall ends it), the --csv rows and the video frames.
@@ -248,6 +255,16 @@ class StandWatch final : public rollout::Observer {
     r_.max_height = std::max(r_.max_height, height_);
     r_.max_height_error = std::max(r_.max_height_error, std::abs(height_ - nominal));
     r_.max_tilt = std::max({r_.max_tilt, std::abs(m.rpy[0]), std::abs(m.rpy[1])});
+    if (m.time - start_time_ >= kSettleSeconds) {
+      if (!settled_) {
+        for (int f = 0; f < 2; ++f) settled_feet_[f] = m.foot[f].position;
+        settled_ = true;
+      }
+      for (int f = 0; f < 2; ++f) {
+        r_.foot_slide = std::max(r_.foot_slide, std::hypot(m.foot[f].position[0] - settled_feet_[f][0],
+                                                           m.foot[f].position[1] - settled_feet_[f][1]));
+      }
+    }
     if (std::abs(height_ - nominal) > 0.3 || std::abs(m.rpy[0]) > 1 || std::abs(m.rpy[1]) > 1) {
       run.Stop();
       return;
@@ -279,6 +296,8 @@ class StandWatch final : public rollout::Observer {
   double time_offset_, start_time_;
   std::FILE* csv_;
   double height_ = 0;
+  bool settled_ = false;
+  sim::Vec3 settled_feet_[2]{};
 };
 
 StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seconds,
@@ -402,6 +421,9 @@ void RegisterStand(CLI::App& app, int* exit_code) {
   cmd->add_option("--state", a->state, "With --pool: only this state index");
   cmd->add_option("--delay", a->delay, "Actuator torque delay (simulation steps)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--tolerance", a->tolerance, "Allowed pelvis height deviation from nominal (m)")->capture_default_str()->check(FiniteIn(0, 1));
+  cmd->add_option("--max-slide", a->max_slide, "Allowed horizontal slide of either foot after the first second (m)")
+      ->capture_default_str()
+      ->check(FiniteIn(0, 100));
   cmd->add_option("--video", a->video, "Record an MP4 (rendered offscreen; no display needed)");
   cmd->add_option("--csv", a->csv, "Write a time series (every 10 ms) to this CSV file");
   cmd->callback([a, exit_code] {
@@ -480,18 +502,21 @@ void RegisterStand(CLI::App& app, int* exit_code) {
                       "grf_left_z,grf_right_z\n");
     }
     bool all_ok = true;
-    double worst = 0;
+    double worst = 0, worst_slide = 0;
     const auto wall_start = std::chrono::steady_clock::now();
     for (size_t i = 0; i < runs; ++i) {
       const StandResult r = StandOnce(sim, starts.empty() ? nullptr : &starts[i], a->seconds, video.get(),
                                       static_cast<double>(i) * a->seconds, csv);
-      const bool ok = !r.fell && r.max_height_error <= a->tolerance;
+      const bool ok = !r.fell && r.max_height_error <= a->tolerance && r.foot_slide <= a->max_slide;
       all_ok = all_ok && ok;
       worst = std::max(worst, r.max_height_error);
+      worst_slide = std::max(worst_slide, r.foot_slide);
       fmt::print("  {} {:>3}: {} after {:.1f} s, pelvis height {:.4f}..{:.4f} m (max |error| {:.4f} m), "
-                 "max tilt {:.4f} rad, drift {:.4f} m\n",
+                 "max tilt {:.4f} rad, drift {:.4f} m, feet slid {:.4f} m{}\n",
                  starts.empty() ? "keyframe" : "state", i, r.fell ? "FELL" : (ok ? "stood" : "OUT OF TOLERANCE"),
-                 r.seconds, r.min_height, r.max_height, r.max_height_error, r.max_tilt, r.drift);
+                 r.seconds, r.min_height, r.max_height, r.max_height_error, r.max_tilt, r.drift, r.foot_slide,
+                 !r.fell && r.foot_slide > a->max_slide ? fmt::format(" (more than --max-slide {} m)", a->max_slide)
+                                                        : "");
       std::fflush(stdout);
     }
     if (csv && !csv_file.Commit(&error)) {
@@ -500,8 +525,9 @@ void RegisterStand(CLI::App& app, int* exit_code) {
       return;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    fmt::print("{}: worst pelvis height error {:.4f} m (tolerance {} m); {:.1f} s wall\n",
-               all_ok ? "OK" : "FAILED", worst, a->tolerance, wall);
+    fmt::print("{}: worst pelvis height error {:.4f} m (tolerance {} m), worst foot slide {:.4f} m (--max-slide {} m); "
+               "{:.1f} s wall\n",
+               all_ok ? "OK" : "FAILED", worst, a->tolerance, worst_slide, a->max_slide, wall);
     if (video && !FinishVideo(video.get())) {
       *exit_code = kError;
       return;
