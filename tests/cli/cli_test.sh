@@ -41,6 +41,11 @@ case "$case_name" in
     expect_code 0
     expect_output 'stood after 2\.0 s'
     expect_output '^OK'
+    # Sliding down a slope is not standing, whatever the height says.
+    run stand --robot rabbit --seconds 3 --slope 10 --tolerance 1
+    expect_code 3
+    expect_output 'feet slid [0-9.]+ m \(more than --max-slide 0.02 m\)'
+    expect_output '^FAILED'
     ;;
   stand_bad_option)
     run stand --robot cassie --bogus
