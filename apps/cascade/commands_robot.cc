@@ -126,9 +126,13 @@ bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path
 
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
                         policy::Policy* policy, std::string* error) {
-  std::string robot_name;
-  return RobotForPolicy(robot_arg, policy_path, &robot_name, error) && robot::LoadRobot(robot_name, asset, error) &&
-         control::LoadPolicyForRobot(policy_path, asset->description, policy, error);
+  std::string robot_name, warning;
+  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, error) || !robot::LoadRobot(robot_name, asset, error) ||
+      !control::LoadPolicyForRobot(policy_path, asset->description, policy, error, &warning)) {
+    return false;
+  }
+  if (!warning.empty()) fmt::print(stderr, "cascade: warning: {}\n", warning);
+  return true;
 }
 
 namespace {

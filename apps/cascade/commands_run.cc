@@ -197,11 +197,13 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       return;
     }
     policy::Policy policy;
-    if (!control::LoadPolicyForRobot(a->policy, asset.description, &policy, &error)) {
+    std::string warning;
+    if (!control::LoadPolicyForRobot(a->policy, asset.description, &policy, &error, &warning)) {
       PrintError(error);
       *exit_code = kError;
       return;
     }
+    if (!warning.empty()) fmt::print(stderr, "cascade: warning: {}\n", warning);
     // A constant-command scenario: the same path as `cascade eval`.
     eval::Scenario scenario;
     scenario.name = "run";

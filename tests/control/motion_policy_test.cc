@@ -253,6 +253,21 @@ TEST_F(PolicyFileTest, RejectsAPolicyForAnotherRobot) {
                                                                "digit2.json")));
   j["robot"] = "cassie";
   ExpectRejected(Write("digit_renamed.json", j.dump()), "renamed digit policy");
+  {
+    // Its outputs are per role: a Cassie policy under another robot name runs on Cassie,
+    // with a warning; a Digit policy named for Cassie is refused, naming both robots.
+    nlohmann::json renamed = nlohmann::json::parse(test::ReadText(Save(MakePolicy(cassie_), "cassie2.json")));
+    renamed["robot"] = "agility_cassie";
+    const std::string path = Write("agility_cassie.json", renamed.dump());
+    policy::Policy loaded;
+    std::string error, warning;
+    EXPECT_TRUE(LoadPolicyForRobot(path, cassie_, &loaded, &error, &warning)) << error;
+    EXPECT_EQ(warning, path + ": policy recorded for robot 'agility_cassie' runs on 'cassie' (the same features and "
+                              "planned joint roles)");
+    EXPECT_FALSE(LoadPolicyForRobot(dir_ / "digit.json", cassie_, &loaded, &error));
+    EXPECT_NE(error.find("policy is for robot 'digit', not 'cassie': policy plans 28 coefficients"), std::string::npos)
+        << error;
+  }
 }
 
 TEST_F(PolicyFileTest, RejectsATruncatedFile) {

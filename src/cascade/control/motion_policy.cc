@@ -176,30 +176,32 @@ bool SavePolicy(const policy::Policy& p, const nlohmann::json& metadata, const s
 }
 
 bool LoadPolicyForRobot(const std::string& path, const robot::RobotDescription& d, policy::Policy* out,
-                        std::string* error) {
+                        std::string* error, std::string* warning) {
   policy::Policy p;
   if (!policy::LoadPolicyFile(path, &p, error)) return false;
-  if (p.robot != d.name) {
-    *error = path + ": policy is for robot '" + p.robot + "', not '" + d.name + "'";
-    return false;
-  }
+  // Another robot's name: fine when the roles fit; when they do not, the name is the news.
+  const std::string other = p.robot != d.name ? "policy is for robot '" + p.robot + "', not '" + d.name + "': " : "";
   if (p.features != FeatureNames(d.planar)) {
-    *error = path + ": policy features do not match robot '" + d.name + "'";
+    *error = path + ": " + other + "policy features do not match robot '" + d.name + "'";
     return false;
   }
   const policy::Policy expected = MakePolicy(d);
   if (p.outputs.size() != expected.outputs.size()) {
-    *error = path + ": policy plans " + std::to_string(p.outputs.size()) + " coefficients, robot '" + d.name +
+    *error = path + ": " + other + "policy plans " + std::to_string(p.outputs.size()) + " coefficients, robot '" + d.name +
              "' expects " + std::to_string(expected.outputs.size());
     return false;
   }
   for (size_t i = 0; i < p.outputs.size(); ++i) {
     if (p.outputs[i].joint != expected.outputs[i].joint || p.outputs[i].coefficient != expected.outputs[i].coefficient) {
-      *error = path + ": output " + std::to_string(i) + " is " + p.outputs[i].joint + "[" +
+      *error = path + ": " + other + "output " + std::to_string(i) + " is " + p.outputs[i].joint + "[" +
                std::to_string(p.outputs[i].coefficient) + "], the robot expects " + expected.outputs[i].joint + "[" +
                std::to_string(expected.outputs[i].coefficient) + "]";
       return false;
     }
+  }
+  if (!other.empty() && warning) {
+    *warning = path + ": policy recorded for robot '" + p.robot + "' runs on '" + d.name +
+               "' (the same features and planned joint roles)";
   }
   *out = std::move(p);
   return true;

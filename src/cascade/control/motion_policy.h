@@ -57,9 +57,12 @@ bool AnchorAtZeroFeatures(const policy::Policy& gait, policy::Policy* policy, st
 bool SavePolicy(const policy::Policy& policy, const nlohmann::json& metadata, const std::string& path,
                 std::string* error);
 
-/// Loads a policy file and checks it fits the robot: same robot name, features and
-/// planned joints. Errors name the file.
-bool LoadPolicyForRobot(const std::string& path, const robot::RobotDescription& description,
-                        policy::Policy* out, std::string* error);
+/// Loads a policy file and checks it fits the robot: the same features and planned joint
+/// roles (its outputs are per role, so a policy runs on any description of the robot that
+/// provides them). A policy recorded for another robot name that fits is loaded, and
+/// `warning` (when given) says so; one that does not fit fails with its name in the error.
+/// Errors name the file.
+bool LoadPolicyForRobot(const std::string& path, const robot::RobotDescription& description, policy::Policy* out,
+                        std::string* error, std::string* warning = nullptr);
 
 }  // namespace cascade::control
