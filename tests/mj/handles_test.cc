@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <filesystem>
 #include <string>
 
 #include "support/test_support.h"
@@ -69,6 +71,40 @@ TEST(LoadXmlStringTest, HugeQposWarningIsAnError) {
       "far.xml");
   EXPECT_EQ(r.model, nullptr);
   EXPECT_NE(r.error.find("far.xml: MuJoCo warning"), std::string::npos) << r.error;
+}
+
+// Meshes resolve against the model's own folder, as MuJoCo's file loader does, wherever
+// the process runs (a vendor's MJCF names its meshes relative to itself).
+TEST(LoadXmlStringTest, MeshesResolveAgainstTheModelsFolder) {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir / "meshes");
+  // A binary STL tetrahedron: 80-byte header, the triangle count, then per triangle a
+  // normal, three vertices and a 2-byte attribute.
+  std::string stl(80, '\0');
+  auto put = [&](const void* p, size_t n) { stl.append(static_cast<const char*>(p), n); };
+  const uint32_t count = 4;
+  put(&count, 4);
+  const float v[4][3] = {{0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}, {0, 0, 0.1f}};
+  const int faces[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 1}, {1, 3, 2}};
+  for (const auto& f : faces) {
+    const float normal[3] = {0, 0, 0};
+    put(normal, sizeof(normal));
+    for (int k : f) put(v[k], sizeof(v[k]));
+    const uint16_t attribute = 0;
+    put(&attribute, 2);
+  }
+  test::WriteText(dir / "meshes/tet.stl", stl);
+  const std::string xml =
+      "<mujoco><asset><mesh name=\"tet\" file=\"meshes/tet.stl\"/></asset><worldbody><body pos=\"0 0 1\">"
+      "<freejoint/><geom type=\"mesh\" mesh=\"tet\"/></body></worldbody></mujoco>";
+  const std::filesystem::path cwd = std::filesystem::current_path();
+  std::filesystem::current_path("/");  // Anywhere but the model's folder.
+  const LoadResult next_to_it = LoadXmlString(xml, dir / "robot.xml");
+  const LoadResult nowhere = LoadXmlString(xml, "robot.xml");
+  std::filesystem::current_path(cwd);
+  EXPECT_NE(next_to_it.model, nullptr) << next_to_it.error;
+  EXPECT_EQ(nowhere.model, nullptr);
+  EXPECT_NE(nowhere.error.find("could not open STL file 'meshes/tet.stl'"), std::string::npos) << nowhere.error;
 }
 
 TEST(LoadXmlFileTest, LoadsShippedModel) {

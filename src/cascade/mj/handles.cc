@@ -38,6 +38,11 @@ LoadResult LoadXmlString(const std::string& xml, const std::string& name) {
     return {nullptr, name + ": cannot allocate the virtual file for MuJoCo"};
   }
   const int index = mj_findFileVFS(vfs.get(), kVirtualName);
+  // MuJoCo resolves meshes, textures and includes against the folder of the file it is
+  // given: naming the virtual file as if it sat next to the model makes them resolve as
+  // they would for the model itself (the virtual file system ignores the folder).
+  const std::string folder = std::filesystem::path(name).parent_path().string();
+  const std::string load_name = folder.empty() ? std::string(kVirtualName) : folder + "/" + kVirtualName;
   std::memcpy(vfs->filedata[index], xml.data(), xml.size());
   std::array<char, 1024> error{};
   // One compile at a time: MuJoCo 2.2.2's XML loader keeps process-wide state (the last
@@ -45,7 +50,7 @@ LoadResult LoadXmlString(const std::string& xml, const std::string& name) {
   // on several threads. Compiling is a small part of any run, so nothing is lost.
   static std::mutex compile_mutex;
   const std::lock_guard<std::mutex> lock(compile_mutex);
-  ModelPtr model(mj_loadXML(kVirtualName, vfs.get(), error.data(), static_cast<int>(error.size())));
+  ModelPtr model(mj_loadXML(load_name.c_str(), vfs.get(), error.data(), static_cast<int>(error.size())));
   if (!model) return {nullptr, name + ": " + FirstLine(error.data())};
   if (error[0] != '\0') return {nullptr, name + ": MuJoCo warning: " + FirstLine(error.data())};
   return {std::move(model), ""};
