@@ -406,6 +406,27 @@ case "$case_name" in
     expect_code 1
     expect_output "my_rabbit"
     ;;
+  train_copies_meshes)
+    # A robot whose MJCF names a mesh: the run folder keeps a copy, and resumes without the original.
+    cp -r "$(dirname "$policies")/models/rabbit" "$scratch/bot"
+    mkdir -p "$scratch/bot/meshes"
+    # A binary STL tetrahedron: 80-byte header, 4 triangles of (normal, 3 vertices, 2 bytes).
+    { head -c 80 /dev/zero; printf '\x04\x00\x00\x00'
+      z='\x00\x00\x00\x00'; t='\xcd\xcc\xcc\x3d'  # 0.0f and 0.1f
+      for tri in "$z$z$z $t$z$z $z$t$z" "$z$z$z $z$t$z $z$z$t" "$z$z$z $z$z$t $t$z$z" "$t$z$z $z$z$t $z$t$z"; do
+        set -- $tri; printf "$z$z$z$1$2$3\x00\x00"
+      done; } >"$scratch/bot/meshes/deco.stl"
+    sed -i 's|<worldbody>|<asset><mesh name="deco" file="meshes/deco.stl"/></asset><worldbody>|' "$scratch/bot/robot.xml"
+    sed -i '0,/<geom name="left_foot"/s|<geom name="left_foot"|<geom type="mesh" mesh="deco" class="visual"/><geom name="left_foot"|' \
+      "$scratch/bot/robot.xml"
+    run train --robot "$scratch/bot" --out "$scratch/run" --updates 1 --set episode.steps=400 --set pool.count=2 \
+      --set eval_episodes=2
+    expect_code 0
+    cmp -s "$scratch/bot/meshes/deco.stl" "$scratch/run/meshes/deco.stl" || fail "the run folder has no copy of the mesh"
+    rm -rf "$scratch/bot"
+    run train --resume "$scratch/run" --updates 2
+    expect_code 0
+    ;;
   headless_refuses_video)
     # A build with CASCADE_WITH_RENDER=OFF trains and evaluates; video is refused in one line.
     run render --policy "$policies/cassie.json" --seconds 1 --out "$scratch/walk.mp4"

@@ -194,5 +194,26 @@ TEST(IndependentDofsTest, SubtractsOnlyLoopJointsPresentInTheModel) {
   EXPECT_EQ(IndependentDofs(d, loaded.model.get()), loaded.model->nv);
 }
 
+// What a run folder must copy for a model to compile elsewhere: meshes under meshdir,
+// textures under texturedir, includes beside the model, each once; absolute names resolve
+// anywhere and are left out.
+TEST(ModelAssetFilesTest, ListsTheFilesAModelNames) {
+  const std::string xml = R"(<mujoco>
+  <compiler angle="radian" meshdir="meshes/" texturedir="textures"/>
+  <include file="parts/arm.xml"/>
+  <asset>
+    <mesh name="pelvis" file="pelvis.stl"/>
+    <mesh name="again" file="pelvis.stl"/>
+    <mesh name="far" file="/opt/robot/hip.stl"/>
+    <texture name="sky" type="skybox" fileup="up.png" filedown="down.png"/>
+    <hfield name="ground" file="../shared/ground.png"/>
+  </asset>
+  <worldbody><geom name="g" type="sphere" size="0.1"/></worldbody>
+</mujoco>)";
+  EXPECT_EQ(ModelAssetFiles(xml), (std::vector<std::string>{"parts/arm.xml", "meshes/pelvis.stl", "textures/up.png",
+                                                          "textures/down.png", "shared/ground.png"}));
+  EXPECT_TRUE(ModelAssetFiles(test::LoadAsset("cassie").model_xml).empty()) << "the shipped models name no files";
+}
+
 }  // namespace
 }  // namespace cascade::robot

@@ -1,9 +1,12 @@
 #include "cascade/robot/robot_model.h"
 
+#include <regex>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -448,6 +451,33 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
   }
   *out = std::move(asset);
   return true;
+}
+
+std::vector<std::string> ModelAssetFiles(const std::string& xml) {
+  // Elements and their attributes by pattern: enough for the attributes that name files.
+  static const std::regex element(R"re(<([A-Za-z_][\w.-]*)\b([^>]*)>)re");
+  static const std::regex attribute(R"re(([A-Za-z_][\w.-]*)\s*=\s*"([^"]*)")re");
+  std::string meshdir, texturedir;
+  std::vector<std::pair<std::string, std::string>> named;  // (element, file)
+  for (auto e = std::sregex_iterator(xml.begin(), xml.end(), element); e != std::sregex_iterator(); ++e) {
+    const std::string tag = (*e)[1].str(), attributes = (*e)[2].str();
+    for (auto a = std::sregex_iterator(attributes.begin(), attributes.end(), attribute); a != std::sregex_iterator();
+         ++a) {
+      const std::string key = (*a)[1].str(), value = (*a)[2].str();
+      if (tag == "compiler" && key == "meshdir") meshdir = value;
+      if (tag == "compiler" && key == "texturedir") texturedir = value;
+      // file, and a cube texture's fileright, fileleft, fileup, filedown, filefront, fileback.
+      if (key.rfind("file", 0) == 0 && !value.empty()) named.emplace_back(tag, value);
+    }
+  }
+  std::vector<std::string> files;
+  for (const auto& [tag, file] : named) {
+    const std::string& dir = tag == "texture" ? texturedir : tag == "include" ? std::string() : meshdir;
+    if (std::filesystem::path(file).is_absolute() || std::filesystem::path(dir).is_absolute()) continue;
+    const std::string path = (std::filesystem::path(dir) / file).lexically_normal().string();
+    if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
+  }
+  return files;
 }
 
 }  // namespace cascade::robot

@@ -147,6 +147,12 @@ struct RobotAsset {
 /// it once on flat ground and validates every name and number. One-line error on failure.
 bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* error);
 
+/// The files an MJCF text names (meshes, skins and height fields under the compiler's
+/// meshdir, textures under its texturedir, includes), as paths relative to the model's
+/// folder, in order of appearance and each once. Absolute paths are left out: they name the
+/// same file from anywhere.
+std::vector<std::string> ModelAssetFiles(const std::string& model_xml);
+
 /// The folders searched for robots by name: $CASCADE_MODELS, then the installed and the
 /// source `models/` folders.
 std::vector<std::string> ModelSearchPath();

@@ -317,6 +317,20 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
       !io::WriteFileAtomically(folder + "/" + kProgressFile, JoinColumns() + "\n", error)) {
     return fail();
   }
+  // The files the model names (meshes, textures), at the same places beside the copy. One
+  // that would land outside the folder ("../x.stl") stays where it is, named from there.
+  const fs::path model_folder = fs::path(robot.model_path).parent_path();
+  for (const std::string& asset : robot::ModelAssetFiles(robot.model_xml)) {
+    if (asset.rfind("..", 0) == 0) continue;
+    std::string bytes;
+    const fs::path target = fs::path(folder) / asset;
+    std::error_code mkdir_error;
+    fs::create_directories(target.parent_path(), mkdir_error);
+    if (!io::ReadFile((model_folder / asset).string(), &bytes, error) ||
+        !io::WriteFileAtomically(target.string(), bytes, error)) {
+      return fail();
+    }
+  }
   // A starting policy is checked against the robot and kept in the folder, so a resume
   // reads the folder's copy, whatever happens to the original.
   const auto keep_policy = [&](const char* key, const std::string& source, const char* kept) {
