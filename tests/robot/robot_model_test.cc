@@ -194,6 +194,40 @@ TEST(IndependentDofsTest, SubtractsOnlyLoopJointsPresentInTheModel) {
   EXPECT_EQ(IndependentDofs(d, loaded.model.get()), loaded.model->nv);
 }
 
+// A description that names no foot geoms takes the foot body's collision geoms; a foot
+// body without one is refused, naming the key.
+TEST(LoadRobotTest, UnnamedFootGeomsAreTheFootBodysCollisionGeoms) {
+  test::TempDir dir;
+  std::filesystem::copy(test::RobotDir("cassie"), dir / "bot");
+  std::string toml = test::ReadText(dir / "bot/robot.toml");
+  for (const char* line : {"foot_geoms = [\"left_foot\"]\n", "foot_geoms = [\"right_foot\"]\n"}) {
+    const size_t at = toml.find(line);
+    ASSERT_NE(at, std::string::npos) << line;
+    toml.erase(at, std::string(line).size());
+  }
+  test::WriteText(dir / "bot/robot.toml", toml);
+  RobotAsset asset;
+  std::string error;
+  ASSERT_TRUE(LoadRobot(dir / "bot", &asset, &error)) << error;
+  const mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
+  ASSERT_NE(loaded.model, nullptr) << loaded.error;
+  RobotIndex index;
+  ASSERT_TRUE(ResolveIndex(asset.description, loaded.model.get(), asset.description_path, &index, &error)) << error;
+  EXPECT_EQ(index.side[kLeft].foot_geoms, (std::vector<int>{mj::Id(loaded.model.get(), mjOBJ_GEOM, "left_foot")}));
+  EXPECT_EQ(index.side[kRight].foot_geoms, (std::vector<int>{mj::Id(loaded.model.get(), mjOBJ_GEOM, "right_foot")}));
+
+  // The left foot's capsule made decorative: nothing left to stand on.
+  std::string xml = test::ReadText(dir / "bot/robot.xml");
+  const std::string foot = "<geom name=\"left_foot\" class=\"collision\" type=\"capsule\"";
+  const size_t at = xml.find(foot);
+  ASSERT_NE(at, std::string::npos);
+  xml.insert(at + foot.size(), " contype=\"0\" conaffinity=\"0\"");
+  test::WriteText(dir / "bot/robot.xml", xml);
+  EXPECT_FALSE(LoadRobot(dir / "bot", &asset, &error));
+  EXPECT_NE(error.find("joints.left.foot_geoms: not given, and body '"), std::string::npos) << error;
+  EXPECT_NE(error.find("' has no collision geom (contype or conaffinity not 0) to use"), std::string::npos) << error;
+}
+
 // What a run folder must copy for a model to compile elsewhere: meshes under meshdir,
 // textures under texturedir, includes beside the model, each once; absolute names resolve
 // anywhere and are left out.

@@ -25,7 +25,8 @@ struct SideJoints {
   std::string elbow;
   std::string foot_body;  ///< Body whose frame is the foot's orientation.
   std::string foot_site;  ///< Site whose position is "the foot position" (sole centre).
-  std::vector<std::string> foot_geoms;  ///< Collision geoms that make up the sole.
+  /// Collision geoms that make up the sole; empty: every collision geom of foot_body.
+  std::vector<std::string> foot_geoms;
 };
 
 /// Limits and PD gains of one actuator, joint side (N m, N m/rad, N m s/rad).

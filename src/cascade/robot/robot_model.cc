@@ -75,7 +75,18 @@ bool ResolveSide(const mjModel* m, const std::string& p, const SideJoints& s, in
   out->foot_site = mj_name2id(m, mjOBJ_SITE, s.foot_site.c_str());
   if (s.foot_site.empty()) return check->Fail(p + "foot_site", "required");
   if (out->foot_site < 0) return check->Fail(p + "foot_site", "no site named '" + s.foot_site + "'");
-  if (s.foot_geoms.empty()) return check->Fail(p + "foot_geoms", "at least one geom is required");
+  if (s.foot_geoms.empty()) {
+    // Unnamed: the foot body's own collision geoms (a vendor's MJCF seldom names them).
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_bodyid[g] == out->foot_body && (m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0)) {
+        out->foot_geoms.push_back(g);
+      }
+    }
+    if (out->foot_geoms.empty()) {
+      return check->Fail(p + "foot_geoms", "not given, and body '" + s.foot_body +
+                                               "' has no collision geom (contype or conaffinity not 0) to use");
+    }
+  }
   for (const std::string& g : s.foot_geoms) {
     const int id = mj_name2id(m, mjOBJ_GEOM, g.c_str());
     if (id < 0) return check->Fail(p + "foot_geoms", "no geom named '" + g + "'");
