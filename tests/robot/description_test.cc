@@ -118,8 +118,14 @@ TEST_F(BadCassieTest, MissingFootSiteIsRejected) {
 TEST_F(BadCassieTest, MissingFootGeomIsRejected) {
   const std::string error = Load({{"foot_geoms = [\"left_foot\"]", "foot_geoms = [\"left_sole\"]"}});
   ExpectMessage(error, "joints.left.foot_geoms", "no geom named 'left_sole'");
+  // An empty list is no list: the foot body's collision geoms (robot_model_test). The
+  // description is refused only when that body has none.
+  std::string xml = test::ReadText(dir_ / "robot.xml");
+  ReplaceOnce(&xml, "<geom name=\"right_foot\" class=\"collision\"",
+              "<geom name=\"right_foot\" class=\"collision\" contype=\"0\" conaffinity=\"0\"");
+  test::WriteText(dir_ / "robot.xml", xml);
   const std::string error2 = Load({{"foot_geoms = [\"right_foot\"]", "foot_geoms = []"}});
-  ExpectMessage(error2, "joints.right.foot_geoms", "at least one geom");
+  ExpectMessage(error2, "joints.right.foot_geoms", "not given, and body 'right_foot' has no collision geom");
 }
 
 TEST_F(BadCassieTest, ActuatorMissingFromDescriptionIsRejected) {
