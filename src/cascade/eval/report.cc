@@ -172,8 +172,11 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, int
   for (const std::unique_ptr<Suite>& s : suites) {
     if (!s->Prepare(error)) return false;
   }
-  for (const std::unique_ptr<Suite>& s : suites) {
-    if (s->Scenarios().empty()) log(s->Plan());
+  // Each suite's runs, asked for once.
+  std::vector<std::vector<Scenario>> scenarios(suites.size());
+  for (size_t i = 0; i < suites.size(); ++i) {
+    scenarios[i] = suites[i]->Scenarios();
+    if (scenarios[i].empty()) log(suites[i]->Plan());
   }
 
   // The watched walks first, on this thread: they may be recorded.
@@ -184,7 +187,7 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, int
   for (size_t i = 0; i < suites.size(); ++i) {
     if (!suites[i]->watched()) continue;
     log(suites[i]->Plan() + (hooks.walk_observer ? ", with video" : ""));
-    for (const Scenario& scenario : suites[i]->Scenarios()) {
+    for (const Scenario& scenario : scenarios[i]) {
       EvalResult run;
       if (!RunScenario(robot, policy, scenario, walk, &run, error)) return false;
       results[i].push_back(std::move(run));
@@ -193,18 +196,15 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, int
 
   // Everything else in one batch, in suite order.
   std::vector<Scenario> batch;
-  std::vector<size_t> first(suites.size(), 0), count(suites.size(), 0);
+  std::vector<size_t> first(suites.size(), 0);  // Where each suite's runs start in the batch.
   BatchOptions options;
   std::string plans;
   for (size_t i = 0; i < suites.size(); ++i) {
-    if (suites[i]->watched()) continue;
-    const std::vector<Scenario> runs = suites[i]->Scenarios();
-    if (runs.empty()) continue;
     first[i] = batch.size();
-    count[i] = runs.size();
-    for (size_t k = 0; k < runs.size(); ++k) {
+    if (suites[i]->watched() || scenarios[i].empty()) continue;
+    for (size_t k = 0; k < scenarios[i].size(); ++k) {
       if (suites[i]->KeepsTimeSeries(k)) options.keep_samples_of.push_back(batch.size());
-      batch.push_back(runs[k]);
+      batch.push_back(std::move(scenarios[i][k]));
     }
     plans += (plans.empty() ? "" : ", ") + suites[i]->Plan();
   }
@@ -220,7 +220,8 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, int
   for (size_t i = 0; i < suites.size(); ++i) {
     if (!suites[i]->watched()) {
       const auto begin = runs.begin() + static_cast<long>(first[i]);
-      results[i].assign(std::make_move_iterator(begin), std::make_move_iterator(begin + static_cast<long>(count[i])));
+      const auto end = begin + static_cast<long>(scenarios[i].size());
+      results[i].assign(std::make_move_iterator(begin), std::make_move_iterator(end));
     }
     suites[i]->Collect(std::move(results[i]));
   }

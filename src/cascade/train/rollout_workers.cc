@@ -116,7 +116,7 @@ RolloutWorkers::RolloutWorkers(const sim::World& world, const rollout::StatePool
                                const EpisodeConfig& config, int threads, const std::string& folder,
                                const std::string& config_text)
     : config_(config),
-      dimension_(control::GetParameters(structure).size()),
+      dimension_(structure.ParameterCount()),
       runners_(static_cast<size_t>(std::max(1, threads))),
       pool_(threads, [&](int worker) {
         runners_[static_cast<size_t>(worker)] = std::make_unique<EpisodeRunner>(world, pool, structure, config_);
