@@ -81,7 +81,6 @@ class Page {
   static std::string SurvivedCell(bool survived);
 
   void Html(const std::string& html) { html_ += html; }
-  void Paragraph(const std::string& html) { html_ += "<p>" + html + "</p>\n"; }
   /// An explanation box.
   void Note(const std::string& html) { html_ += "<div class=\"note\">" + html + "</div>\n"; }
   void Warn(const std::string& text) { html_ += "<p class=\"warn\">" + Escape(text) + "</p>\n"; }

@@ -26,14 +26,6 @@ bool LaunchedByMpi() {
 
 }  // namespace
 
-bool Cluster::available() {
-#ifdef CASCADE_WITH_MPI
-  return true;
-#else
-  return false;
-#endif
-}
-
 void Cluster::Init(int* argc, char*** argv) {
 #ifdef CASCADE_WITH_MPI
   if (g_joined || !LaunchedByMpi()) return;

@@ -20,8 +20,6 @@ class Cluster {
   static int rank();
   static int size();
   static bool leader() { return rank() == 0; }
-  /// Whether this build can join an MPI job.
-  static bool available();
 
   /// The leader's `bytes` to every rank (on the others, `bytes` is replaced).
   static void Broadcast(std::string* bytes);
