@@ -96,6 +96,8 @@ TEST_F(BadCassieTest, WrongTypeIsRejected) {
                 "expected a finite number (got nan)");
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = -inf"}}), "reward.rho_v", "expected a finite number (got -inf)");
   ExpectMessage(Load({{"kp_com = 40", "kp_com = inf"}}), "stand.kp_com", "expected a finite number (got inf)");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nvelocity_outside_slope = -1"}}),
+                "reward.velocity_outside_slope", "must be 0");
 }
 
 TEST_F(BadCassieTest, JointNotInModelIsRejected) {

@@ -108,6 +108,21 @@ TEST(RewardTest, VelocityXOutsideTheBandIsMinusRhoOverErrorSquared) {
   EXPECT_NEAR(VelocityX(0.1001), -1e-3 / (0.1001 * 0.1001), 1e-9);  // Just outside: about -0.0998.
 }
 
+TEST(RewardTest, VelocityOutsideSlopeGrowsThePenaltyWithTheError) {
+  robot::RewardSpec spec = CassieReward();
+  spec.velocity_outside_slope = 2;
+  RewardInputs in;
+  in.vbar_x = 0.3;   // 0.2 m/s beyond e_vx = 0.1.
+  in.vbar_y = -0.5;  // 0.3 m/s beyond e_vy = 0.2.
+  const RewardVector r = RewardTerms(spec, in);
+  EXPECT_NEAR(r[kRewardVx], -1e-3 / 0.01 - 2 * 0.2, 1e-12);
+  EXPECT_NEAR(r[kRewardVy], -1e-3 / 0.04 - 2 * 0.3, 1e-12);
+  in.vbar_x = 0.1;  // The band edge is still inside.
+  EXPECT_EQ(RewardTerms(spec, in)[kRewardVx], 1);
+  in.vbar_x = 0.2;  // Closer to the band scores higher, unlike (14)'s -rho_v / e^2.
+  EXPECT_GT(RewardTerms(spec, in)[kRewardVx], r[kRewardVx]);
+}
+
 TEST(RewardTest, VelocityXIsSymmetricInTheSignOfTheError) {
   for (double error : {0.0, 1e-4, 0.05, 0.3, 1.0}) {
     EXPECT_NEAR(VelocityX(-error), VelocityX(error), 1e-9) << "error " << error;

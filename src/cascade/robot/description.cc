@@ -77,6 +77,7 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("reward.com_radius", r.com_radius);
   v("reward.feet_min", r.feet_min);
   v("reward.feet_max", r.feet_max);
+  v("reward.velocity_outside_slope", r.velocity_outside_slope);
   v("reward.weights", r.weights);
   RegulatorSpec& g = d.regulator;
   v("regulator.kp_hip_roll_swing", g.kp_hip_roll_swing);

@@ -64,6 +64,10 @@ struct RewardSpec {
   double com_radius = 0.1;  ///< Radius of P about the feet midpoint (m).
   double feet_min = 0.2;    ///< Delta_f min (m).
   double feet_max = 0.4;    ///< Delta_f max (m).
+  /// Not in the paper: 0 keeps (14)'s -rho_v / e^2 outside the band, which shrinks as the
+  /// error grows, so it gives no pull toward the band; > 0 continues from the band edge's
+  /// value with a penalty growing by this much per m/s of error beyond the band.
+  double velocity_outside_slope = 0;
   std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
 };
 

@@ -333,6 +333,9 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
   if (check.ok() && !(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");
   if (check.ok() && !(r.height > 0)) check.Fail("reward.height", "must be positive");
   if (check.ok() && !(r.e_vx > 0 && r.e_vy > 0 && r.e_qz > 0)) check.Fail("reward", "e_vx, e_vy and e_qz must be positive");
+  if (check.ok() && !(r.velocity_outside_slope >= 0 && std::isfinite(r.velocity_outside_slope))) {
+    check.Fail("reward.velocity_outside_slope", "must be 0 (the paper's -rho_v / e^2) or a positive slope");
+  }
   for (size_t i = 0; i < r.weights.size() && check.ok(); ++i) {
     if (!std::isfinite(r.weights[i])) check.Fail("reward.weights", "entry " + std::to_string(i) + " is not finite");
   }

@@ -9,6 +9,7 @@ namespace {
 double VelocityTerm(double error, double bound, const robot::RewardSpec& s) {
   const double e = std::abs(error);
   if (e <= bound) return std::max(s.rho_v / (e + s.epsilon), 1.0);
+  if (s.velocity_outside_slope > 0) return -s.rho_v / (bound * bound) - s.velocity_outside_slope * (e - bound);
   return -s.rho_v / (e * e);
 }
 
