@@ -95,11 +95,11 @@ add_test(NAME robustness.kill_and_resume
 set_tests_properties(robustness.hostile_inputs robustness.kill_and_resume PROPERTIES LABELS robustness TIMEOUT 300
                      ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 
-# Training across the ranks of an MPI job (tests/mpi/): the same bits on 3 ranks as on one,
+# Training and the report across the ranks of an MPI job (tests/mpi/): the same bits on 3 ranks as on one,
 # resumes across rank counts, a dead rank ends the job. mpirun as root needs
 # --allow-run-as-root (CI runs as root); 3 ranks on 2 cores need --oversubscribe.
 if(CASCADE_WITH_MPI AND MPIEXEC_EXECUTABLE)
-  foreach(case same_bits resume rank_dies other_commands)
+  foreach(case same_bits resume rank_dies report other_commands)
     add_test(NAME mpi.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_train_test.sh $<TARGET_FILE:cascade>
                                       ${MPIEXEC_EXECUTABLE} ${case})
     set_tests_properties(mpi.${case} PROPERTIES LABELS mpi TIMEOUT 120
@@ -115,6 +115,7 @@ cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS casc
 cascade_gtest(scenario_test eval eval/scenario_test.cc LIBS cascade_eval)
 target_compile_definitions(scenario_test PRIVATE CASCADE_TEST_SCENARIOS_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 cascade_gtest(evaluation_test eval eval/evaluation_test.cc TIMEOUT 300 LIBS cascade_eval fmt::fmt)
+cascade_gtest(wire_test eval eval/wire_test.cc LIBS cascade_eval)
 # The Section VI suites (batch runner, push sweep, slopes, rough, limit cycles, learning
 # curve) and the report folder (self-contained HTML, report.json): tiny real runs.
 cascade_gtest(suites_test eval eval/suites_test.cc TIMEOUT 300 LIBS cascade_eval fmt::fmt)

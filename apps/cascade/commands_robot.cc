@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -17,6 +18,7 @@
 #include "cascade/control/regulator.h"
 #include "cascade/io/files.h"
 #include "cascade/math/angle.h"
+#include "cascade/parallel/cluster.h"
 #include "cascade/render/display.h"
 #include "cascade/render/video_recorder.h"
 #include "cascade/rollout/rollout.h"
@@ -158,7 +160,16 @@ std::string CommandLineText() {
   return text;
 }
 
-bool EnsureDisplayForVideo() { return render::EnsureDisplay(g_argc, g_argv); }
+bool EnsureDisplayForVideo() {
+  // Rank 0 of an MPI job cannot re-run itself under xvfb-run: the new process is not a
+  // member of the job.
+  if (parallel::Cluster::size() > 1 && !std::getenv("DISPLAY")) {
+    PrintError("under mpirun the video needs a display on rank 0's machine: run 'xvfb-run -a mpirun ...', or pass "
+               "--no-video");
+    return false;
+  }
+  return render::EnsureDisplay(g_argc, g_argv);
+}
 
 std::unique_ptr<render::VideoRecorder> OpenVideo(const mjModel* model, const std::string& path,
                                                  const std::string& track_body, std::string* error) {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cascade/eval/batch.h"
 #include "cascade/parallel/cluster.h"
 #include "cascade/train/rollout_workers.h"
 #include "commands.h"
@@ -24,6 +25,21 @@ void MujocoError(const char* message) {
 
 // Instabilities are detected through mjData warnings and reported by the caller.
 void MujocoWarning(const char*) {}
+
+// A rank other than the leader: serves the leader's training episodes and evaluation runs
+// until the leader stops the job (Cluster::Finalize's message, or an empty one).
+void ServeTheLeader() {
+  cascade::train::EpisodeServer episodes;
+  cascade::eval::BatchServer runs;
+  for (;;) {
+    std::string message;
+    cascade::parallel::Cluster::Broadcast(&message);
+    if (message.empty() || message[0] == cascade::parallel::kStopMessage) return;
+    if (!episodes.Handle(message) && !runs.Handle(message)) {
+      cascade::parallel::Cluster::Abort(std::string("an unknown message from rank 0 ('") + message[0] + "')");
+    }
+  }
+}
 
 size_t EditDistance(const std::string& a, const std::string& b) {
   std::vector<size_t> row(b.size() + 1);
@@ -94,8 +110,8 @@ std::string Suggestion(const CLI::App& app, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // In an MPI job (mpirun -n K cascade train ...) rank 0 runs the command and the other
-  // ranks run its episodes; the job ends when rank 0 does.
+  // In an MPI job (mpirun -n K cascade train|report ...) rank 0 runs the command and the
+  // other ranks run its episodes or evaluation runs; the job ends when rank 0 does.
   cascade::parallel::Cluster::Init(&argc, &argv);
   struct LeaveCluster {
     ~LeaveCluster() { cascade::parallel::Cluster::Finalize(); }
@@ -106,14 +122,15 @@ int main(int argc, char** argv) {
   // not kill the process with a half-written .part left behind.
   std::signal(SIGXFSZ, SIG_IGN);
   if (!cascade::parallel::Cluster::leader()) {
-    cascade::train::ServeEpisodes();
+    ServeTheLeader();
     return cascade::app::kOk;
   }
-  if (cascade::parallel::Cluster::size() > 1 && !(argc > 1 && std::string(argv[1]) == "train")) {
-    // Only training spreads its work over the ranks; anything else would run on rank 0
-    // while the others wait.
-    std::fprintf(stderr, "cascade: error: under mpirun only 'cascade train' uses the ranks; run '%s' without "
-                         "mpirun\n", argc > 1 ? argv[1] : "cascade");
+  const std::string command = argc > 1 ? argv[1] : "";
+  if (cascade::parallel::Cluster::size() > 1 && command != "train" && command != "report") {
+    // Only training and the report spread their work over the ranks; anything else would
+    // run on rank 0 while the others wait.
+    std::fprintf(stderr, "cascade: error: under mpirun only 'cascade train' and 'cascade report' use the ranks; run "
+                         "'%s' without mpirun\n", argc > 1 ? argv[1] : "cascade");
     return cascade::app::kError;
   }
   CLI::App app{"cascade: learn robust velocity-commanded walking controllers for bipeds (MuJoCo)"};

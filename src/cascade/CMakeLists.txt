@@ -64,7 +64,7 @@ if(CASCADE_WITH_MPI)
 endif()
 
 # One file pair per report suite under eval/suites/; eval/suites/registry.cc lists them.
-add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/batch.cc eval/suite.cc eval/report.cc
+add_library(cascade_eval eval/scenario.cc eval/evaluation.cc eval/batch.cc eval/wire.cc eval/suite.cc eval/report.cc
   eval/suites/checks.cc eval/suites/terrain.cc eval/suites/speed_tracking.cc eval/suites/limit_cycle.cc
   eval/suites/push_recovery.cc eval/suites/slopes.cc eval/suites/rough_terrain.cc eval/suites/command_grid.cc
   eval/suites/learning_curve.cc eval/suites/registry.cc

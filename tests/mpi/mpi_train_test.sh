@@ -5,7 +5,9 @@
 #              evaluation (3) that 3 ranks do not divide evenly.
 #   resume     a run started on 3 ranks continues alone, and one started alone continues on
 #              3 ranks, to the same bits as the run never stopped.
-#   other_commands  a command other than train refuses to run under mpirun, in one line.
+#   report     mpirun -n 3 cascade report --quick writes the single-process report, byte for
+#              byte (its runs spread over the ranks).
+#   other_commands  a command other than train and report refuses to run under mpirun, in one line.
 #   rank_dies  a serving rank killed with SIGKILL ends the whole job within seconds, with a
 #              message naming the rank; the last checkpoint resumes.
 set -u
@@ -78,10 +80,25 @@ case "$case_name" in
     "$cascade" train --resume "$scratch/run" --updates $((done_updates + 2)) >"$scratch/resume.log" 2>&1 || {
       cat "$scratch/resume.log"; fail "the run does not resume after the job died"; }
     ;;
+  report)
+    policy_file="$(dirname "$0")/../../policies/rabbit.json"
+    report=(report --policy "$policy_file" --quick --no-video --threads 1)
+    "$cascade" "${report[@]}" --out "$scratch/one" >"$scratch/one.log" 2>&1 || { cat "$scratch/one.log"; fail "single report failed"; }
+    mpi "${report[@]}" --out "$scratch/mpi" >"$scratch/mpi.log" 2>&1 || { cat "$scratch/mpi.log"; fail "mpirun report failed"; }
+    diff -r "$scratch/one" "$scratch/mpi" >"$scratch/diff.log" || { head -20 "$scratch/diff.log"; fail "the reports differ"; }
+    [ -s "$scratch/mpi/report.json" ] || fail "no report.json"
+    ;;
   other_commands)
     mpi info --robot rabbit >"$scratch/out.log" 2>&1 && fail "info ran under mpirun"
-    grep -q "^cascade: error: under mpirun only 'cascade train' uses the ranks; run 'info' without mpirun$" \
+    grep -q "^cascade: error: under mpirun only 'cascade train' and 'cascade report' use the ranks; run 'info' without mpirun$" \
       "$scratch/out.log" || { cat "$scratch/out.log"; fail "no one-line error"; }
+    # Rank 0 cannot re-run itself under xvfb-run inside the job: the video needs a display.
+    env -u DISPLAY "$mpiexec" --oversubscribe --allow-run-as-root -n 2 "$cascade" report \
+      --policy "$(dirname "$0")/../../policies/rabbit.json" --quick --out "$scratch/video" >"$scratch/video.log" 2>&1 &&
+      fail "a report with video ran under mpirun without a display"
+    grep -q "^cascade: error: under mpirun the video needs a display on rank 0's machine: run 'xvfb-run -a mpirun ...', or pass --no-video$" \
+      "$scratch/video.log" || { cat "$scratch/video.log"; fail "no one-line error about the display"; }
+    [ -e "$scratch/video" ] && fail "the refused report left a folder"
     ;;
   *) fail "unknown case" ;;
 esac

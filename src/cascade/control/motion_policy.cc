@@ -148,7 +148,7 @@ bool AnchorAtZeroFeatures(const policy::Policy& gait, policy::Policy* p, std::st
   return true;
 }
 
-bool SavePolicy(const policy::Policy& p, const nlohmann::json& metadata, const std::string& path, std::string* error) {
+std::string PolicyText(const policy::Policy& p, const nlohmann::json& metadata) {
   nlohmann::json j;
   j["format"] = "cascade-policy";
   j["version"] = policy::kPolicyFormatVersion;
@@ -172,7 +172,11 @@ bool SavePolicy(const policy::Policy& p, const nlohmann::json& metadata, const s
   }
   j["metadata"] = metadata.is_null() ? nlohmann::json::object() : metadata;
   // nlohmann writes doubles with round-trip precision, so weights come back bit for bit.
-  return io::WriteFileAtomically(path, j.dump(1) + "\n", error);
+  return j.dump(1) + "\n";
+}
+
+bool SavePolicy(const policy::Policy& p, const nlohmann::json& metadata, const std::string& path, std::string* error) {
+  return io::WriteFileAtomically(path, PolicyText(p, metadata), error);
 }
 
 bool LoadPolicyForRobot(const std::string& path, const robot::RobotDescription& d, policy::Policy* out,

@@ -52,6 +52,9 @@ bool MakeFixedPolicy(const robot::RobotDescription& description, const std::vect
 /// when a gait value lies outside `policy`'s open output range.
 bool AnchorAtZeroFeatures(const policy::Policy& gait, policy::Policy* policy, std::string* error);
 
+/// A policy file's text (policy::ParsePolicy reads it back bit for bit).
+std::string PolicyText(const policy::Policy& policy, const nlohmann::json& metadata);
+
 /// Writes a policy file atomically. `metadata` (an object; may be null) is stored under
 /// "metadata": the training command, seed, config, and so on.
 bool SavePolicy(const policy::Policy& policy, const nlohmann::json& metadata, const std::string& path,

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,7 +41,26 @@ struct BatchOptions {
 /// belongs to scenarios[i]. Longer scenarios start first so the pool ends together. The
 /// results do not depend on the thread count or on the order runs finish in. Fails with
 /// the error of the first scenario (by index) that could not be set up.
+/// At the leader of an MPI job (parallel::Cluster) the runs are spread over the ranks, each
+/// on its own threads (the other ranks serve them with BatchServer), with the same results;
+/// `progress` then reports the leader's share.
 bool RunBatch(const robot::RobotAsset& robot, const policy::Policy& policy, const std::vector<Scenario>& scenarios,
               const BatchOptions& options, std::vector<EvalResult>* results, std::string* error);
+
+/// What a rank other than the leader does with the leader's batches of runs (RunBatch):
+/// runs its share and sends the results back. The robot is loaded once from the leader's
+/// robot.toml path (a shared file system) and checked against the leader's.
+class BatchServer {
+ public:
+  BatchServer();
+  ~BatchServer();
+  /// Serves `message` if it is a batch of runs (true), else leaves it (false). A rank
+  /// that cannot serve ends the job (parallel::Cluster::Abort).
+  bool Handle(const std::string& message);
+
+ private:
+  struct Loaded;
+  std::unique_ptr<Loaded> loaded_;
+};
 
 }  // namespace cascade::eval

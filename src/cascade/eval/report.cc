@@ -9,6 +9,7 @@
 #include "cascade/eval/suites/registry.h"
 #include "cascade/io/files.h"
 #include "cascade/io/html.h"
+#include "cascade/parallel/cluster.h"
 #include "cascade/parallel/worker_pool.h"
 
 namespace cascade::eval {
@@ -210,8 +211,10 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, int
   }
   double seconds = 0;
   for (const Scenario& s : batch) seconds += s.duration;
-  log(fmt::format("sweeps: {}: {} runs, {:.0f} simulated seconds on {} threads", plans, batch.size(), seconds,
-                  parallel::ThreadsFor(threads, batch.size())));
+  const size_t ranks = static_cast<size_t>(parallel::Cluster::size());
+  const int per_rank = parallel::ThreadsFor(threads, (batch.size() + ranks - 1) / ranks);
+  log(fmt::format("sweeps: {}: {} runs, {:.0f} simulated seconds on {}{} threads", plans, batch.size(), seconds,
+                  ranks > 1 ? fmt::format("{} ranks x ", ranks) : "", per_rank));
   options.threads = threads;
   options.eval.policy_path = report->config().policy_path;
   options.progress = hooks.progress;

@@ -51,7 +51,7 @@ void Cluster::Finalize() {
 #ifdef CASCADE_WITH_MPI
   if (!g_joined) return;
   if (g_rank == 0 && g_size > 1) {
-    std::string stop = "Q";  // The serving ranks' "stop" message (train/distributed.cc).
+    std::string stop(1, kStopMessage);
     Broadcast(&stop);
   }
   MPI_Finalize();

@@ -1,13 +1,16 @@
 // The processes of an MPI job (`mpirun -n K cascade ...`), or this process alone. Rank 0
-// leads: it runs the command; the other ranks serve it (train/distributed.h) and write
-// nothing. Without mpirun, or in a build without MPI (CASCADE_WITH_MPI off), the cluster
-// is this one process and no MPI call is made.
+// leads: it runs the command; the other ranks serve it (train/rollout_workers.h,
+// eval/batch.h) and write nothing. Without mpirun, or in a build without MPI
+// (CASCADE_WITH_MPI off), the cluster is this one process and no MPI call is made.
 #pragma once
 
 #include <string>
 #include <vector>
 
 namespace cascade::parallel {
+
+/// The first byte of the leader's "stop" message (Finalize), which ends the serving ranks.
+inline constexpr char kStopMessage = 'Q';
 
 class Cluster {
  public:

@@ -10,47 +10,25 @@
 
 #include "cascade/control/motion_policy.h"
 #include "cascade/parallel/cluster.h"
+#include "cascade/parallel/message.h"
 #include "cascade/train/train_config.h"
 
 namespace cascade::train {
 namespace {
 
 using parallel::Cluster;
+using parallel::Put;
+using parallel::PutString;
+using parallel::Take;
+using parallel::TakeString;
 
 // The messages from the leader (Cluster::Broadcast); the first byte says which.
 constexpr char kSetup = 'S';  // folder, config.toml text, threads
 constexpr char kRun = 'R';    // a batch of jobs
-// 'Q' (stop) is sent by Cluster::Finalize.
+// parallel::kStopMessage is sent by Cluster::Finalize.
 
 // Results cross ranks as their bytes: every rank runs the same binary.
 static_assert(std::is_trivially_copyable_v<EpisodeResult>);
-
-template <class T>
-void Put(std::string* out, const T& value) {
-  static_assert(std::is_trivially_copyable_v<T>);
-  out->append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-template <class T>
-bool Take(const std::string& in, size_t* at, T* value) {
-  if (*at + sizeof(T) > in.size()) return false;
-  std::memcpy(value, in.data() + *at, sizeof(T));
-  *at += sizeof(T);
-  return true;
-}
-
-void PutString(std::string* out, const std::string& s) {
-  Put(out, static_cast<uint64_t>(s.size()));
-  out->append(s);
-}
-
-bool TakeString(const std::string& in, size_t* at, std::string* s) {
-  uint64_t n = 0;
-  if (!Take(in, at, &n) || *at + n > in.size()) return false;
-  *s = in.substr(*at, n);
-  *at += n;
-  return true;
-}
 
 // The jobs, each parameter vector once (the episodes of one candidate, and the evaluation
 // episodes, share theirs).
@@ -176,52 +154,52 @@ void RolloutWorkers::Run() {
   }
 }
 
-void ServeEpisodes() {
-  struct Served {
-    robot::RobotAsset asset;
-    std::unique_ptr<sim::World> world;
-    rollout::StatePool pool;
-    policy::Policy structure;
-    std::unique_ptr<RolloutWorkers> workers;
-  };
-  std::unique_ptr<Served> served;
+struct EpisodeServer::Served {
+  robot::RobotAsset asset;
+  std::unique_ptr<sim::World> world;
+  rollout::StatePool pool;
+  policy::Policy structure;
+  std::unique_ptr<RolloutWorkers> workers;
   std::vector<std::vector<double>> vectors;
-  for (;;) {
-    std::string message;
-    Cluster::Broadcast(&message);
-    if (message.empty() || (message[0] != kSetup && message[0] != kRun)) return;  // Stop.
-    if (message[0] == kSetup) {
-      size_t at = 1;
-      std::string folder, config_text, error;
-      int32_t threads = 1;
-      if (!TakeString(message, &at, &folder) || !TakeString(message, &at, &config_text) ||
-          !Take(message, &at, &threads)) {
-        Cluster::Abort("a malformed set-up message from rank 0");
-      }
-      served.reset();
-      auto s = std::make_unique<Served>();
-      TrainConfig config;
-      if (!ParseConfig(config_text, folder + "/config.toml", &config, &error) ||
-          !robot::LoadRobot(folder + "/robot.toml", &s->asset, &error) ||
-          !(s->world = sim::World::Create(s->asset, sim::TerrainSpec{}, &error)) ||
-          !rollout::LoadPool(folder + "/pool.json", &s->pool, &error)) {
-        Cluster::Abort("cannot serve the run in " + folder +
-                       " (a rank needs the run folder on a shared file system): " + error);
-      }
-      s->structure = control::MakePolicy(s->asset.description);
-      s->workers = std::make_unique<RolloutWorkers>(*s->world, s->pool, s->structure, config.episode, threads);
-      served = std::move(s);
-      continue;
+};
+
+EpisodeServer::EpisodeServer() = default;
+EpisodeServer::~EpisodeServer() = default;
+
+bool EpisodeServer::Handle(const std::string& message) {
+  if (message.empty() || (message[0] != kSetup && message[0] != kRun)) return false;
+  if (message[0] == kSetup) {
+    size_t at = 1;
+    std::string folder, config_text, error;
+    int32_t threads = 1;
+    if (!TakeString(message, &at, &folder) || !TakeString(message, &at, &config_text) ||
+        !Take(message, &at, &threads)) {
+      Cluster::Abort("a malformed set-up message from rank 0");
     }
-    if (!served) Cluster::Abort("a batch of episodes from rank 0 before its set-up");
-    RolloutWorkers& w = *served->workers;
-    if (!DecodeJobs(message, &vectors, &w.jobs())) Cluster::Abort("a malformed batch of episodes from rank 0");
-    size_t begin = 0, end = 0;
-    Cluster::Share(w.jobs().size(), Cluster::rank(), Cluster::size(), &begin, &end);
-    w.RunRange(begin, end);
-    std::vector<std::string> ignored;
-    Cluster::Gather(EncodeResults(w.results().data() + begin, end - begin), &ignored);
+    served_.reset();
+    auto s = std::make_unique<Served>();
+    TrainConfig config;
+    if (!ParseConfig(config_text, folder + "/config.toml", &config, &error) ||
+        !robot::LoadRobot(folder + "/robot.toml", &s->asset, &error) ||
+        !(s->world = sim::World::Create(s->asset, sim::TerrainSpec{}, &error)) ||
+        !rollout::LoadPool(folder + "/pool.json", &s->pool, &error)) {
+      Cluster::Abort("cannot serve the run in " + folder +
+                     " (a rank needs the run folder on a shared file system): " + error);
+    }
+    s->structure = control::MakePolicy(s->asset.description);
+    s->workers = std::make_unique<RolloutWorkers>(*s->world, s->pool, s->structure, config.episode, threads);
+    served_ = std::move(s);
+    return true;
   }
+  if (!served_) Cluster::Abort("a batch of episodes from rank 0 before its set-up");
+  RolloutWorkers& w = *served_->workers;
+  if (!DecodeJobs(message, &served_->vectors, &w.jobs())) Cluster::Abort("a malformed batch of episodes from rank 0");
+  size_t begin = 0, end = 0;
+  Cluster::Share(w.jobs().size(), Cluster::rank(), Cluster::size(), &begin, &end);
+  w.RunRange(begin, end);
+  std::vector<std::string> ignored;
+  Cluster::Gather(EncodeResults(w.results().data() + begin, end - begin), &ignored);
+  return true;
 }
 
 }  // namespace cascade::train

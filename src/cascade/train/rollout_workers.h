@@ -42,7 +42,7 @@ struct ClusterTraffic {
 class RolloutWorkers {
  public:
   /// Lifetime: `world` and `pool` are referenced and must outlive the workers. In an MPI
-  /// job the leader's workers also set up the serving ranks' (ServeEpisodes) from the run
+  /// job the leader's workers also set up the serving ranks' (EpisodeServer) from the run
   /// `folder` (its robot.toml and pool.json) and `config_text` (its config.toml).
   RolloutWorkers(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
                  const EpisodeConfig& config, int threads, const std::string& folder = "",
@@ -76,9 +76,20 @@ class RolloutWorkers {
   parallel::WorkerPool pool_;  // Last: its threads stop before the runners go.
 };
 
-/// What a rank other than the leader does in an MPI job: waits for the leader's run, then
-/// runs its share of every batch of episodes until the leader stops (Cluster::Finalize).
-/// Writes nothing. A rank that cannot set up (its run folder unreadable) ends the job.
-void ServeEpisodes();
+/// What a rank other than the leader does with the leader's training messages: sets up
+/// from the run folder (its robot.toml and pool.json, on a shared file system), then runs
+/// its share of every batch of episodes. Writes nothing.
+class EpisodeServer {
+ public:
+  EpisodeServer();
+  ~EpisodeServer();
+  /// Serves `message` if it is a training set-up or a batch of episodes (true), else leaves
+  /// it (false). A rank that cannot serve ends the job (parallel::Cluster::Abort).
+  bool Handle(const std::string& message);
+
+ private:
+  struct Served;
+  std::unique_ptr<Served> served_;
+};
 
 }  // namespace cascade::train
