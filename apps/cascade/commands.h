@@ -28,6 +28,7 @@ void RegisterEval(CLI::App& app, int* exit_code);
 void RegisterReport(CLI::App& app, int* exit_code);
 void RegisterRender(CLI::App& app, int* exit_code);
 void RegisterPlay(CLI::App& app, int* exit_code);
+void RegisterRobot(CLI::App& app, int* exit_code);
 
 /// The process's own command line, kept so a subcommand can re-run itself under xvfb-run.
 void SetCommandLine(int argc, char** argv);

@@ -607,3 +607,203 @@ void RegisterPool(CLI::App& app, int* exit_code) {
 }
 
 }  // namespace cascade::app
+
+namespace cascade::app {
+namespace {
+
+// One line of `cascade robot check`: a verdict, what was checked, and why.
+enum class Verdict { kPass, kWarn, kFail };
+
+class CheckReport {
+ public:
+  void Line(Verdict v, const std::string& what, const std::string& why) {
+    static const char* const kWords[] = {"PASS", "WARN", "FAIL"};
+    fmt::print("{}  {:<24} {}\n", kWords[static_cast<int>(v)], what, why);
+    std::fflush(stdout);
+    ++counts_[static_cast<int>(v)];
+  }
+  int count(Verdict v) const { return counts_[static_cast<int>(v)]; }
+
+ private:
+  int counts_[3] = {0, 0, 0};
+};
+
+// Standing with the balance controller on `terrain`, judged as `cascade stand` judges it
+// (height within 3 cm of nominal, feet sliding at most 2 cm after the first second).
+// Leaves `sim` at the end of the stand.
+void CheckStand(const robot::RobotAsset& asset, const sim::TerrainSpec& terrain, const std::string& what,
+                CheckReport* report, std::vector<double>* end_torques) {
+  constexpr double kSeconds = 10, kTolerance = 0.03, kMaxSlide = 0.02;
+  std::string error;
+  std::unique_ptr<sim::World> world = sim::World::Create(asset, terrain, &error);
+  if (!world) {
+    report->Line(Verdict::kFail, what, error);
+    return;
+  }
+  sim::Simulation sim(*world, sim::SimOptions{});
+  const StandResult r = StandOnce(sim, nullptr, kSeconds, nullptr, 0, nullptr);
+  const std::string numbers =
+      fmt::format("pelvis {:.3f}..{:.3f} m (nominal {:.3f}), feet slid {:.3f} m, drift {:.3f} m, max tilt {:.3f} rad",
+                  r.min_height, r.max_height, asset.description.nominal_height, r.foot_slide, r.drift, r.max_tilt);
+  if (r.fell) {
+    report->Line(Verdict::kFail, what, fmt::format("fell after {:.2f} s: {}", r.seconds, numbers));
+  } else if (r.max_height_error > kTolerance || r.foot_slide > kMaxSlide) {
+    report->Line(Verdict::kFail, what,
+                 fmt::format("stood {:.0f} s but {} (allowed: height within {} m, slide {} m): {}", kSeconds,
+                             r.max_height_error > kTolerance ? "the pelvis left the height band" : "the feet slid",
+                             kTolerance, kMaxSlide, numbers));
+  } else {
+    report->Line(Verdict::kPass, what, fmt::format("stood {:.0f} s: {}", kSeconds, numbers));
+  }
+  if (end_torques && !r.fell) {
+    end_torques->clear();
+    for (const robot::ActuatorIndex& a : sim.index().actuators) {
+      const int i = static_cast<int>(&a - sim.index().actuators.data());
+      end_torques->push_back(sim.data()->actuator_force[i] * a.gear);
+    }
+  }
+}
+
+int RobotCheck(const std::string& name) {
+  CheckReport report;
+  robot::RobotAsset asset;
+  std::string error;
+  if (!robot::LoadRobot(name, &asset, &error)) {
+    report.Line(Verdict::kFail, "description and MJCF", error);
+    return kFailedCheck;
+  }
+  std::unique_ptr<sim::World> world = sim::World::Create(asset, sim::TerrainSpec{}, &error);
+  if (!world) {
+    report.Line(Verdict::kFail, "foot contact", error);
+    return kFailedCheck;
+  }
+  const robot::RobotDescription& d = asset.description;
+  const mjModel* m = world->model();
+  const robot::RobotIndex& index = world->index();
+  report.Line(Verdict::kPass, "description and MJCF",
+              fmt::format("{} from {} and {}", d.name, asset.description_path, asset.model_path));
+
+  // Masses: the total, and the heaviest bodies (a missing inertial shows up here).
+  std::vector<std::pair<double, std::string>> bodies;
+  for (int b = 1; b < m->nbody; ++b) {
+    const char* body_name = mj_id2name(m, mjOBJ_BODY, b);
+    bodies.emplace_back(m->body_mass[b], body_name ? body_name : fmt::format("body {}", b));
+  }
+  std::sort(bodies.begin(), bodies.end(), std::greater<>());
+  std::string heaviest;
+  for (size_t i = 0; i < std::min<size_t>(3, bodies.size()); ++i) {
+    heaviest += fmt::format("{}{} {:.2f} kg", i ? ", " : "", bodies[i].second, bodies[i].first);
+  }
+  report.Line(index.total_mass > 0 ? Verdict::kPass : Verdict::kFail, "masses",
+              fmt::format("total {:.2f} kg over {} bodies; heaviest: {}", index.total_mass, m->nbody - 1, heaviest));
+  report.Line(Verdict::kPass, "degrees of freedom",
+              fmt::format("nv {}, independent {} (the paper's count), {} actuators, {} planned by the policy", m->nv,
+                          robot::IndependentDofs(d, m), m->nu, index.policy_roles.size()));
+
+  // Timestep and solver: the controller runs every tick; 2 ms is already coarse for contact.
+  static const char* const kIntegrators[] = {"Euler", "RK4", "implicit"};
+  static const char* const kSolvers[] = {"PGS", "CG", "Newton"};
+  const std::string solver = fmt::format(
+      "timestep {:g} s, integrator {}, solver {} ({} iterations), cone {}", m->opt.timestep,
+      m->opt.integrator >= 0 && m->opt.integrator < 3 ? kIntegrators[m->opt.integrator] : "?",
+      m->opt.solver >= 0 && m->opt.solver < 3 ? kSolvers[m->opt.solver] : "?", m->opt.iterations,
+      m->opt.cone == mjCONE_ELLIPTIC ? "elliptic" : "pyramidal");
+  report.Line(m->opt.timestep <= 0.002 ? Verdict::kPass : Verdict::kWarn, "timestep and solver",
+              m->opt.timestep <= 0.002 ? solver : solver + ": above 0.002 s, contacts may be soft or jitter");
+
+  // Foot contact with the terrain (World::Create refused a foot that cannot collide).
+  std::string feet;
+  for (int side = 0; side < 2; ++side) {
+    feet += fmt::format("{}{} geom{} on body {}", side ? "; " : "", index.side[side].foot_geoms.size(),
+                        index.side[side].foot_geoms.size() == 1 ? "" : "s",
+                        mj_id2name(m, mjOBJ_BODY, index.side[side].foot_body));
+  }
+  report.Line(Verdict::kPass, "foot contact", feet + ", each able to collide with the terrain");
+
+  // The keyframe's feet: the soles should rest on the ground, not float or sink.
+  {
+    sim::Simulation sim(*world, sim::SimOptions{});
+    sim.ResetToStand();
+    const sim::Measurements s = sim.Measure();
+    double worst = 0;
+    std::string heights;
+    for (int side = 0; side < 2; ++side) {
+      const double z = s.foot[side].position[2] - world->height()(s.foot[side].position[0], s.foot[side].position[1]);
+      heights += fmt::format("{}{} {:+.3f} m", side ? ", " : "", side == robot::kLeft ? "left" : "right", z);
+      worst = std::max(worst, std::abs(z));
+    }
+    report.Line(worst <= 0.01 ? Verdict::kPass : (worst <= 0.03 ? Verdict::kWarn : Verdict::kFail),
+                "keyframe feet on ground",
+                fmt::format("foot sites above the ground at keyframe '{}': {}{}", d.stand_keyframe, heights,
+                            worst <= 0.01 ? "" : " (more than 1 cm: move the keyframe's base height or the sites)"));
+  }
+
+  // The policy's ranges against the joints' limits (right stance: swing = left leg).
+  int outside = 0;
+  std::string which;
+  for (size_t k = 0; k < d.policy.joints.size() && k < index.policy_roles.size(); ++k) {
+    const robot::GaitRole& role = index.policy_roles[k];
+    const int side = role.leg == robot::LegRole::kSwing ? robot::kLeft : robot::kRight;
+    const robot::JointIndex& j = index.side[side].joint(role.joint);
+    if (!j.present() || !m->jnt_limited[j.joint]) continue;
+    const double lo = m->jnt_range[2 * j.joint], hi = m->jnt_range[2 * j.joint + 1];
+    const robot::PolicyJointSpec& spec = d.policy.joints[k];
+    if (spec.lo < lo || spec.hi > hi) {
+      ++outside;
+      which += fmt::format("{}{} [{:g}, {:g}] vs {} [{:.3g}, {:.3g}]", which.empty() ? "" : "; ", spec.role, spec.lo,
+                           spec.hi, mj_id2name(m, mjOBJ_JOINT, j.joint), lo, hi);
+    }
+  }
+  report.Line(outside ? Verdict::kWarn : Verdict::kPass, "policy ranges",
+              outside ? fmt::format("{} range{} reach past the joint limits (the PD then pushes on the limit): {}",
+                                    outside, outside == 1 ? "" : "s", which)
+                      : fmt::format("all {} planned joints' ranges lie within their joint limits", d.policy.joints.size()));
+
+  // Standing on flat ground and on +-5 degree slopes, with the torques it takes on flat.
+  std::vector<double> torques;
+  CheckStand(asset, sim::TerrainSpec{}, "stand, flat", &report, &torques);
+  for (double deg : {5.0, -5.0}) {
+    sim::TerrainSpec slope;
+    slope.kind = sim::TerrainSpec::Kind::kSlope;
+    slope.slope_deg = deg;
+    CheckStand(asset, slope, fmt::format("stand, slope {:+.0f} deg", deg), &report, nullptr);
+  }
+  if (!torques.empty()) {
+    double worst = 0;
+    std::string worst_name;
+    for (size_t i = 0; i < torques.size(); ++i) {
+      const robot::ActuatorIndex& a = index.actuators[i];
+      if (a.torque_limit <= 0) continue;
+      const double share = std::abs(torques[i]) / a.torque_limit;
+      if (share > worst) {
+        worst = share;
+        worst_name = fmt::format("{} {:.1f} of {:.1f} N m", a.name, std::abs(torques[i]), a.torque_limit);
+      }
+    }
+    report.Line(worst < 0.6 ? Verdict::kPass : (worst < 0.99 ? Verdict::kWarn : Verdict::kFail),
+                "torques when standing",
+                fmt::format("the largest share of a torque limit held after 10 s on flat ground: {:.0f}% ({}){}",
+                            100 * worst, worst_name,
+                            worst < 0.6 ? "" : worst < 0.99 ? ": little left for walking" : ": at the limit"));
+  }
+  const int fails = report.count(Verdict::kFail), warns = report.count(Verdict::kWarn);
+  fmt::print("{}: {} passed, {} warned, {} failed\n", fails ? "FAILED" : "OK", report.count(Verdict::kPass), warns,
+             fails);
+  return fails ? kFailedCheck : kOk;
+}
+
+}  // namespace
+
+void RegisterRobot(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand("robot", "Check a robot folder before training on it");
+  cmd->require_subcommand(1);
+  auto* check = cmd->add_subcommand(
+      "check", "Load a robot and judge it: masses, DoF, timestep and solver, foot contact, the keyframe's feet, policy "
+               "ranges vs joint limits, standing 10 s on flat and +-5 deg, torques when standing. Exit 0 only when "
+               "nothing fails (3 when something does)");
+  auto name = std::make_shared<std::string>();
+  check->add_option("--robot", *name, "Robot name or folder with robot.toml")->required();
+  check->callback([name, exit_code] { *exit_code = RobotCheck(*name); });
+}
+
+}  // namespace cascade::app

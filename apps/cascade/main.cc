@@ -149,6 +149,7 @@ int main(int argc, char** argv) {
   cascade::app::RegisterReport(app, &exit_code);
   cascade::app::RegisterRender(app, &exit_code);
   cascade::app::RegisterPlay(app, &exit_code);
+  cascade::app::RegisterRobot(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

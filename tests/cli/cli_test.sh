@@ -427,6 +427,23 @@ case "$case_name" in
     run train --resume "$scratch/run" --updates 2
     expect_code 0
     ;;
+  robot_check)
+    run robot check --robot rabbit
+    expect_code 0
+    expect_output '^PASS  stand, slope \+5 deg +stood 10 s'
+    expect_output '^PASS  torques when standing'
+    expect_output '^OK: 11 passed, 0 warned, 0 failed$'
+    # Knees too weak to hold the robot: standing fails, and so does the check.
+    cp -r "$(dirname "$policies")/models/rabbit" "$scratch/weak"
+    sed -i 's/^\(left_knee\|right_knee\) = { torque_limit = 100,/\1 = { torque_limit = 5,/' "$scratch/weak/robot.toml"
+    run robot check --robot "$scratch/weak"
+    expect_code 3
+    expect_output '^FAIL  stand, flat'
+    expect_output '^FAILED: '
+    run robot check --robot "$scratch/nothing-here"
+    expect_code 3
+    expect_output '^FAIL  description and MJCF'
+    ;;
   headless_refuses_video)
     # A build with CASCADE_WITH_RENDER=OFF trains and evaluates; video is refused in one line.
     run render --policy "$policies/cassie.json" --seconds 1 --out "$scratch/walk.mp4"
