@@ -736,6 +736,16 @@ int RobotCheck(const std::string& name) {
                 "keyframe feet on ground",
                 fmt::format("foot sites above the ground at keyframe '{}': {}{}", d.stand_keyframe, heights,
                             worst <= 0.01 ? "" : " (more than 1 cm: move the keyframe's base height or the sites)"));
+    // The stand and the reward judge heights against robot.nominal_height.
+    const double pelvis = s.base_position[2] - world->height()(s.base_position[0], s.base_position[1]);
+    const bool near = std::abs(pelvis - d.nominal_height) <= 0.01;
+    report.Line(near ? Verdict::kPass : Verdict::kWarn, "nominal height",
+                near ? fmt::format("robot.nominal_height {:.3f} m; the keyframe's pelvis stands {:.3f} m high",
+                                   d.nominal_height, pelvis)
+                     : fmt::format("robot.nominal_height is {:.3f} m but the keyframe's pelvis stands {:.3f} m high: "
+                                   "suggested nominal_height = {:.3f} (and reward.height, termination.min_height "
+                                   "and max_height with it)",
+                                   d.nominal_height, pelvis, pelvis));
   }
 
   // The policy's ranges against the joints' limits (right stance: swing = left leg).

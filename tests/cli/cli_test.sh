@@ -19,6 +19,15 @@ fail() {
   cat "$out"
   exit 1
 }
+# write_stl FILE: a binary STL tetrahedron (80-byte header, 4 triangles of normal, 3
+# vertices and 2 bytes), a decorative mesh for a model to name.
+write_stl() {
+  { head -c 80 /dev/zero; printf '\x04\x00\x00\x00'
+    local z='\x00\x00\x00\x00' t='\xcd\xcc\xcc\x3d'  # 0.0f and 0.1f
+    for tri in "$z$z$z $t$z$z $z$t$z" "$z$z$z $z$t$z $z$z$t" "$z$z$z $z$z$t $t$z$z" "$t$z$z $z$z$t $z$t$z"; do
+      set -- $tri; printf "$z$z$z$1$2$3\x00\x00"
+    done; } >"$1"
+}
 expect_code() { [ "$code" -eq "$1" ] || fail "expected exit code $1"; }
 expect_output() { grep -Eq -- "$1" "$out" || fail "output does not match /$1/"; }
 
@@ -410,12 +419,7 @@ case "$case_name" in
     # A robot whose MJCF names a mesh: the run folder keeps a copy, and resumes without the original.
     cp -r "$(dirname "$policies")/models/rabbit" "$scratch/bot"
     mkdir -p "$scratch/bot/meshes"
-    # A binary STL tetrahedron: 80-byte header, 4 triangles of (normal, 3 vertices, 2 bytes).
-    { head -c 80 /dev/zero; printf '\x04\x00\x00\x00'
-      z='\x00\x00\x00\x00'; t='\xcd\xcc\xcc\x3d'  # 0.0f and 0.1f
-      for tri in "$z$z$z $t$z$z $z$t$z" "$z$z$z $z$t$z $z$z$t" "$z$z$z $z$z$t $t$z$z" "$t$z$z $z$z$t $z$t$z"; do
-        set -- $tri; printf "$z$z$z$1$2$3\x00\x00"
-      done; } >"$scratch/bot/meshes/deco.stl"
+    write_stl "$scratch/bot/meshes/deco.stl"
     sed -i 's|<worldbody>|<asset><mesh name="deco" file="meshes/deco.stl"/></asset><worldbody>|' "$scratch/bot/robot.xml"
     sed -i '0,/<geom name="left_foot"/s|<geom name="left_foot"|<geom type="mesh" mesh="deco" class="visual"/><geom name="left_foot"|' \
       "$scratch/bot/robot.xml"
@@ -432,7 +436,7 @@ case "$case_name" in
     expect_code 0
     expect_output '^PASS  stand, slope \+5 deg +stood 10 s'
     expect_output '^PASS  torques when standing'
-    expect_output '^OK: 11 passed, 0 warned, 0 failed$'
+    expect_output '^OK: 12 passed, 0 warned, 0 failed$'
     # Knees too weak to hold the robot: standing fails, and so does the check.
     cp -r "$(dirname "$policies")/models/rabbit" "$scratch/weak"
     sed -i 's/^\(left_knee\|right_knee\) = { torque_limit = 100,/\1 = { torque_limit = 5,/' "$scratch/weak/robot.toml"
@@ -443,6 +447,28 @@ case "$case_name" in
     run robot check --robot "$scratch/nothing-here"
     expect_code 3
     expect_output '^FAIL  description and MJCF'
+    ;;
+  bring_your_own_biped)
+    # docs/bring-your-own-biped.md, followed for examples/simple-biped: a vendor-style model
+    # (its own floor, no keyframe, unnamed foot geoms) given decorative meshes here.
+    cp -r "$(dirname "$policies")/examples/simple-biped" "$scratch/bot"
+    mkdir -p "$scratch/bot/meshes"
+    write_stl "$scratch/bot/meshes/shell.stl"
+    sed -i 's|<worldbody>|<asset><mesh name="shell" file="meshes/shell.stl"/></asset><worldbody>|' "$scratch/bot/robot.xml"
+    sed -i 's|<geom class="sole" pos="0.02 0 -0.04"/>|&<geom type="mesh" mesh="shell" class="visual"/>|' "$scratch/bot/robot.xml"
+    [ "$(grep -c 'mesh="shell"' "$scratch/bot/robot.xml")" -eq 2 ] || fail "the feet did not get their meshes"
+    run robot check --robot "$scratch/bot"
+    expect_code 0
+    expect_output '^PASS  keyframe feet on ground'
+    expect_output '^PASS  stand, flat'
+    run stand --robot "$scratch/bot" --seconds 3
+    expect_code 0
+    run train --robot "$scratch/bot" --out "$scratch/run" --updates 30
+    expect_code 0
+    # The evaluation return of the first and the last evaluated update: learning started.
+    first=$(awk -F, 'NR > 1 && $21 != "nan" { print $21; exit }' "$scratch/run/progress.csv")
+    last=$(awk -F, 'NR > 1 && $21 != "nan" { v = $21 } END { print v }' "$scratch/run/progress.csv")
+    awk -v a="$first" -v b="$last" 'BEGIN { exit !(b > a) }' || fail "evaluation return did not rise: $first -> $last"
     ;;
   headless_refuses_video)
     # A build with CASCADE_WITH_RENDER=OFF trains and evaluates; video is refused in one line.

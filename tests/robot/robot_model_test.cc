@@ -251,3 +251,82 @@ TEST(ModelAssetFilesTest, ListsTheFilesAModelNames) {
 
 }  // namespace
 }  // namespace cascade::robot
+
+namespace cascade::robot {
+namespace {
+
+std::string ExampleDir() { return test::ModelsDir() + "/../examples/simple-biped"; }
+
+// A vendor-style model without a standing keyframe: robot.toml's [stand_pose] becomes one,
+// with the soles on the ground, in the compiled text only (a run folder copies the file).
+TEST(StandPoseTest, BecomesTheKeyframeWithTheSolesOnTheGround) {
+  RobotAsset asset;
+  std::string error;
+  ASSERT_TRUE(LoadRobot(ExampleDir(), &asset, &error)) << error;
+  EXPECT_EQ(asset.model_source.find("<keyframe"), std::string::npos);
+  EXPECT_NE(asset.model_xml.find("<keyframe><key name=\"stand\""), std::string::npos);
+  const mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
+  ASSERT_NE(loaded.model, nullptr) << loaded.error;
+  const mjModel* m = loaded.model.get();
+  const int key = mj_name2id(m, mjOBJ_KEY, "stand");
+  ASSERT_GE(key, 0);
+  mj::DataPtr data = mj::MakeData(m);
+  mj_resetDataKeyframe(m, data.get(), key);
+  mj_kinematics(m, data.get());
+  for (const char* joint : {"left_knee", "right_knee"}) {
+    EXPECT_EQ(data->qpos[m->jnt_qposadr[mj::Id(m, mjOBJ_JOINT, joint)]], 0.6) << joint;
+  }
+  for (const char* site : {"left_sole", "right_sole"}) {
+    EXPECT_NEAR(data->site_xpos[3 * mj::Id(m, mjOBJ_SITE, site) + 2], 0, 1e-9) << site;
+  }
+  EXPECT_NEAR(data->qpos[2], asset.description.nominal_height, 5e-4);
+}
+
+TEST(StandPoseTest, BadPosesAreRefusedInOneLine) {
+  test::TempDir dir;
+  std::filesystem::copy(ExampleDir(), dir / "bot");
+  const std::string toml = test::ReadText(dir / "bot/robot.toml");
+  RobotAsset asset;
+  std::string error;
+  test::WriteText(dir / "bot/robot.toml", toml + "\n[stand_pose.extra]\n");
+  EXPECT_FALSE(LoadRobot(dir / "bot", &asset, &error));
+  std::string bad = toml;
+  bad.replace(bad.find("left_knee = 0.6"), 15, "left_kne = 0.6");
+  test::WriteText(dir / "bot/robot.toml", bad);
+  EXPECT_FALSE(LoadRobot(dir / "bot", &asset, &error));
+  EXPECT_EQ(error, dir / "bot/robot.toml" + ": stand_pose.left_kne: no joint of that name in the model");
+  // A keyframe in the model and a [stand_pose]: which one stands?
+  test::WriteText(dir / "bot/robot.toml", toml);
+  std::string xml = test::ReadText(dir / "bot/robot.xml");
+  xml.insert(xml.rfind("</mujoco>"), "<keyframe><key name=\"stand\"/></keyframe>");
+  test::WriteText(dir / "bot/robot.xml", xml);
+  EXPECT_FALSE(LoadRobot(dir / "bot", &asset, &error));
+  EXPECT_NE(error.find("stand_pose: the model already has the keyframe 'stand'"), std::string::npos) << error;
+}
+
+TEST(DropWorldGeomsTest, NamesMustBeWorldGeomsOfTheModel) {
+  test::TempDir dir;
+  std::filesystem::copy(ExampleDir(), dir / "bot");
+  const std::string toml = test::ReadText(dir / "bot/robot.toml");
+  RobotAsset asset;
+  std::string error;
+  for (const auto& [names, message] : std::vector<std::pair<std::string, std::string>>{
+           {"[\"flor\"]", "robot.drop_world_geoms: no geom named 'flor' in "},
+           {"[\"floor\", \"left_foot\"]", "robot.drop_world_geoms: no geom named 'left_foot'"}}) {
+    std::string t = toml;
+    t.replace(t.find("drop_world_geoms = [\"floor\"]"), 28, "drop_world_geoms = " + names);
+    test::WriteText(dir / "bot/robot.toml", t);
+    EXPECT_FALSE(LoadRobot(dir / "bot", &asset, &error));
+    EXPECT_NE(error.find(message), std::string::npos) << error;
+  }
+  // Without the key, the vendor's floor is an error that names the fix.
+  std::string t = toml;
+  t.replace(t.find("drop_world_geoms = [\"floor\"]"), 28, "");
+  test::WriteText(dir / "bot/robot.toml", t);
+  ASSERT_TRUE(LoadRobot(dir / "bot", &asset, &error)) << error;
+  EXPECT_EQ(sim::World::Create(asset, sim::TerrainSpec{}, &error), nullptr);
+  EXPECT_NE(error.find("or leave it out with robot.drop_world_geoms = [\"floor\"] in "), std::string::npos) << error;
+}
+
+}  // namespace
+}  // namespace cascade::robot

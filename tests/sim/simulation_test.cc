@@ -341,6 +341,17 @@ TEST(WorldTest, RefusesFeetThatCannotTouchTheTerrainAndFloorsOfItsOwn) {
                                            "'left_foot': every experiment builds its own ground"),
             std::string::npos)
       << error;
+  // robot.drop_world_geoms leaves the floor out: it neither collides nor shows.
+  robot::RobotAsset dropped = floor;
+  dropped.description.drop_world_geoms = {"*"};
+  std::unique_ptr<World> without = World::Create(dropped, TerrainSpec{}, &error);
+  ASSERT_NE(without, nullptr) << error;
+  EXPECT_EQ(without->model()->geom_contype[0], 0);
+  EXPECT_EQ(without->model()->geom_conaffinity[0], 0);
+  EXPECT_EQ(without->model()->geom_rgba[3], 0);
+  const int terrain = mj_name2id(without->model(), mjOBJ_GEOM, kTerrainGeom);
+  ASSERT_GE(terrain, 0);
+  EXPECT_EQ(without->model()->geom_contype[terrain], 1) << "cascade's own terrain stays";
   // A decorative world geom that touches nothing is fine.
   robot::RobotAsset decor = rabbit;
   decor.model_xml.insert(world + 11, "<geom name=\"decor\" type=\"box\" size=\"1 1 1\" pos=\"0 5 0\" "

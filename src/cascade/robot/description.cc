@@ -31,6 +31,7 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("robot.planar", d.planar);
   v("robot.base_body", d.base_body);
   v("robot.stand_keyframe", d.stand_keyframe);
+  v("robot.drop_world_geoms", d.drop_world_geoms);
   v("robot.nominal_height", d.nominal_height);
   v("robot.step_duration", d.step_duration);
   v("robot.imu_site", d.imu_site);
@@ -38,6 +39,7 @@ void VisitDescription(V& v, RobotDescription& d) {
   VisitSide(v, "joints.left.", d.left);
   VisitSide(v, "joints.right.", d.right);
   v.Map("locked_joints", d.locked_joints);
+  v.Map("stand_pose", d.stand_pose);
   v.Map("actuators", d.actuators, [](auto& e, const std::string& p, ActuatorSpec& a) {
     e(p + "torque_limit", a.torque_limit);
     e(p + "kp", a.kp);

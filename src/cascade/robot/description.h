@@ -194,6 +194,13 @@ struct RobotDescription {
   bool planar = false;                   ///< Sagittal-plane robot (Rabbit): x components only.
   std::string base_body;                 ///< The floating base (pelvis/torso).
   std::string stand_keyframe = "stand";
+  /// The standing pose, for a model without the keyframe: joint name -> angle (rad); the
+  /// others keep their qpos0. LoadRobot adds it to the model as keyframe stand_keyframe,
+  /// with the base upright and lowered until the lower foot site touches z = 0.
+  std::map<std::string, double> stand_pose;
+  /// Static world geoms of the model to leave out (vendor floors, stairs): they neither
+  /// collide nor show. "*" drops every one. Each experiment builds its own ground.
+  std::vector<std::string> drop_world_geoms;
   double nominal_height = 1.0;  ///< Base height when standing on flat ground (m).
   double step_duration = 0.4;   ///< T_step (s).
   std::string imu_site;

@@ -3,6 +3,7 @@
 #include <regex>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -383,6 +384,93 @@ std::vector<std::string> ModelSearchPath() {
   return path;
 }
 
+namespace {
+
+// A [stand_pose] becomes the model's keyframe: qpos0 with the pose's joints set, the base
+// upright at the origin and lowered until the lower foot site rests on z = 0. The keyframe
+// goes into the MJCF text, so every compiled scene (any terrain) has it.
+bool AddStandPose(RobotAsset* asset, std::string* error) {
+  const RobotDescription& d = asset->description;
+  if (d.stand_pose.empty()) return true;
+  mj::LoadResult loaded = mj::LoadXmlString(asset->model_xml, asset->model_path);
+  if (!loaded.model) {
+    *error = loaded.error;
+    return false;
+  }
+  const mjModel* m = loaded.model.get();
+  if (mj_name2id(m, mjOBJ_KEY, d.stand_keyframe.c_str()) >= 0) {
+    *error = asset->description_path + ": stand_pose: the model already has the keyframe '" + d.stand_keyframe +
+             "'; give the standing pose in one place (remove [stand_pose] or the keyframe)";
+    return false;
+  }
+  mj::DataPtr data = mj::MakeData(m);
+  mjData* x = data.get();
+  for (const auto& [joint, angle] : d.stand_pose) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, joint.c_str());
+    if (j < 0 || (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE)) {
+      *error = asset->description_path + ": stand_pose." + joint + ": " +
+               (j < 0 ? "no joint of that name in the model" : "not a hinge or slide joint");
+      return false;
+    }
+    x->qpos[m->jnt_qposadr[j]] = angle;
+  }
+  const int base = mj_name2id(m, mjOBJ_BODY, d.base_body.c_str());
+  const int free = base > 0 && m->body_jntnum[base] > 0 ? m->body_jntadr[base] : -1;
+  if (free < 0 || m->jnt_type[free] != mjJNT_FREE) {
+    *error = asset->description_path + ": stand_pose: robot.base_body '" + d.base_body +
+             "' needs a free joint to be placed on the ground";
+    return false;
+  }
+  const int q = m->jnt_qposadr[free];
+  x->qpos[q + 0] = 0;
+  x->qpos[q + 1] = 0;
+  x->qpos[q + 3] = 1;
+  x->qpos[q + 4] = x->qpos[q + 5] = x->qpos[q + 6] = 0;
+  mj_kinematics(m, x);
+  double lowest = INFINITY;
+  for (const SideJoints* side : {&d.left, &d.right}) {
+    const int site = mj_name2id(m, mjOBJ_SITE, side->foot_site.c_str());
+    if (site >= 0) lowest = std::min(lowest, x->site_xpos[3 * site + 2]);
+  }
+  if (!std::isfinite(lowest)) {
+    *error = asset->description_path + ": stand_pose: needs joints.left.foot_site and joints.right.foot_site to "
+             "put the feet on the ground";
+    return false;
+  }
+  x->qpos[q + 2] -= lowest;
+  std::string qpos;
+  char number[32];
+  for (int i = 0; i < m->nq; ++i) {
+    std::snprintf(number, sizeof number, "%.17g", x->qpos[i]);
+    qpos += (i ? " " : "") + std::string(number);
+  }
+  const size_t end = asset->model_xml.rfind("</mujoco>");
+  if (end == std::string::npos) {
+    *error = asset->model_path + ": no </mujoco> to add the standing keyframe before";
+    return false;
+  }
+  asset->model_xml.insert(end, "<keyframe><key name=\"" + d.stand_keyframe + "\" qpos=\"" + qpos +
+                                   "\"/></keyframe>\n");
+  return true;
+}
+
+// Every name in robot.drop_world_geoms must be a static world geom of the model.
+bool CheckDroppedGeoms(const RobotAsset& asset, const mjModel* m, std::string* error) {
+  for (const std::string& name : asset.description.drop_world_geoms) {
+    if (name == "*") continue;
+    const int g = mj_name2id(m, mjOBJ_GEOM, name.c_str());
+    if (g < 0 || m->geom_bodyid[g] != 0) {
+      *error = asset.description_path + ": robot.drop_world_geoms: " +
+               (g < 0 ? "no geom named '" + name + "' in " + asset.model_path
+                      : "'" + name + "' belongs to a body, not to the world");
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* error) {
   fs::path toml_path;
   std::error_code ec;
@@ -445,6 +533,8 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
   std::ostringstream text;
   text << in.rdbuf();
   asset.model_xml = text.str();
+  asset.model_source = asset.model_xml;
+  if (!AddStandPose(&asset, error)) return false;
 
   mj::LoadResult loaded = mj::LoadXmlString(asset.model_xml, asset.model_path);
   if (!loaded.model) {
@@ -460,7 +550,8 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
     return false;
   }
   RobotIndex index;
-  if (!ResolveIndex(asset.description, loaded.model.get(), asset.description_path, &index, error)) {
+  if (!ResolveIndex(asset.description, loaded.model.get(), asset.description_path, &index, error) ||
+      !CheckDroppedGeoms(asset, loaded.model.get(), error)) {
     return false;
   }
   *out = std::move(asset);

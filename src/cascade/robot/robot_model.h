@@ -139,7 +139,8 @@ struct RobotAsset {
   RobotDescription description;
   std::string description_path;
   std::string model_path;
-  std::string model_xml;
+  std::string model_xml;     ///< The MJCF compiled: the file, plus the [stand_pose] keyframe if any.
+  std::string model_source;  ///< The file as read (what a run folder copies).
 };
 
 /// Finds a robot by name (a folder under the model search path) or by path (a folder

@@ -46,6 +46,23 @@ std::string GeomName(const mjModel* m, int g) {
   return name && *name ? fmt::format("'{}'", name) : fmt::format("#{} (unnamed)", g);
 }
 
+// robot.drop_world_geoms: those static world geoms (a vendor's floor) neither collide nor show.
+void DropWorldGeoms(const std::vector<std::string>& names, mjModel* m) {
+  if (names.empty()) return;
+  const bool all = std::find(names.begin(), names.end(), "*") != names.end();
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != 0) continue;
+    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+    const std::string text = name ? name : "";
+    if (text == kTerrainGeom) continue;
+    if (all || std::find(names.begin(), names.end(), text) != names.end()) {
+      m->geom_contype[g] = 0;
+      m->geom_conaffinity[g] = 0;
+      m->geom_rgba[4 * g + 3] = 0;
+    }
+  }
+}
+
 // The feet must reach cascade's terrain, and nothing else of the world may stand in for it
 // (a vendor's floor would silently replace every slope and rough ground).
 bool CheckFootContacts(const mjModel* m, const robot::RobotIndex& index, const robot::RobotAsset& robot,
@@ -72,10 +89,17 @@ bool CheckFootContacts(const mjModel* m, const robot::RobotIndex& index, const r
         if (!CanTouch(m, foot, g)) continue;
         *error = fmt::format("{}: world geom {} (contype {}, conaffinity {}) can touch the foot {}: every experiment "
                              "builds its own ground (the geom 'terrain'), and a floor of the model's would stand in "
-                             "for its slopes and bumps; remove the geom from the model, or give it contype=\"0\" "
+                             "for its slopes and bumps; remove the geom from the model, give it contype=\"0\" "
                              "conaffinity=\"0\"",
                              robot.model_path, GeomName(m, g), m->geom_contype[g], m->geom_conaffinity[g],
                              GeomName(m, foot));
+        if (const char* name = mj_id2name(m, mjOBJ_GEOM, g); name && *name) {
+          *error += fmt::format(", or leave it out with robot.drop_world_geoms = [\"{}\"] in {}", name,
+                                robot.description_path);
+        } else {
+          *error += fmt::format(", or leave every world geom out with robot.drop_world_geoms = [\"*\"] in {}",
+                                robot.description_path);
+        }
         return false;
       }
     }
@@ -97,6 +121,7 @@ std::unique_ptr<World> World::Create(const robot::RobotAsset& robot, const Terra
     *error = loaded.error;
     return nullptr;
   }
+  DropWorldGeoms(robot.description.drop_world_geoms, loaded.model.get());
   std::unique_ptr<World> world(new World(terrain));
   world->height_.FillModel(loaded.model.get());
   if (!robot::ResolveIndex(robot.description, loaded.model.get(), robot.description_path, &world->index_,

@@ -312,7 +312,7 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
   copy.model_file = kRobotModelFile;
   const std::string robot_toml = folder + "/" + kRobotFile;
   if (!io::WriteFileAtomically(folder + "/" + kConfigFile, WriteConfig(c), error) ||
-      !io::WriteFileAtomically(folder + "/" + kRobotModelFile, robot.model_xml, error) ||
+      !io::WriteFileAtomically(folder + "/" + kRobotModelFile, robot.model_source, error) ||
       !io::WriteFileAtomically(robot_toml, robot::WriteDescription(copy), error) ||
       !io::WriteFileAtomically(folder + "/" + kProgressFile, JoinColumns() + "\n", error)) {
     return fail();
