@@ -720,6 +720,51 @@ int RobotCheck(const std::string& name) {
   }
   report.Line(Verdict::kPass, "foot contact", feet + ", each able to collide with the terrain");
 
+  // Which way the regulators think each hip joint moves the foot (read off the model at the
+  // keyframe): a zero means the joint does not move the foot there, and a regulation
+  // through it does nothing.
+  {
+    control::FeedbackRegulator regulator(m, index, d);
+    auto word = [](double v, const char* plus, const char* minus) { return v > 0 ? plus : v < 0 ? minus : "nowhere"; };
+    std::string text, dead;
+    for (const robot::Side side : {robot::kLeft, robot::kRight}) {
+      const auto& dir = regulator.directions(side);
+      const robot::SideIndex& joints = index.side[side];
+      const char* side_name = side == robot::kLeft ? "left" : "right";
+      text += fmt::format("{}{}: +hip_pitch moves the foot {}", side == robot::kLeft ? "" : "; ", side_name,
+                          word(dir.hip_pitch_forward, "forward", "back"));
+      if (dir.hip_pitch_forward == 0) dead += fmt::format(" {}_hip_pitch", side_name);
+      if (joints.hip_roll.present()) {
+        text += fmt::format(", +hip_roll {}", word(dir.hip_roll_left, "left", "right"));
+        if (dir.hip_roll_left == 0) dead += fmt::format(" {}_hip_roll", side_name);
+      }
+      if (joints.hip_yaw.present()) {
+        text += fmt::format(", +hip_yaw {}", word(dir.hip_yaw_left, "turns it left", "turns it right"));
+        if (dir.hip_yaw_left == 0) dead += fmt::format(" {}_hip_yaw", side_name);
+      }
+    }
+    // The mirror image of a left joint's motion is the right joint's times its [[symmetry]]
+    // sign: forward stays forward, left becomes right.
+    const auto& l = regulator.directions(robot::kLeft);
+    const auto& r = regulator.directions(robot::kRight);
+    std::string mismatched;
+    auto mirror = [&](robot::JointRole role, double left, double right, double flip, const char* joint) {
+      if (!index.side[robot::kLeft].joint(role).present() || left == 0 || right == 0) return;
+      if (right != flip * index.mirror_sign[static_cast<size_t>(role)] * left) {
+        mismatched += fmt::format(" {} (sign {:+g})", joint, index.mirror_sign[static_cast<size_t>(role)]);
+      }
+    };
+    mirror(robot::JointRole::kHipPitch, l.hip_pitch_forward, r.hip_pitch_forward, 1, "hip_pitch");
+    mirror(robot::JointRole::kHipRoll, l.hip_roll_left, r.hip_roll_left, -1, "hip_roll");
+    mirror(robot::JointRole::kHipYaw, l.hip_yaw_left, r.hip_yaw_left, -1, "hip_yaw");
+    if (!dead.empty()) text += "; these roles move the foot nowhere at the keyframe (check their axes):" + dead;
+    if (!mismatched.empty()) {
+      text += "; the two sides do not mirror each other as [[symmetry]] says (check the axes and the signs):" +
+              mismatched;
+    }
+    report.Line(dead.empty() && mismatched.empty() ? Verdict::kPass : Verdict::kFail, "joint directions", text);
+  }
+
   // The keyframe's feet: the soles should rest on the ground, not float or sink.
   {
     sim::Simulation sim(*world, sim::SimOptions{});

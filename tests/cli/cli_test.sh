@@ -436,7 +436,7 @@ case "$case_name" in
     expect_code 0
     expect_output '^PASS  stand, slope \+5 deg +stood 10 s'
     expect_output '^PASS  torques when standing'
-    expect_output '^OK: 12 passed, 0 warned, 0 failed$'
+    expect_output '^OK: 13 passed, 0 warned, 0 failed$'
     # Knees too weak to hold the robot: standing fails, and so does the check.
     cp -r "$(dirname "$policies")/models/rabbit" "$scratch/weak"
     sed -i 's/^\(left_knee\|right_knee\) = { torque_limit = 100,/\1 = { torque_limit = 5,/' "$scratch/weak/robot.toml"
@@ -444,6 +444,13 @@ case "$case_name" in
     expect_code 3
     expect_output '^FAIL  stand, flat'
     expect_output '^FAILED: '
+    # A left hip pitch axis reversed against [[symmetry]]'s sign: the mirrored gait would
+    # swing that leg the wrong way.
+    cp -r "$(dirname "$policies")/examples/simple-biped" "$scratch/flipped"
+    sed -i 's|<joint name="left_hip_pitch" axis="0 -1 0"|<joint name="left_hip_pitch" axis="0 1 0"|' "$scratch/flipped/robot.xml"
+    run robot check --robot "$scratch/flipped"
+    expect_code 3
+    expect_output '^FAIL  joint directions .*left: \+hip_pitch moves the foot back.*do not mirror each other as \[\[symmetry\]\] says.*: hip_pitch \(sign \+1\)$'
     run robot check --robot "$scratch/nothing-here"
     expect_code 3
     expect_output '^FAIL  description and MJCF'
