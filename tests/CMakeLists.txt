@@ -72,7 +72,7 @@ foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 endforeach()
-set(cli_render_cases render_short render_bad_policy play_no_display report_quick)
+set(cli_render_cases render_short render_bad_policy play_no_display report_quick robot_check_video)
 if(NOT CASCADE_WITH_RENDER)
   set(cli_render_cases headless_refuses_video)
 endif()

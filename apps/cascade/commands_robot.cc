@@ -18,6 +18,7 @@
 #include "cascade/control/regulator.h"
 #include "cascade/io/files.h"
 #include "cascade/math/angle.h"
+#include "cascade/mj/handles.h"
 #include "cascade/parallel/cluster.h"
 #include "cascade/render/display.h"
 #include "cascade/render/video_recorder.h"
@@ -664,7 +665,33 @@ void CheckStand(const robot::RobotAsset& asset, const sim::TerrainSpec& terrain,
   }
 }
 
-int RobotCheck(const std::string& name) {
+// The joint-direction video: from the standing keyframe, each actuated joint in turn swings
+// +-0.3 rad (positive first) while the overlay names it and says which way the regulators
+// read it. Kinematic only (no physics): the pose is set and drawn.
+bool JointVideo(const sim::World& world, const std::string& path, std::string* error) {
+  const mjModel* m = world.model();
+  const robot::RobotIndex& index = world.index();
+  std::unique_ptr<render::VideoRecorder> video = OpenVideo(m, path, world.description().base_body, error);
+  if (!video) return false;
+  mj::DataPtr data = mj::MakeData(m);
+  mj_resetDataKeyframe(m, data.get(), index.stand_key);
+  std::vector<double> key(data->qpos, data->qpos + m->nq);
+  constexpr double kSwing = 0.3, kPeriod = 1.0;
+  double t = 0;
+  for (const robot::ActuatorIndex& a : index.actuators) {
+    for (double s = 0; s < kPeriod; s += 1.0 / 30, t += 1.0 / 30) {
+      std::copy(key.begin(), key.end(), data->qpos);
+      const double q = kSwing * std::sin(2 * math::kPi * s / kPeriod);
+      data->qpos[a.qpos] += q;
+      mj_forward(m, data.get());
+      video->AddFrame(data.get(), {fmt::format("{}  {:+.2f} rad from the stand pose", a.name, q),
+                                   "positive first, then negative"});
+    }
+  }
+  return video->Finish(error);
+}
+
+int RobotCheck(const std::string& name, const std::string& video_path) {
   CheckReport report;
   robot::RobotAsset asset;
   std::string error;
@@ -841,6 +868,14 @@ int RobotCheck(const std::string& name) {
                             100 * worst, worst_name,
                             worst < 0.6 ? "" : worst < 0.99 ? ": little left for walking" : ": at the limit"));
   }
+  if (!video_path.empty()) {
+    if (JointVideo(*world, video_path, &error)) {
+      fmt::print("joint directions: {} (each actuated joint swings +-0.3 rad in turn, positive first)\n",
+                 video_path);
+    } else {
+      report.Line(Verdict::kFail, "joint video", error);
+    }
+  }
   const int fails = report.count(Verdict::kFail), warns = report.count(Verdict::kWarn);
   fmt::print("{}: {} passed, {} warned, {} failed\n", fails ? "FAILED" : "OK", report.count(Verdict::kPass), warns,
              fails);
@@ -857,8 +892,20 @@ void RegisterRobot(CLI::App& app, int* exit_code) {
                "ranges vs joint limits, standing 10 s on flat and +-5 deg, torques when standing. Exit 0 only when "
                "nothing fails (3 when something does)");
   auto name = std::make_shared<std::string>();
+  auto video = std::make_shared<std::string>();
   check->add_option("--robot", *name, "Robot name or folder with robot.toml")->required();
-  check->callback([name, exit_code] { *exit_code = RobotCheck(*name); });
+  check->add_option("--video", *video,
+                    "Also record an MP4 that swings each actuated joint in turn from the stand pose, positive first "
+                    "(offscreen; no display needed)");
+  check->callback([name, video, exit_code] {
+    std::string error;
+    if (!video->empty() && (!io::CheckOutputFile(*video, {}, true, &error) || !EnsureDisplayForVideo())) {
+      if (!error.empty()) PrintError(error);
+      *exit_code = kError;
+      return;
+    }
+    *exit_code = RobotCheck(*name, *video);
+  });
 }
 
 }  // namespace cascade::app

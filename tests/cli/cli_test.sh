@@ -344,6 +344,15 @@ case "$case_name" in
     grep -q '"quick": true' "$scratch/r/report.json" || fail "report.json: quick is not true"
     grep -q '"command_grid": {' "$scratch/r/report.json" || fail "report.json: no command_grid"
     ;;
+  robot_check_video)
+    # Rabbit's 4 actuated joints, 1 s each at 30 fps.
+    run robot check --robot rabbit --video "$scratch/joints.mp4"
+    expect_code 0
+    expect_output '^joint directions: .*/joints\.mp4 \(each actuated joint swings'
+    duration="$(ffprobe -v error -select_streams v:0 -show_entries stream=duration -of csv=p=0 "$scratch/joints.mp4")" ||
+      fail "ffprobe cannot read joints.mp4"
+    awk -v d="$duration" 'BEGIN { exit !(d >= 3.9 && d <= 4.2) }' || fail "duration $duration s, expected 4 s"
+    ;;
   render_short)
     # 1 s at 640x360, 30 fps: ffprobe must see that size and about 1 s of frames.
     run render --policy "$policies/cassie_step_in_place.json" --seconds 1 --width 640 --height 360 \
