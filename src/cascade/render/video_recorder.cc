@@ -287,13 +287,16 @@ std::unique_ptr<VideoRecorder> VideoRecorder::Open(const mjModel* model,
                         static_cast<size_t>(options.height) * 3);
 
   // OpenGL rows are bottom-up, hence vflip. stdout goes to /dev/null so the
-  // encoder can never interleave output with the program's own stdout.
+  // encoder can never interleave output with the program's own stdout. One
+  // encoder thread: x264's output depends on its thread count, which it takes
+  // from the CPUs the process may use (one under mpirun's core binding), so the
+  // same frames would give other bytes elsewhere.
   const std::string command =
       ShellQuote(ffmpeg) +
       " -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " +
       std::to_string(options.width) + "x" + std::to_string(options.height) +
       " -r " + FormatNumber(options.fps) +
-      " -i - -vf vflip -c:v libx264 -pix_fmt yuv420p -preset veryfast"
+      " -i - -vf vflip -c:v libx264 -threads 1 -pix_fmt yuv420p -preset veryfast"
       " -f mp4 " +
       ShellQuote(recorder->temp_path_) + " >/dev/null";
   // "e": close-on-exec, so other children never hold the pipe open and
