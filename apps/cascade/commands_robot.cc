@@ -691,6 +691,82 @@ bool JointVideo(const sim::World& world, const std::string& path, std::string* e
   return video->Finish(error);
 }
 
+// PD gains for actuators robot.toml gives none (kp or kd 0): a 4 Hz critically damped
+// loop on the joint's inertia at the stand pose (the diagonal of M, which includes what the
+// joint carries), and a kp that holds twice the standing torque (one leg carrying the
+// robot) within 0.1 rad.
+void SuggestGains(const robot::RobotAsset& asset, const sim::World& world, const std::vector<double>& stand_torques,
+                  CheckReport* report) {
+  const mjModel* m = world.model();
+  const robot::RobotIndex& index = world.index();
+  mj::DataPtr data = mj::MakeData(m);
+  mj_resetDataKeyframe(m, data.get(), index.stand_key);
+  mj_forward(m, data.get());
+  constexpr double kOmega = 2 * math::kPi * 4, kHoldError = 0.1;
+  std::string missing;
+  for (size_t i = 0; i < index.actuators.size(); ++i) {
+    const robot::ActuatorIndex& a = index.actuators[i];
+    if (a.kp > 0 && a.kd > 0) continue;
+    if (std::find(index.locked_actuators.begin(), index.locked_actuators.end(), static_cast<int>(i)) !=
+        index.locked_actuators.end()) {
+      continue;
+    }
+    const double inertia = data->qM[m->dof_Madr[a.dof]];
+    const double hold = i < stand_torques.size() ? 2 * std::abs(stand_torques[i]) / kHoldError : 0;
+    const double kp = std::max(inertia * kOmega * kOmega, hold);
+    const double kd = 2 * std::sqrt(kp * inertia);
+    missing += fmt::format("{}{} = {{ torque_limit = {:.4g}, kp = {:.3g}, kd = {:.3g} }}", missing.empty() ? "" : "; ",
+                           a.name, a.torque_limit, kp, kd);
+  }
+  if (missing.empty()) {
+    report->Line(Verdict::kPass, "PD gains", fmt::format("every actuator of {} has kp and kd", asset.description.name));
+  } else {
+    report->Line(Verdict::kWarn, "PD gains",
+                 "no kp or kd for some actuators; suggested (a 4 Hz critically damped loop on the joint's inertia at "
+                 "the stand pose, stiff enough to hold the standing torque on one leg): " + missing);
+  }
+}
+
+// Policy ranges when robot.toml plans no joint: the Cassie set of roles the robot has,
+// each centred on the stand pose and clipped to the joint's limits (the swing roles in the
+// left leg's angles, the stance roles in the right leg's: the right-stance gait).
+void SuggestPolicy(const robot::RobotAsset& asset, const sim::World& world, CheckReport* report) {
+  const robot::RobotDescription& d = asset.description;
+  if (!d.policy.joints.empty()) {
+    report->Line(Verdict::kPass, "policy joints", fmt::format("{} planned joints", d.policy.joints.size()));
+    return;
+  }
+  const mjModel* m = world.model();
+  const robot::RobotIndex& index = world.index();
+  struct Role {
+    const char* name;
+    robot::JointRole joint;
+    int side;
+    double half_width;
+  };
+  const Role roles[] = {{"swing_hip_roll", robot::JointRole::kHipRoll, robot::kLeft, 0.2},
+                        {"swing_hip_yaw", robot::JointRole::kHipYaw, robot::kLeft, 0.2},
+                        {"swing_hip_pitch", robot::JointRole::kHipPitch, robot::kLeft, 0.7},
+                        {"swing_knee", robot::JointRole::kKnee, robot::kLeft, 0.7},
+                        {"stance_hip_yaw", robot::JointRole::kHipYaw, robot::kRight, 0.2},
+                        {"stance_knee", robot::JointRole::kKnee, robot::kRight, 0.4}};
+  const double* key = m->key_qpos + static_cast<size_t>(index.stand_key) * m->nq;
+  std::string lines;
+  for (const Role& r : roles) {
+    const robot::JointIndex& j = index.side[r.side].joint(r.joint);
+    if (!j.present()) continue;
+    double lo = key[j.qpos] - r.half_width, hi = key[j.qpos] + r.half_width;
+    if (m->jnt_limited[j.joint]) {
+      lo = std::max(lo, m->jnt_range[2 * j.joint]);
+      hi = std::min(hi, m->jnt_range[2 * j.joint + 1]);
+    }
+    lines += fmt::format("{}{{ role = \"{}\", lo = {:.2f}, hi = {:.2f} }}", lines.empty() ? "" : ", ", r.name, lo, hi);
+  }
+  report->Line(Verdict::kWarn, "policy joints",
+               "[policy] plans no joint: the robot would only stand; suggested joints = [" + lines +
+                   "] (centred on the stand pose; widen the swing knee toward flexion so the foot lifts)");
+}
+
 int RobotCheck(const std::string& name, const std::string& video_path) {
   CheckReport report;
   robot::RobotAsset asset;
@@ -876,6 +952,8 @@ int RobotCheck(const std::string& name, const std::string& video_path) {
       report.Line(Verdict::kFail, "joint video", error);
     }
   }
+  SuggestGains(asset, *world, torques, &report);
+  SuggestPolicy(asset, *world, &report);
   const int fails = report.count(Verdict::kFail), warns = report.count(Verdict::kWarn);
   fmt::print("{}: {} passed, {} warned, {} failed\n", fails ? "FAILED" : "OK", report.count(Verdict::kPass), warns,
              fails);

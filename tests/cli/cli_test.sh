@@ -445,7 +445,7 @@ case "$case_name" in
     expect_code 0
     expect_output '^PASS  stand, slope \+5 deg +stood 10 s'
     expect_output '^PASS  torques when standing'
-    expect_output '^OK: 13 passed, 0 warned, 0 failed$'
+    expect_output '^OK: 15 passed, 0 warned, 0 failed$'
     # Knees too weak to hold the robot: standing fails, and so does the check.
     cp -r "$(dirname "$policies")/models/rabbit" "$scratch/weak"
     sed -i 's/^\(left_knee\|right_knee\) = { torque_limit = 100,/\1 = { torque_limit = 5,/' "$scratch/weak/robot.toml"
@@ -460,6 +460,17 @@ case "$case_name" in
     run robot check --robot "$scratch/flipped"
     expect_code 3
     expect_output '^FAIL  joint directions .*left: \+hip_pitch moves the foot back.*do not mirror each other as \[\[symmetry\]\] says.*: hip_pitch \(sign \+1\)$'
+    # Missing keys get suggested values: PD gains from the joint's inertia, policy ranges
+    # from the stand pose.
+    cp -r "$(dirname "$policies")/examples/simple-biped" "$scratch/sparse"
+    sed -i 's/^left_knee = { torque_limit = 200, kp = 500, kd = 18 }$/left_knee = { torque_limit = 200 }/' \
+      "$scratch/sparse/robot.toml"
+    sed -i '/^\[policy\]$/,/^\]$/d' "$scratch/sparse/robot.toml"
+    run robot check --robot "$scratch/sparse"
+    expect_code 0
+    expect_output '^WARN  PD gains .*suggested .*: left_knee = \{ torque_limit = 200, kp = [0-9.]+, kd = [0-9.]+ \}$'
+    expect_output '^WARN  policy joints .*suggested joints = \[\{ role = "swing_hip_roll", lo = -0\.20, hi = 0\.20 \}'
+    expect_output '^OK: 13 passed, 2 warned, 0 failed$'
     run robot check --robot "$scratch/nothing-here"
     expect_code 3
     expect_output '^FAIL  description and MJCF'
