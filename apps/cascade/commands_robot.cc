@@ -634,7 +634,8 @@ class CheckReport {
 // Leaves `sim` at the end of the stand.
 void CheckStand(const robot::RobotAsset& asset, const sim::TerrainSpec& terrain, const std::string& what,
                 CheckReport* report, std::vector<double>* end_torques) {
-  constexpr double kSeconds = 10, kTolerance = 0.03, kMaxSlide = 0.02;
+  // The base may sway while the balance controller settles, but not wander off.
+  constexpr double kSeconds = 10, kTolerance = 0.03, kMaxSlide = 0.02, kMaxDrift = 0.1;
   std::string error;
   std::unique_ptr<sim::World> world = sim::World::Create(asset, terrain, &error);
   if (!world) {
@@ -648,11 +649,13 @@ void CheckStand(const robot::RobotAsset& asset, const sim::TerrainSpec& terrain,
                   r.min_height, r.max_height, asset.description.nominal_height, r.foot_slide, r.drift, r.max_tilt);
   if (r.fell) {
     report->Line(Verdict::kFail, what, fmt::format("fell after {:.2f} s: {}", r.seconds, numbers));
-  } else if (r.max_height_error > kTolerance || r.foot_slide > kMaxSlide) {
+  } else if (r.max_height_error > kTolerance || r.foot_slide > kMaxSlide || r.drift > kMaxDrift) {
+    const char* why = r.max_height_error > kTolerance ? "the pelvis left the height band"
+                      : r.foot_slide > kMaxSlide     ? "the feet slid"
+                                                     : "the base drifted away";
     report->Line(Verdict::kFail, what,
-                 fmt::format("stood {:.0f} s but {} (allowed: height within {} m, slide {} m): {}", kSeconds,
-                             r.max_height_error > kTolerance ? "the pelvis left the height band" : "the feet slid",
-                             kTolerance, kMaxSlide, numbers));
+                 fmt::format("stood {:.0f} s but {} (allowed: height within {} m, slide {} m, drift {} m): {}",
+                             kSeconds, why, kTolerance, kMaxSlide, kMaxDrift, numbers));
   } else {
     report->Line(Verdict::kPass, what, fmt::format("stood {:.0f} s: {}", kSeconds, numbers));
   }
