@@ -630,7 +630,8 @@ class CheckReport {
 };
 
 // Standing with the balance controller on `terrain`, judged as `cascade stand` judges it
-// (height within 3 cm of nominal, feet sliding at most 2 cm after the first second).
+// (height within 3 cm of nominal, feet sliding at most 2 cm after the first second), and
+// the base drifting at most 10 cm.
 // Leaves `sim` at the end of the stand.
 void CheckStand(const robot::RobotAsset& asset, const sim::TerrainSpec& terrain, const std::string& what,
                 CheckReport* report, std::vector<double>* end_torques) {
@@ -669,8 +670,8 @@ void CheckStand(const robot::RobotAsset& asset, const sim::TerrainSpec& terrain,
 }
 
 // The joint-direction video: from the standing keyframe, each actuated joint in turn swings
-// +-0.3 rad (positive first) while the overlay names it and says which way the regulators
-// read it. Kinematic only (no physics): the pose is set and drawn.
+// +-0.3 rad (positive first) for 1 s while the overlay names it. Kinematic only (no
+// physics): the pose is set and drawn.
 bool JointVideo(const sim::World& world, const std::string& path, std::string* error) {
   const mjModel* m = world.model();
   const robot::RobotIndex& index = world.index();
@@ -679,12 +680,12 @@ bool JointVideo(const sim::World& world, const std::string& path, std::string* e
   mj::DataPtr data = mj::MakeData(m);
   mj_resetDataKeyframe(m, data.get(), index.stand_key);
   std::vector<double> key(data->qpos, data->qpos + m->nq);
-  constexpr double kSwing = 0.3, kPeriod = 1.0;
-  double t = 0;
+  constexpr double kSwing = 0.3;
+  constexpr int kFrames = 30;  // One second per joint at the video's 30 fps.
   for (const robot::ActuatorIndex& a : index.actuators) {
-    for (double s = 0; s < kPeriod; s += 1.0 / 30, t += 1.0 / 30) {
+    for (int frame = 0; frame < kFrames; ++frame) {
       std::copy(key.begin(), key.end(), data->qpos);
-      const double q = kSwing * std::sin(2 * math::kPi * s / kPeriod);
+      const double q = kSwing * std::sin(2 * math::kPi * frame / kFrames);
       data->qpos[a.qpos] += q;
       mj_forward(m, data.get());
       video->AddFrame(data.get(), {fmt::format("{}  {:+.2f} rad from the stand pose", a.name, q),
@@ -715,6 +716,7 @@ void SuggestGains(const robot::RobotAsset& asset, const sim::World& world, const
       continue;
     }
     const double inertia = data->qM[m->dof_Madr[a.dof]];
+    // No standing torques when the stand fell: the inertia alone then sets kp.
     const double hold = i < stand_torques.size() ? 2 * std::abs(stand_torques[i]) / kHoldError : 0;
     const double kp = std::max(inertia * kOmega * kOmega, hold);
     const double kd = 2 * std::sqrt(kp * inertia);
@@ -725,8 +727,11 @@ void SuggestGains(const robot::RobotAsset& asset, const sim::World& world, const
     report->Line(Verdict::kPass, "PD gains", fmt::format("every actuator of {} has kp and kd", asset.description.name));
   } else {
     report->Line(Verdict::kWarn, "PD gains",
-                 "no kp or kd for some actuators; suggested (a 4 Hz critically damped loop on the joint's inertia at "
-                 "the stand pose, stiff enough to hold the standing torque on one leg): " + missing);
+                 std::string("no kp or kd for some actuators; suggested (a 4 Hz critically damped loop on the joint's "
+                             "inertia at the stand pose") +
+                     (stand_torques.empty() ? "; the stand fell, so no standing torque was measured to hold"
+                                            : ", stiff enough to hold the standing torque on one leg") +
+                     "): " + missing);
   }
 }
 
@@ -754,33 +759,48 @@ void SuggestPolicy(const robot::RobotAsset& asset, const sim::World& world, Chec
                         {"stance_hip_yaw", robot::JointRole::kHipYaw, robot::kRight, 0.2},
                         {"stance_knee", robot::JointRole::kKnee, robot::kRight, 0.4}};
   const double* key = m->key_qpos + static_cast<size_t>(index.stand_key) * m->nq;
-  std::string lines;
+  std::string lines, empty;
   for (const Role& r : roles) {
     const robot::JointIndex& j = index.side[r.side].joint(r.joint);
     if (!j.present()) continue;
     double lo = key[j.qpos] - r.half_width, hi = key[j.qpos] + r.half_width;
+    // Within this joint's limits, and mirrored within the other leg's (left stance).
+    const double sign = index.mirror_sign[static_cast<size_t>(r.joint)];
+    const robot::JointIndex& other = index.side[1 - r.side].joint(r.joint);
     if (m->jnt_limited[j.joint]) {
       lo = std::max(lo, m->jnt_range[2 * j.joint]);
       hi = std::min(hi, m->jnt_range[2 * j.joint + 1]);
+    }
+    if (other.present() && m->jnt_limited[other.joint] && sign != 0) {
+      const double a = m->jnt_range[2 * other.joint] / sign, b = m->jnt_range[2 * other.joint + 1] / sign;
+      lo = std::max(lo, std::min(a, b));
+      hi = std::min(hi, std::max(a, b));
+    }
+    if (!(lo < hi)) {
+      empty += fmt::format(" {}", r.name);
+      continue;
     }
     lines += fmt::format("{}{{ role = \"{}\", lo = {:.2f}, hi = {:.2f} }}", lines.empty() ? "" : ", ", r.name, lo, hi);
   }
   report->Line(Verdict::kWarn, "policy joints",
                "[policy] plans no joint: the robot would only stand; suggested joints = [" + lines +
-                   "] (centred on the stand pose; widen the swing knee toward flexion so the foot lifts)");
+                   "] (centred on the stand pose; widen the swing knee toward flexion so the foot lifts)" +
+                   (empty.empty() ? "" : "; no range fits the stand pose within the limits for:" + empty));
 }
 
 int RobotCheck(const std::string& name, const std::string& video_path) {
   CheckReport report;
   robot::RobotAsset asset;
   std::string error;
+  // A robot that does not load is bad input (exit 1), like everywhere else in the CLI; a
+  // robot that loads but fails a check exits 3.
   if (!robot::LoadRobot(name, &asset, &error)) {
     report.Line(Verdict::kFail, "description and MJCF", error);
-    return kFailedCheck;
+    return kError;
   }
   std::unique_ptr<sim::World> world = sim::World::Create(asset, sim::TerrainSpec{}, &error);
   if (!world) {
-    report.Line(Verdict::kFail, "foot contact", error);
+    report.Line(Verdict::kFail, "scene on flat ground", error);
     return kFailedCheck;
   }
   const robot::RobotDescription& d = asset.description;
@@ -899,20 +919,27 @@ int RobotCheck(const std::string& name, const std::string& video_path) {
                                    d.nominal_height, pelvis, pelvis));
   }
 
-  // The policy's ranges against the joints' limits (right stance: swing = left leg).
+  // The policy's ranges against the joints' limits: in right stance (swing = left leg) as
+  // written, in left stance mirrored (sign x range) onto the other leg.
   int outside = 0;
   std::string which;
   for (size_t k = 0; k < d.policy.joints.size() && k < index.policy_roles.size(); ++k) {
     const robot::GaitRole& role = index.policy_roles[k];
-    const int side = role.leg == robot::LegRole::kSwing ? robot::kLeft : robot::kRight;
-    const robot::JointIndex& j = index.side[side].joint(role.joint);
-    if (!j.present() || !m->jnt_limited[j.joint]) continue;
-    const double lo = m->jnt_range[2 * j.joint], hi = m->jnt_range[2 * j.joint + 1];
     const robot::PolicyJointSpec& spec = d.policy.joints[k];
-    if (spec.lo < lo || spec.hi > hi) {
-      ++outside;
-      which += fmt::format("{}{} [{:g}, {:g}] vs {} [{:.3g}, {:.3g}]", which.empty() ? "" : "; ", spec.role, spec.lo,
-                           spec.hi, mj_id2name(m, mjOBJ_JOINT, j.joint), lo, hi);
+    const int right_stance_side = role.leg == robot::LegRole::kSwing ? robot::kLeft : robot::kRight;
+    const double sign = index.mirror_sign[static_cast<size_t>(role.joint)];
+    for (const int side : {right_stance_side, 1 - right_stance_side}) {
+      const robot::JointIndex& j = index.side[side].joint(role.joint);
+      if (!j.present() || !m->jnt_limited[j.joint]) continue;
+      const double lo = m->jnt_range[2 * j.joint], hi = m->jnt_range[2 * j.joint + 1];
+      const double a = side == right_stance_side ? spec.lo : sign * spec.lo;
+      const double b = side == right_stance_side ? spec.hi : sign * spec.hi;
+      if (std::min(a, b) < lo || std::max(a, b) > hi) {
+        ++outside;
+        which += fmt::format("{}{} [{:g}, {:g}] as {} [{:g}, {:g}] vs its limits [{:.3g}, {:.3g}]",
+                             which.empty() ? "" : "; ", spec.role, spec.lo, spec.hi, mj_id2name(m, mjOBJ_JOINT, j.joint),
+                             std::min(a, b), std::max(a, b), lo, hi);
+      }
     }
   }
   report.Line(outside ? Verdict::kWarn : Verdict::kPass, "policy ranges",

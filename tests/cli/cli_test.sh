@@ -472,7 +472,7 @@ case "$case_name" in
     expect_output '^WARN  policy joints .*suggested joints = \[\{ role = "swing_hip_roll", lo = -0\.20, hi = 0\.20 \}'
     expect_output '^OK: 13 passed, 2 warned, 0 failed$'
     run robot check --robot "$scratch/nothing-here"
-    expect_code 3
+    expect_code 1
     expect_output '^FAIL  description and MJCF'
     ;;
   bring_your_own_biped)

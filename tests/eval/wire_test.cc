@@ -90,6 +90,12 @@ TEST(WireTest, TruncatedOrCorruptBytesAreRefused) {
     EXPECT_EQ(s.name, "kept");  // Untouched on failure.
     EXPECT_EQ(at, 0u);
   }
+  // A starting point past the end.
+  {
+    size_t past = bytes.size() + 5;
+    Scenario s;
+    EXPECT_FALSE(DecodeScenario(bytes, &past, &s));
+  }
   // A length that claims more than there is.
   std::string huge(8, '\xff');
   size_t at = 0;

@@ -295,6 +295,11 @@ TEST(StandPoseTest, BadPosesAreRefusedInOneLine) {
   test::WriteText(dir / "bot/robot.toml", bad);
   EXPECT_FALSE(LoadRobot(dir / "bot", &asset, &error));
   EXPECT_EQ(error, dir / "bot/robot.toml" + ": stand_pose.left_kne: no joint of that name in the model");
+  std::string far = toml;
+  far.replace(far.find("left_knee = 0.6"), 15, "left_knee = 3.0");
+  test::WriteText(dir / "bot/robot.toml", far);
+  EXPECT_FALSE(LoadRobot(dir / "bot", &asset, &error));
+  EXPECT_EQ(error, dir / "bot/robot.toml" + ": stand_pose.left_knee: 3 rad lies outside the joint's range [0, 2.4]");
   // A keyframe in the model and a [stand_pose]: which one stands?
   test::WriteText(dir / "bot/robot.toml", toml);
   std::string xml = test::ReadText(dir / "bot/robot.xml");

@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <memory>
 #include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <mutex>
 #include <numeric>
 
@@ -37,13 +41,15 @@ std::vector<size_t> LongestFirst(const std::vector<Scenario>& scenarios) {
 }
 
 // The runs rank `rank` of `ranks` takes: every ranks-th of the longest-first order, so each
-// rank gets long and short runs alike.
+// rank gets long and short runs alike; listed by index, so the first failure a rank reports
+// is its lowest-index one, as in one process (RunBatchHere orders its own runs).
 std::vector<size_t> ShareOf(const std::vector<Scenario>& scenarios, int rank, int ranks) {
   const std::vector<size_t> order = LongestFirst(scenarios);
   std::vector<size_t> mine;
   for (size_t k = static_cast<size_t>(rank); k < order.size(); k += static_cast<size_t>(ranks)) {
     mine.push_back(order[k]);
   }
+  std::sort(mine.begin(), mine.end());
   return mine;
 }
 
@@ -117,14 +123,23 @@ bool RunBatchHere(const robot::RobotAsset& robot, const policy::Policy& policy, 
 
 constexpr char kBatch = 'B';  // A batch of evaluation runs (the leader's message).
 
-// What a rank checks that it loaded the leader's robot: its description and MJCF text.
+// What a rank checks that it loaded the leader's robot: its description, its MJCF text and
+// every file the MJCF names (meshes, includes), so another machine's copy cannot differ.
 uint64_t Fingerprint(const robot::RobotAsset& robot) {
   uint64_t h = 1469598103934665603ull;  // FNV-1a.
-  for (const std::string* text : {&robot.model_xml}) {
-    for (unsigned char c : *text) h = (h ^ c) * 1099511628211ull;
+  auto add = [&h](const std::string& text) {
+    for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  };
+  add(robot.model_xml);
+  add(robot::WriteDescription(robot.description));
+  const std::filesystem::path folder = std::filesystem::path(robot.model_path).parent_path();
+  for (const std::string& file : robot::ModelAssetFiles(robot.model_xml)) {
+    std::ifstream in(folder / file, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    add(file);
+    add(bytes.str());
   }
-  const std::string description = robot::WriteDescription(robot.description);
-  for (unsigned char c : description) h = (h ^ c) * 1099511628211ull;
   return h;
 }
 
@@ -219,7 +234,14 @@ bool RunBatchOnRanks(const robot::RobotAsset& robot, const policy::Policy& polic
   std::string batch = EncodeBatch(robot, policy, scenarios, options);
   Cluster::Broadcast(&batch);
   std::vector<std::string> all;
-  Cluster::Gather(RunShare(robot, policy, scenarios, options, 0, ranks, options.progress), &all);
+  std::string mine;
+  try {
+    mine = RunShare(robot, policy, scenarios, options, 0, ranks, options.progress);
+  } catch (const std::exception& e) {
+    // The other ranks wait in Gather: end the job rather than leave them there.
+    Cluster::Abort(std::string("evaluation runs: ") + e.what());
+  }
+  Cluster::Gather(mine, &all);
   std::vector<EvalResult> out(scenarios.size());
   // As in one process, the error of the first scenario by index that failed.
   uint64_t first_failed = scenarios.size();
@@ -293,9 +315,14 @@ bool BatchServer::Handle(const std::string& message) {
   policy::Policy policy;
   std::string error;
   if (!policy::ParsePolicy(b.policy_text, &policy, &error)) Cluster::Abort("rank 0's policy: " + error);
+  std::string mine;
+  try {
+    mine = RunShare(loaded_->robot, policy, b.scenarios, b.options, Cluster::rank(), Cluster::size(), {});
+  } catch (const std::exception& e) {
+    Cluster::Abort(std::string("evaluation runs: ") + e.what());
+  }
   std::vector<std::string> ignored;
-  Cluster::Gather(RunShare(loaded_->robot, policy, b.scenarios, b.options, Cluster::rank(), Cluster::size(), {}),
-                  &ignored);
+  Cluster::Gather(mine, &ignored);
   return true;
 }
 

@@ -214,7 +214,8 @@ bool RunReport(const robot::RobotAsset& robot, const policy::Policy& policy, int
   const size_t ranks = static_cast<size_t>(parallel::Cluster::size());
   const int per_rank = parallel::ThreadsFor(threads, (batch.size() + ranks - 1) / ranks);
   log(fmt::format("sweeps: {}: {} runs, {:.0f} simulated seconds on {}{} threads", plans, batch.size(), seconds,
-                  ranks > 1 ? fmt::format("{} ranks x ", ranks) : "", per_rank));
+                  ranks > 1 ? fmt::format("{} ranks x ", ranks) : "", per_rank) +
+      (ranks > 1 ? " (the progress shown is rank 0's share; then it waits for the other ranks)" : ""));
   options.threads = threads;
   options.eval.policy_path = report->config().policy_path;
   options.progress = hooks.progress;

@@ -91,7 +91,7 @@ class Reader {
 
  private:
   bool Have(uint64_t n) {
-    if (ok_ && n <= in_.size() - at_) return true;
+    if (ok_ && at_ <= in_.size() && n <= in_.size() - at_) return true;
     ok_ = false;
     return false;
   }

@@ -1,5 +1,6 @@
 #include "cascade/parallel/cluster.h"
 
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -65,6 +66,10 @@ int Cluster::size() { return g_size; }
 void Cluster::Broadcast(std::string* bytes) {
 #ifdef CASCADE_WITH_MPI
   if (g_size <= 1) return;
+  // MPI counts are ints: a message past 2 GiB would be cut short, not sent.
+  if (g_rank == 0 && bytes->size() > static_cast<size_t>(INT_MAX)) {
+    Abort("a message of " + std::to_string(bytes->size()) + " bytes exceeds MPI's 2 GiB limit");
+  }
   unsigned long long n = bytes->size();
   MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
   bytes->resize(n);
@@ -77,14 +82,18 @@ void Cluster::Broadcast(std::string* bytes) {
 void Cluster::Gather(const std::string& mine, std::vector<std::string>* all) {
 #ifdef CASCADE_WITH_MPI
   if (g_size > 1) {
+    if (mine.size() > static_cast<size_t>(INT_MAX)) {
+      Abort("results of " + std::to_string(mine.size()) + " bytes exceed MPI's 2 GiB limit");
+    }
     const int n = static_cast<int>(mine.size());
     std::vector<int> counts(static_cast<size_t>(g_size)), offsets(static_cast<size_t>(g_size));
     MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
     std::string joined;
     if (g_rank == 0) {
-      int total = 0;
+      long long total = 0;
       for (size_t r = 0; r < counts.size(); ++r) {
-        offsets[r] = total;
+        if (total > INT_MAX - counts[r]) Abort("the ranks' results together exceed MPI's 2 GiB limit");
+        offsets[r] = static_cast<int>(total);
         total += counts[r];
       }
       joined.resize(static_cast<size_t>(total));

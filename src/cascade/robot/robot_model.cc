@@ -154,7 +154,8 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
   if (check.ok()) {
     index.stand_key = mj_name2id(m, mjOBJ_KEY, d.stand_keyframe.c_str());
     if (index.stand_key < 0) {
-      check.Fail("robot.stand_keyframe", "no keyframe named '" + d.stand_keyframe + "'");
+      check.Fail("robot.stand_keyframe", "no keyframe named '" + d.stand_keyframe +
+                                             "' (add it to the MJCF, or give the pose in robot.toml's [stand_pose])");
     }
   }
   if (check.ok() && !(d.nominal_height > 0 && d.nominal_height < 5)) {
@@ -392,6 +393,11 @@ namespace {
 bool AddStandPose(RobotAsset* asset, std::string* error) {
   const RobotDescription& d = asset->description;
   if (d.stand_pose.empty()) return true;
+  if (d.stand_keyframe.empty() || d.stand_keyframe.find_first_of("\"<>&") != std::string::npos) {
+    *error = asset->description_path + ": robot.stand_keyframe: '" + d.stand_keyframe +
+             "' cannot name the keyframe [stand_pose] makes (empty, or with \" < > &)";
+    return false;
+  }
   mj::LoadResult loaded = mj::LoadXmlString(asset->model_xml, asset->model_path);
   if (!loaded.model) {
     *error = loaded.error;
@@ -412,13 +418,25 @@ bool AddStandPose(RobotAsset* asset, std::string* error) {
                (j < 0 ? "no joint of that name in the model" : "not a hinge or slide joint");
       return false;
     }
+    if (m->jnt_limited[j] && !(angle >= m->jnt_range[2 * j] && angle <= m->jnt_range[2 * j + 1])) {
+      *error = asset->description_path + ": stand_pose." + joint + ": " + Num(angle) +
+               " rad lies outside the joint's range [" + Num(m->jnt_range[2 * j]) + ", " +
+               Num(m->jnt_range[2 * j + 1]) + "]";
+      return false;
+    }
     x->qpos[m->jnt_qposadr[j]] = angle;
   }
   const int base = mj_name2id(m, mjOBJ_BODY, d.base_body.c_str());
-  const int free = base > 0 && m->body_jntnum[base] > 0 ? m->body_jntadr[base] : -1;
+  if (base <= 0) {
+    *error = asset->description_path + ": robot.base_body: no body named '" + d.base_body + "' in the model";
+    return false;
+  }
+  // A planar robot's base (slide and hinge joints) is placed by its keyframe instead.
+  const int free = m->body_jntnum[base] == 1 ? m->body_jntadr[base] : -1;
   if (free < 0 || m->jnt_type[free] != mjJNT_FREE) {
     *error = asset->description_path + ": stand_pose: robot.base_body '" + d.base_body +
-             "' needs a free joint to be placed on the ground";
+             "' has no free joint of its own to place on the ground (a planar robot, or one whose base is not a "
+             "child of the world, gives its standing keyframe in the MJCF)";
     return false;
   }
   const int q = m->jnt_qposadr[free];

@@ -59,6 +59,7 @@ void DropWorldGeoms(const std::vector<std::string>& names, mjModel* m) {
       m->geom_contype[g] = 0;
       m->geom_conaffinity[g] = 0;
       m->geom_rgba[4 * g + 3] = 0;
+      m->geom_matid[g] = -1;  // Nor a material's reflection.
     }
   }
 }
