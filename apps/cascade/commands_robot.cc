@@ -662,10 +662,8 @@ void CheckStand(const robot::RobotAsset& asset, const sim::TerrainSpec& terrain,
   }
   if (end_torques && !r.fell) {
     end_torques->clear();
-    for (const robot::ActuatorIndex& a : sim.index().actuators) {
-      const int i = static_cast<int>(&a - sim.index().actuators.data());
-      end_torques->push_back(sim.data()->actuator_force[i] * a.gear);
-    }
+    const std::vector<robot::ActuatorIndex>& actuators = sim.index().actuators;
+    for (size_t i = 0; i < actuators.size(); ++i) end_torques->push_back(sim.data()->actuator_force[i] * actuators[i].gear);
   }
 }
 
