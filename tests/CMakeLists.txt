@@ -23,7 +23,7 @@ endfunction()
 
 cascade_gtest(handles_test mj mj/handles_test.cc LIBS cascade_mj)
 cascade_gtest(worker_pool_test parallel parallel/worker_pool_test.cc LIBS cascade_parallel)
-cascade_gtest(description_test robot robot/description_test.cc LIBS cascade_robot cascade_io)
+cascade_gtest(description_test robot robot/description_test.cc LIBS cascade_train)
 cascade_gtest(robot_model_test robot robot/robot_model_test.cc LIBS cascade_robot cascade_sim cascade_rollout)
 cascade_gtest(terrain_test sim sim/terrain_test.cc LIBS cascade_sim)
 cascade_gtest(simulation_test sim sim/simulation_test.cc LIBS cascade_sim cascade_rollout)
@@ -66,7 +66,7 @@ cascade_gtest(no_alloc_test rollout rollout/no_alloc_test.cc LIBS cascade_train)
 set(cli_script ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
 foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train_help train_bad_set
              train_tiny_and_resume bench_training outputs_protected numbers_checked typo_suggests full_disk_keeps_old eval_help eval_list eval_bad_scenario eval_short
-             run_disable eval_cleans_dead_temporaries robot_from_run_folder train_copies_meshes robot_check
+             run_disable layer_section_typo eval_cleans_dead_temporaries robot_from_run_folder train_copies_meshes robot_check
              bring_your_own_biped)
   add_test(NAME cli.${case} COMMAND bash ${cli_script} $<TARGET_FILE:cascade> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
@@ -109,7 +109,7 @@ if(CASCADE_WITH_MPI AND MPIEXEC_EXECUTABLE)
 endif()
 
 # The shipped, trained policies walk (a short real simulation each).
-cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_rollout)
+cascade_gtest(shipped_policy_test policy policy/shipped_policy_test.cc LIBS cascade_train)
 
 # Evaluation: scenario files (every key, every rejection, the built-ins = scenarios/*.toml)
 # and real runs of the shipped Cassie policy writing an evaluation folder.

@@ -109,7 +109,8 @@ struct PhysicsSpeed {
 // mj_step timed; and the full standing tick (measure, balance, step) for comparison.
 PhysicsSpeed MeasurePhysics(const sim::World& world, double seconds, int repetitions, int threads) {
   sim::Simulation sim(world);
-  control::StandingController controller(sim.model(), sim.index(), sim.description());
+  control::StandingController controller(sim.model(), sim.index(), sim.description(),
+                                         control::StandSpecOf(sim.description()));
   rollout::Rollout stand(sim, controller);
   const mjModel* m = sim.model();
   PhysicsSpeed out;
@@ -342,7 +343,7 @@ void RegisterBench(CLI::App& app, int* exit_code) {
     std::string error;
     robot::RobotAsset asset;
     std::unique_ptr<sim::World> world;
-    if (!robot::LoadRobot(a->robot, &asset, &error) || !(world = sim::World::Create(asset, {}, &error))) {
+    if (!LoadCheckedRobot(a->robot, &asset, &error) || !(world = sim::World::Create(asset, {}, &error))) {
       PrintError(error);
       *exit_code = kError;
       return;

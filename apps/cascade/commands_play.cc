@@ -194,7 +194,8 @@ void RegisterPlay(CLI::App& app, int* exit_code) {
 
     sim::Simulation sim(*world);
     sim.ResetToStand(0, 0, 0);
-    control::CascadeController controller(sim.model(), sim.index(), sim.description(), policy);
+    control::CascadeController controller(sim.model(), sim.index(), sim.description(),
+                                          control::RegulatorSpecOf(sim.description()), policy);
     rollout::Rollout rollout(sim, controller);
     rollout::FallTerminator fall;
     KeyboardCommand keyboard;

@@ -25,6 +25,7 @@
 #include "cascade/rollout/rollout.h"
 #include "cascade/robot/robot_model.h"
 #include "cascade/sim/simulation.h"
+#include "cascade/train/episode.h"
 #include "commands.h"
 
 namespace cascade::app {
@@ -127,10 +128,22 @@ bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path
   return true;
 }
 
+bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error) {
+  robot::RobotAsset loaded;
+  control::StandSpec stand;
+  train::EpisodeSpecs episode;  // [reward], [termination] and [regulator].
+  if (!robot::LoadRobot(name_or_path, &loaded, error) || !control::ReadStandSpec(loaded.description, &stand, error) ||
+      !train::ReadEpisodeSpecs(loaded.description, &episode, error)) {
+    return false;
+  }
+  *asset = std::move(loaded);
+  return true;
+}
+
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
                         policy::Policy* policy, std::string* error) {
   std::string robot_name, warning;
-  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, error) || !robot::LoadRobot(robot_name, asset, error) ||
+  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, error) || !LoadCheckedRobot(robot_name, asset, error) ||
       !control::LoadPolicyForRobot(policy_path, asset->description, policy, error, &warning)) {
     return false;
   }
@@ -323,7 +336,8 @@ StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seco
   } else {
     sim.ResetToStand();
   }
-  control::StandingController controller(sim.model(), sim.index(), sim.description());
+  control::StandingController controller(sim.model(), sim.index(), sim.description(),
+                                         control::StandSpecOf(sim.description()));
   StandResult r;
   const sim::Vec3 start_pos = sim.Measure().base_position;
   StandWatch watch(&r, video, time_offset, start ? start->time : 0, csv);
@@ -338,7 +352,7 @@ StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seco
 
 bool MakeWorld(const std::string& robot_name, const StandArgs& a, robot::RobotAsset* asset,
                std::unique_ptr<sim::World>* world, std::string* error) {
-  if (!robot::LoadRobot(robot_name, asset, error)) return false;
+  if (!LoadCheckedRobot(robot_name, asset, error)) return false;
   sim::TerrainSpec terrain;
   if (!a.terrain.empty()) {
     if (!sim::ParseTerrain(a.terrain, &terrain, error)) return false;
@@ -410,7 +424,7 @@ void RegisterInfo(CLI::App& app, int* exit_code) {
     }
     fmt::print("symmetry     {}\n", mirror);
     // What the feedback regulator read off the model: check these when bringing a robot.
-    control::FeedbackRegulator regulator(m, world->index(), d);
+    control::FeedbackRegulator regulator(m, world->index(), d, control::RegulatorSpecOf(d));
     for (int side = 0; side < 2; ++side) {
       const auto& dir = regulator.directions(static_cast<robot::Side>(side));
       fmt::print("regulator {:<5} +hip_pitch moves the foot {}, +hip_roll {}, +hip_yaw {}; d(foot pitch)/d(toe pitch) {:+.2f}, "
@@ -792,7 +806,7 @@ int RobotCheck(const std::string& name, const std::string& video_path) {
   std::string error;
   // A robot that does not load is bad input (exit 1), like everywhere else in the CLI; a
   // robot that loads but fails a check exits 3.
-  if (!robot::LoadRobot(name, &asset, &error)) {
+  if (!LoadCheckedRobot(name, &asset, &error)) {
     report.Line(Verdict::kFail, "description and MJCF", error);
     return kError;
   }
@@ -848,7 +862,7 @@ int RobotCheck(const std::string& name, const std::string& video_path) {
   // keyframe): a zero means the joint does not move the foot there, and a regulation
   // through it does nothing.
   {
-    control::FeedbackRegulator regulator(m, index, d);
+    control::FeedbackRegulator regulator(m, index, d, control::RegulatorSpecOf(d));
     auto word = [](double v, const char* plus, const char* minus) { return v > 0 ? plus : v < 0 ? minus : "nowhere"; };
     std::string text, dead;
     for (const robot::Side side : {robot::kLeft, robot::kRight}) {

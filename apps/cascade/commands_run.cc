@@ -42,16 +42,18 @@ struct RunArgs {
 
 std::string RegulationNames() {
   std::string names;
-  for (const robot::RegulationSwitch& s : robot::kRegulationSwitches) names += std::string(s.name) + ", ";
+  for (const control::RegulationEntry& e : control::Regulations()) names += std::string(e.name) + ", ";
   return names + "all";
 }
 
-bool DisableRegulations(const std::vector<std::string>& names, robot::RegulatorSpec* g, std::string* error) {
+// Switches regulations off as robot.toml's [regulator] switches would, so that whatever the
+// run reads (and writes) sees them off.
+bool DisableRegulations(const std::vector<std::string>& names, robot::RobotDescription* d, std::string* error) {
   for (const std::string& n : names) {
     bool known = false;
-    for (const robot::RegulationSwitch& s : robot::kRegulationSwitches) {
-      if (n == "all" || n == s.name) {
-        g->*s.enabled = false;
+    for (const control::RegulationEntry& e : control::Regulations()) {
+      if (n == "all" || n == e.name) {
+        d->file.Set(std::string("regulator.") + e.name, false);
         known = true;
       }
     }
@@ -70,7 +72,7 @@ bool DisableRegulations(const std::vector<std::string>& names, robot::RegulatorS
 class RunWatch final : public rollout::Observer {
  public:
   RunWatch(const robot::RobotDescription& description, double heading)
-      : description_(description), heading_(heading) {}
+      : description_(description), termination_(train::TerminationSpecOf(description)), heading_(heading) {}
   void WriteCsvTo(std::FILE* csv) { csv_ = csv; }
   double final_yaw() const { return final_yaw_; }
 
@@ -94,7 +96,7 @@ class RunWatch final : public rollout::Observer {
     if (first_termination_ == train::Termination::kNone) {
       train::MeasureRewardInputs(description_, m, s, run.sim().world().height()(m.base_position[0], m.base_position[1]),
                                  heading_, &inputs_);
-      first_termination_ = train::TerminationCause(description_.termination, description_.planar, inputs_);
+      first_termination_ = train::TerminationCause(termination_, description_.planar, inputs_);
       terminated_at_ = m.time;
     }
     if (csv_ && run.ticks() % 20 == 0) WriteCsvRow(run, m, controller);
@@ -144,6 +146,7 @@ class RunWatch final : public rollout::Observer {
   }
 
   const robot::RobotDescription& description_;
+  const train::TerminationSpec termination_;
   double heading_;
   std::FILE* csv_ = nullptr;
   train::RewardInputs inputs_;
@@ -190,8 +193,8 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!robot::LoadRobot(robot_name, &asset, &error) ||
-        !DisableRegulations(a->disable, &asset.description.regulator, &error)) {
+    if (!LoadCheckedRobot(robot_name, &asset, &error) ||
+        !DisableRegulations(a->disable, &asset.description, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;
@@ -308,7 +311,7 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!robot::LoadRobot(*robot_name, &asset, &error)) {
+    if (!LoadCheckedRobot(*robot_name, &asset, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;
@@ -387,7 +390,7 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!robot::LoadRobot(*init_robot, &asset, &error)) {
+    if (!LoadCheckedRobot(*init_robot, &asset, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;

@@ -1,16 +1,16 @@
 # One library per part; each links only what it needs, so the dependency graph is the
 # architecture: mj <- robot <- control <- sim <- rollout <- train, eval; render depends on mj only.
 # (sim needs only control's Measurements header: the simulator plays the robot's sensors.)
-add_library(cascade_io io/files.cc io/plot.cc io/html.cc)
+add_library(cascade_io io/files.cc io/plot.cc io/html.cc io/toml_document.cc)
 target_include_directories(cascade_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(cascade_io PRIVATE cascade_warnings)
+target_link_libraries(cascade_io PRIVATE tomlplusplus::tomlplusplus cascade_warnings)
 
 add_library(cascade_mj mj/handles.cc)
 target_include_directories(cascade_mj PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(cascade_mj PUBLIC mujoco::mujoco PRIVATE cascade_warnings)
 
 add_library(cascade_robot robot/description.cc robot/robot_model.cc)
-target_link_libraries(cascade_robot PUBLIC cascade_mj PRIVATE tomlplusplus::tomlplusplus cascade_warnings)
+target_link_libraries(cascade_robot PUBLIC cascade_mj cascade_io PRIVATE tomlplusplus::tomlplusplus cascade_warnings)
 target_compile_definitions(cascade_robot PRIVATE CASCADE_SOURCE_MODELS_DIR="${CASCADE_SOURCE_MODELS_DIR}")
 
 add_library(cascade_sim sim/terrain.cc sim/simulation.cc)
@@ -23,7 +23,7 @@ target_include_directories(cascade_control PUBLIC ${PROJECT_SOURCE_DIR}/include)
 # The controllers need no simulation (a hardware build links control without sim); the
 # simulation fills control's Measurements (a header of plain data, control/measurements.h).
 target_link_libraries(cascade_control PUBLIC cascade_robot cascade_io Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt cascade_warnings)
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)
 
 # The one control loop (measure -> control -> step) with its observers and terminators.
 add_library(cascade_rollout rollout/rollout.cc rollout/pool.cc)

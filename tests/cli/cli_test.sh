@@ -396,11 +396,30 @@ case "$case_name" in
     [ -e "$scratch/e/timeseries.csv.tmp.$live" ] || fail "a live process's temporary was removed"
     [ -e "$scratch/e/notes.tmp.txt" ] || fail "a file that is no temporary was removed"
     ;;
+  layer_section_typo)
+    # Each layer reads its own section of robot.toml, and every command that loads a robot
+    # reads them all first: a typo in any of them stops it, naming the file and the key.
+    cp -r "$(dirname "$policies")/models/rabbit" "$scratch/bot"
+    sed -i 's/^\[regulator\]$/[regulator]\nkp_torso_rol = 1/' "$scratch/bot/robot.toml"
+    for command in "stand --robot $scratch/bot --seconds 0.1" "run --robot $scratch/bot --policy $policies/rabbit.json --seconds 0.1" \
+                   "robot check --robot $scratch/bot" "train --robot $scratch/bot --out $scratch/run --updates 1"; do
+      run $command
+      expect_code 1
+      expect_output "(^cascade: error: |description and MJCF +)$scratch/bot/robot.toml: regulator.kp_torso_rol: unknown key"
+    done
+    [ ! -e "$scratch/run" ] || fail "train left a run folder behind"
+    cp "$(dirname "$policies")/models/rabbit/robot.toml" "$scratch/bot/robot.toml"
+    sed -i 's/^\[termination\]$/[termination]\nmin_height = "low"/;s/^min_height = 0.55$//' "$scratch/bot/robot.toml"
+    run stand --robot "$scratch/bot" --seconds 0.1
+    expect_code 1
+    expect_output "^cascade: error: $scratch/bot/robot.toml: termination.min_height: expected a number"
+    ;;
   run_disable)
-    # --disable takes the names of the one regulation table (robot::kRegulationSwitches).
+    # --disable takes the names of the one regulation table (control::Regulations()), in the
+    # order the regulations are applied.
     run run --policy "$policies/cassie.json" --seconds 0.2 --disable foot_placment
     expect_code 1
-    expect_output '^cascade: error: --disable foot_placment: unknown regulation \(foot_placement, integral, heading, swing_foot, stance_foot, torso, slope_estimate, all\)$'
+    expect_output '^cascade: error: --disable foot_placment: unknown regulation \(integral, foot_placement, heading, slope_estimate, swing_foot, stance_foot, torso, all\)$'
     run run --policy "$policies/cassie.json" --seconds 0.2 --disable heading,torso
     expect_code 0
     run run --policy "$policies/cassie.json" --seconds 0.2 --disable all

@@ -86,7 +86,7 @@ TEST(StandTargetTest, HeightOffsetLowersTheBase) {
   std::unique_ptr<sim::World> world = test::MakeWorld(test::LoadAsset("cassie"), "flat");
   ASSERT_NE(world, nullptr);
   sim::Simulation sim(*world);
-  StandingController controller(sim.model(), sim.index(), sim.description());
+  StandingController controller(sim.model(), sim.index(), sim.description(), control::StandSpecOf(sim.description()));
   StandTarget target;
   target.height_offset = -0.03;
   controller.SetTarget(target);
@@ -107,7 +107,7 @@ TEST(ComputeTest, TorquesAreFiniteAndOnePerActuator) {
   std::unique_ptr<sim::World> world = test::MakeWorld(test::LoadAsset("digit"), "flat");
   ASSERT_NE(world, nullptr);
   sim::Simulation sim(*world);
-  StandingController controller(sim.model(), sim.index(), sim.description());
+  StandingController controller(sim.model(), sim.index(), sim.description(), control::StandSpecOf(sim.description()));
   const int nu = sim.model()->nu;
   std::vector<double> torques(nu + 1, 12345.0);
   controller.Compute(sim.model(), sim.data(), sim.Measure(), torques.data());

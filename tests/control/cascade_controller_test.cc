@@ -40,6 +40,7 @@ struct Walker {
     sim = std::make_unique<sim::Simulation>(*world);
     sim->ResetToStand();
     controller = std::make_unique<CascadeController>(sim->model(), sim->index(), sim->description(),
+                                                     RegulatorSpecOf(sim->description()),
                                                      LoadCassiePolicy(asset.description));
     controller->SetCommand({0, 0, 0});
     controller->Reset(sim->Measure());
@@ -259,10 +260,11 @@ TEST(CascadeControllerTest, StepsInPlaceForTenSecondsWithTheRegulators) {
 
 TEST(CascadeControllerTest, FallsWithinThreeSecondsWithoutTheRegulators) {
   robot::RobotAsset asset = test::LoadAsset("cassie");
-  robot::RegulatorSpec& g = asset.description.regulator;
-  g.foot_placement = g.integral = g.heading = g.swing_foot = g.stance_foot = g.torso = g.slope_estimate = false;
+  // As robot.toml's switches (or `cascade run --disable all`) would say it.
+  for (const RegulationEntry& e : Regulations()) asset.description.file.Set(std::string("regulator.") + e.name, false);
   Walker w(asset);
-  ASSERT_FALSE(w.world->description().regulator.torso);
+  const RegulatorSpec g = RegulatorSpecOf(w.world->description());
+  for (const RegulationEntry& e : Regulations()) ASSERT_FALSE(g.*e.enabled) << e.name;
   const WalkStats s = StepInPlace(w, 3.0);
   EXPECT_TRUE(s.fell) << "min height " << s.min_height << ", max tilt " << s.max_tilt;
   RecordProperty("fell_at", std::to_string(s.fell_at));
@@ -271,7 +273,8 @@ TEST(CascadeControllerTest, FallsWithinThreeSecondsWithoutTheRegulators) {
 TEST(CascadeControllerTest, IdenticalInputsGiveBitIdenticalTorques) {
   Walker w(test::LoadAsset("cassie"));
   // A second controller fed the same measurements.
-  CascadeController twin(w.sim->model(), w.sim->index(), w.sim->description(), LoadCassiePolicy(w.asset.description));
+  CascadeController twin(w.sim->model(), w.sim->index(), w.sim->description(), RegulatorSpecOf(w.sim->description()),
+                         LoadCassiePolicy(w.asset.description));
   twin.SetCommand({0, 0, 0});
   twin.Reset(w.sim->Measure());
   const size_t nu = w.torques.size();
@@ -397,7 +400,7 @@ TEST(CascadeControllerTest, RegulationsAverageTheSpeedOverTheVelocityWindow) {
   for (double window : {0.0, 0.1}) {
     SCOPED_TRACE(window);
     robot::RobotAsset asset = test::LoadAsset("cassie");
-    asset.description.regulator.velocity_window = window;
+    asset.description.file.Set("regulator.velocity_window", window);
     const double span = window > 0 ? window : asset.description.step_duration;
     Walker w(asset);
     w.controller->SetCommand({0.3, 0.1, 0});

@@ -74,7 +74,7 @@ TEST(ControllerWithoutSimTest, TheCascadeControllerComputesTorquesFromMeasuremen
   ASSERT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json", r.asset.description,
                                  &policy, &error))
       << error;
-  CascadeController controller(r.model.get(), r.index, r.asset.description, policy);
+  CascadeController controller(r.model.get(), r.index, r.asset.description, control::RegulatorSpecOf(r.asset.description), policy);
   const Measurements m = Standing(r);
   controller.SetCommand({0.3, 0, 0});
   controller.Reset(m);
@@ -94,7 +94,7 @@ TEST(ControllerWithoutSimTest, TheCascadeControllerComputesTorquesFromMeasuremen
 TEST(ControllerWithoutSimTest, TheStandingControllerComputesTorquesFromTheModelState) {
   Robot r;
   Load("digit", &r);
-  StandingController controller(r.model.get(), r.index, r.asset.description);
+  StandingController controller(r.model.get(), r.index, r.asset.description, control::StandSpecOf(r.asset.description));
   std::vector<double> torques(r.model->nu, NAN);
   controller.ComputeTick(Standing(r), r.data.get(), torques.data());
   for (int a = 0; a < r.model->nu; ++a) ASSERT_TRUE(std::isfinite(torques[a])) << a;

@@ -44,16 +44,15 @@ struct Fixture {
     c.vy = 0.1;
     c.heading = -0.05;
   }
-  // A regulator for the world's description, or for an edited copy of it.
-  std::unique_ptr<FeedbackRegulator> Make(const robot::RobotDescription* d = nullptr) {
-    if (d) edited = *d;
-    return std::make_unique<FeedbackRegulator>(world->model(), world->index(), d ? edited : world->description());
+  // A regulator with the robot's [regulator] gains, or with edited ones.
+  std::unique_ptr<FeedbackRegulator> Make(const RegulatorSpec* gains = nullptr) {
+    return std::make_unique<FeedbackRegulator>(world->model(), world->index(), world->description(),
+                                               gains ? *gains : RegulatorSpecOf(world->description()));
   }
 
   robot::RobotAsset asset;
   std::unique_ptr<sim::World> world;
   sim::Simulation sim;
-  robot::RobotDescription edited;
   sim::Measurements m;
   VelocityState v;
   VelocityCommand c;
@@ -61,7 +60,7 @@ struct Fixture {
 
 TEST(RegulatorTest, EveryTermMatchesItsHandComputedValueOnCassie) {
   Fixture f("cassie");
-  const robot::RegulatorSpec& g = f.world->description().regulator;
+  const RegulatorSpec g = RegulatorSpecOf(f.world->description());
   // Table 7 as robot.toml gives it (torso gains scaled by Cassie's gear ratios).
   ASSERT_EQ(g.kp_hip_pitch_swing, 0.6);
   ASSERT_EQ(g.kd_hip_pitch_swing, 0.01);
@@ -129,7 +128,7 @@ TEST(RegulatorTest, TorsoTorquesOpposeTheTilt) {
 
 TEST(RegulatorTest, DigitTorsoAndStanceFootTerms) {
   Fixture f("digit");
-  const robot::RegulatorSpec& g = f.world->description().regulator;
+  const RegulatorSpec g = RegulatorSpecOf(f.world->description());
   ASSERT_EQ(g.kp_toe_pitch_stance, 0.1);
   ASSERT_EQ(g.kp_toe_roll_stance, 0.02);
   ASSERT_EQ(g.kp_torso_roll, 3500.0);
@@ -166,7 +165,7 @@ TEST(RegulatorTest, DigitTorsoAndStanceFootTerms) {
 
 TEST(RegulatorTest, IntegralTermSumsStepErrorsAndIsClamped) {
   Fixture f("cassie");
-  const robot::RegulatorSpec& g = f.world->description().regulator;
+  const RegulatorSpec g = RegulatorSpecOf(f.world->description());
   ASSERT_GT(g.ki_hip_pitch_swing, 0);
   ASSERT_GT(g.ki_hip_roll_swing, 0);
   auto reg = f.Make();
@@ -239,8 +238,7 @@ TEST_P(SwitchTest, TurnsItsTermsOff) {
   const std::string which = GetParam();
   Fixture f("digit");  // Digit has every term (stance-foot gains are non-zero).
   auto on = f.Make();
-  robot::RobotDescription d = f.world->description();
-  robot::RegulatorSpec& g = d.regulator;
+  RegulatorSpec g = RegulatorSpecOf(f.world->description());
   if (which == "foot_placement") g.foot_placement = false;
   if (which == "integral") g.integral = false;
   if (which == "placement_and_integral") g.foot_placement = g.integral = false;
@@ -249,7 +247,7 @@ TEST_P(SwitchTest, TurnsItsTermsOff) {
   if (which == "stance_foot") g.stance_foot = false;
   if (which == "torso") g.torso = false;
   if (which == "slope_estimate") g.slope_estimate = false;
-  auto off = f.Make(&d);
+  auto off = f.Make(&g);
   // Give both an integral, and a slope (a tilted stance foot).
   VelocityState step;
   step.vbar_x = f.c.vx + 0.4;

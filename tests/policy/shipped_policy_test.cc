@@ -11,6 +11,7 @@
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/motion_policy.h"
 #include "cascade/rollout/rollout.h"
+#include "cascade/train/reward.h"
 #include "support/robots.h"
 
 namespace cascade::control {
@@ -44,7 +45,8 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   EXPECT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/" + policy_file, asset.description, &p,
                                  &error))
       << error;
-  CascadeController controller(sim.model(), sim.index(), sim.description(), p);
+  CascadeController controller(sim.model(), sim.index(), sim.description(), control::RegulatorSpecOf(sim.description()),
+                               p);
   controller.SetCommand({vx, vy, 0});
   controller.Reset(sim.Measure());
   // The per-step average against the command, after 2 s.
@@ -63,7 +65,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
       ++samples;
     }
   };
-  // Stricter than rollout::HasFallen (0.75 x min_height): the base below min_height or
+  // Stricter than rollout::HasFallen (robot.fall_height): the base below (27)'s min_height or
   // |pitch| > 1 rad counts as a fall here.
   struct Crouch final : rollout::Observer {
     double min_height = 0;
@@ -72,7 +74,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
       if (m.base_position[2] < min_height || std::abs(m.rpy[1]) > 1.0) run.Stop();
     }
   } crouch;
-  crouch.min_height = asset.description.termination.min_height;
+  crouch.min_height = train::TerminationSpecOf(asset.description).min_height;
   WalkResult r;
   Tracking tracking;
   tracking.vx = vx;

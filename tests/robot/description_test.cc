@@ -9,7 +9,10 @@
 #include <utility>
 #include <vector>
 
+#include "cascade/control/balance.h"
+#include "cascade/control/regulator.h"
 #include "cascade/robot/robot_model.h"
+#include "cascade/train/episode.h"
 #include "support/test_support.h"
 
 namespace cascade::robot {
@@ -23,6 +26,15 @@ void ReplaceOnce(std::string* text, const std::string& from, const std::string& 
   ASSERT_NE(at, std::string::npos) << "not in robot.toml: " << from;
   ASSERT_EQ(text->find(from, at + 1), std::string::npos) << "ambiguous edit: " << from;
   text->replace(at, from.size(), to);
+}
+
+// LoadRobot, then the sections the upper layers own, each read by its layer, as the CLI
+// loads a robot (one error for the whole file, whichever layer finds it).
+bool LoadWithSections(const std::string& path, RobotAsset* asset, std::string* error) {
+  control::StandSpec stand;
+  train::EpisodeSpecs episode;
+  return LoadRobot(path, asset, error) && control::ReadStandSpec(asset->description, &stand, error) &&
+         train::ReadEpisodeSpecs(asset->description, &episode, error);
 }
 
 // A copy of the real Cassie (robot.toml edited, robot.xml as shipped) in a temp folder.
@@ -40,7 +52,7 @@ class BadCassieTest : public ::testing::Test {
     test::WriteText(path(), text);
     RobotAsset asset;
     std::string error;
-    const bool ok = LoadRobot(dir_.path().string(), &asset, &error);
+    const bool ok = LoadWithSections(dir_.path().string(), &asset, &error);
     EXPECT_FALSE(ok) << "the edited description loaded";
     EXPECT_FALSE(error.empty());
     EXPECT_EQ(error.find('\n'), std::string::npos) << "not one line: " << error;
@@ -254,8 +266,64 @@ TEST(ParseDescriptionTest, DefaultsApplyToAbsentKeys) {
   EXPECT_EQ(d.name, "x");
   EXPECT_EQ(d.model_file, "robot.xml");
   EXPECT_EQ(d.stand_keyframe, "stand");
-  EXPECT_EQ(d.reward.weights[7], 5);
-  EXPECT_EQ(d.termination.min_height, 0.8);
+  EXPECT_EQ(d.fall_height, 0);
+  EXPECT_EQ(d.FallHeight(), 0.6 * d.nominal_height);
+  // The upper layers' sections read as their defaults when absent.
+  train::RewardSpec reward;
+  train::TerminationSpec termination;
+  control::RegulatorSpec regulation;
+  control::StandSpec stand;
+  ASSERT_TRUE(train::ReadRewardSpec(d, &reward, &error)) << error;
+  ASSERT_TRUE(train::ReadTerminationSpec(d, &termination, &error)) << error;
+  ASSERT_TRUE(control::ReadRegulatorSpec(d, &regulation, &error)) << error;
+  ASSERT_TRUE(control::ReadStandSpec(d, &stand, &error)) << error;
+  EXPECT_EQ(reward.weights[7], 5);
+  EXPECT_EQ(termination.min_height, 0.8);
+  EXPECT_EQ(regulation.kp_hip_pitch_swing, 0.6);
+  EXPECT_TRUE(regulation.torso);
+  EXPECT_EQ(stand.kp_com, 60);
+}
+
+// robot/ checks the sections it owns and the names of the others; a key inside another
+// layer's section is that layer's to check.
+TEST(ParseDescriptionTest, EachLayerChecksItsOwnSection) {
+  RobotDescription d;
+  std::string error;
+  ASSERT_FALSE(ParseDescription("[robot]\nname = \"x\"\n[regualtor]\nkp_torso_roll = 1\n", "x.toml", &d, &error));
+  EXPECT_EQ(error, "x.toml: regualtor.kp_torso_roll: unknown key");
+  ASSERT_TRUE(ParseDescription("[robot]\nname = \"x\"\n[regulator]\nkp_torso_rol = 1\ntorso = false\n", "x.toml", &d,
+                               &error))
+      << error;
+  control::RegulatorSpec regulation;
+  regulation.kp_torso_roll = 7;
+  ASSERT_FALSE(control::ReadRegulatorSpec(d, &regulation, &error));
+  EXPECT_EQ(error, "x.toml: regulator.kp_torso_rol: unknown key");
+  EXPECT_EQ(regulation.kp_torso_roll, 7) << "a failed read leaves its output alone";
+  ASSERT_TRUE(ParseDescription("[robot]\nname = \"x\"\n[termination]\nmin_height = \"low\"\n", "x.toml", &d, &error));
+  train::TerminationSpec termination;
+  ASSERT_FALSE(train::ReadTerminationSpec(d, &termination, &error));
+  EXPECT_EQ(error, "x.toml: termination.min_height: expected a number");
+}
+
+// An override (`cascade run --disable torso`) reads as the file's own value, and leaves the
+// copy it was made from alone.
+TEST(ParseDescriptionTest, SetOnTheFileOverridesALayersKey) {
+  RobotDescription d;
+  std::string error;
+  ASSERT_TRUE(ParseDescription("[robot]\nname = \"x\"\n[regulator]\nkp_torso_roll = 3\n", "x.toml", &d, &error));
+  RobotDescription edited = d;
+  edited.file.Set("regulator.torso", false);
+  edited.file.Set("stand.kp_com", 12.5);
+  EXPECT_FALSE(control::RegulatorSpecOf(edited).torso);
+  EXPECT_EQ(control::RegulatorSpecOf(edited).kp_torso_roll, 3);
+  EXPECT_EQ(control::StandSpecOf(edited).kp_com, 12.5);
+  EXPECT_TRUE(control::RegulatorSpecOf(d).torso);
+  EXPECT_EQ(control::StandSpecOf(d).kp_com, 60);
+  // And it is what WriteDescription writes.
+  RobotDescription reread;
+  ASSERT_TRUE(ParseDescription(WriteDescription(edited), "w.toml", &reread, &error)) << error;
+  EXPECT_FALSE(control::RegulatorSpecOf(reread).torso);
+  EXPECT_EQ(control::RegulatorSpecOf(reread).kp_torso_roll, 3);
 }
 
 TEST(ParseDescriptionTest, ActuatorMustBeATable) {
@@ -326,21 +394,28 @@ void ExpectSameDescription(const RobotDescription& a, const RobotDescription& b)
   }
   EXPECT_EQ(a.commands.vx, b.commands.vx);
   EXPECT_EQ(a.commands.vy, b.commands.vy);
-  EXPECT_EQ(a.reward.weights, b.reward.weights);
-  EXPECT_EQ(a.reward.rho_v, b.reward.rho_v);
-  EXPECT_EQ(a.reward.epsilon, b.reward.epsilon);
-  EXPECT_EQ(a.reward.height, b.reward.height);
-  EXPECT_EQ(a.reward.feet_min, b.reward.feet_min);
-  EXPECT_EQ(a.regulator.kp_torso_roll, b.regulator.kp_torso_roll);
-  EXPECT_EQ(a.regulator.kd_hip_roll_swing, b.regulator.kd_hip_roll_swing);
-  EXPECT_EQ(a.regulator.lambda_pitch, b.regulator.lambda_pitch);
-  EXPECT_EQ(a.termination.min_height, b.termination.min_height);
-  EXPECT_EQ(a.termination.max_height, b.termination.max_height);
-  EXPECT_EQ(a.termination.max_pitch_rate, b.termination.max_pitch_rate);
-  EXPECT_EQ(a.termination.feet_min, b.termination.feet_min);
-  EXPECT_EQ(a.stand.kp_com, b.stand.kp_com);
-  EXPECT_EQ(a.stand.kd_torso, b.stand.kd_torso);
-  EXPECT_EQ(a.stand.foot_moment_weight, b.stand.foot_moment_weight);
+  EXPECT_EQ(a.fall_height, b.fall_height);
+  // The upper layers' sections, as each layer reads them.
+  const train::RewardSpec ra = train::RewardSpecOf(a), rb = train::RewardSpecOf(b);
+  EXPECT_EQ(ra.weights, rb.weights);
+  EXPECT_EQ(ra.rho_v, rb.rho_v);
+  EXPECT_EQ(ra.epsilon, rb.epsilon);
+  EXPECT_EQ(ra.height, rb.height);
+  EXPECT_EQ(ra.feet_min, rb.feet_min);
+  const control::RegulatorSpec ga = control::RegulatorSpecOf(a), gb = control::RegulatorSpecOf(b);
+  EXPECT_EQ(ga.kp_torso_roll, gb.kp_torso_roll);
+  EXPECT_EQ(ga.kd_hip_roll_swing, gb.kd_hip_roll_swing);
+  EXPECT_EQ(ga.lambda_pitch, gb.lambda_pitch);
+  for (const control::RegulationEntry& e : control::Regulations()) EXPECT_EQ(ga.*e.enabled, gb.*e.enabled) << e.name;
+  const train::TerminationSpec ta = train::TerminationSpecOf(a), tb = train::TerminationSpecOf(b);
+  EXPECT_EQ(ta.min_height, tb.min_height);
+  EXPECT_EQ(ta.max_height, tb.max_height);
+  EXPECT_EQ(ta.max_pitch_rate, tb.max_pitch_rate);
+  EXPECT_EQ(ta.feet_min, tb.feet_min);
+  const control::StandSpec sa = control::StandSpecOf(a), sb = control::StandSpecOf(b);
+  EXPECT_EQ(sa.kp_com, sb.kp_com);
+  EXPECT_EQ(sa.kd_torso, sb.kd_torso);
+  EXPECT_EQ(sa.foot_moment_weight, sb.foot_moment_weight);
 }
 
 class RoundTripTest : public ::testing::TestWithParam<const char*> {};
@@ -370,10 +445,11 @@ TEST(RoundTripTest, NonDefaultValuesSurvive) {
   d.actuators["m2"] = {3, 0, 7};
   d.symmetry = {{"l1", "r1", -1}, {"l2", "r2", 1}};
   d.couplings = {{"j", "k", -0.75}};
-  d.reward.weights = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+  d.fall_height = 0.0625;
   d.commands.vx = {-0.125, 0.75};
-  d.termination.min_height = 0.01;
-  d.stand.kp_com = 1e6;
+  d.file.Set("termination.min_height", 0.01);
+  d.file.Set("stand.kp_com", 1e6);
+  d.file.Set("regulator.heading", false);
   std::string error;
   RobotDescription parsed;
   ASSERT_TRUE(ParseDescription(WriteDescription(d), "written.toml", &parsed, &error)) << error;

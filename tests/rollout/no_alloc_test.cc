@@ -105,7 +105,7 @@ TEST_P(NoAllocTest, ControlTicksAllocateNothing) {
     options.noise_gyro = 0.01;
     sim::Simulation sim(*world, options);
     sim.Randomize(3);
-    StandingController controller(sim.model(), sim.index(), sim.description());
+    StandingController controller(sim.model(), sim.index(), sim.description(), control::StandSpecOf(sim.description()));
     rollout::Rollout run(sim, controller);
     run.Start(-1);
     auto tick = [&] { ASSERT_TRUE(run.Tick()); };
@@ -136,7 +136,7 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
     options.noise_gyro = 0.01;
     sim::Simulation sim(*cassie.world, options);
     sim.ResetToStand();
-    CascadeController controller(sim.model(), sim.index(), sim.description(), cassie.policy);
+    CascadeController controller(sim.model(), sim.index(), sim.description(), control::RegulatorSpecOf(sim.description()), cassie.policy);
     controller.SetCommand({0, 0, 0});
     controller.Reset(sim.Measure());
     // The rollout as training steps it: a terminator that checks every tick, a counter.
@@ -185,7 +185,8 @@ TEST(NoAllocTest, TrainingEpisodesAllocateNothing) {
     ASSERT_TRUE(rollout::BuildPool(*cassie.world, pool_options, &pool, &error)) << error;
     train::EpisodeConfig config;
     config.steps = 2000;
-    train::EpisodeRunner runner(*cassie.world, pool, cassie.policy, config);
+    train::EpisodeRunner runner(*cassie.world, pool, cassie.policy, train::EpisodeSpecsOf(cassie.world->description()),
+                                config);
     const std::vector<double> params = GetParameters(cassie.policy);
     runner.Run(params.data(), 1);  // Warm-up.
     const long before = g_allocations.load();

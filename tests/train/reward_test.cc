@@ -31,8 +31,14 @@ const robot::RobotDescription& Cassie() {
   return description;
 }
 
-const robot::RewardSpec& CassieReward() { return Cassie().reward; }
-const robot::TerminationSpec& CassieTermination() { return Cassie().termination; }
+const RewardSpec& CassieReward() {
+  static const RewardSpec reward = RewardSpecOf(Cassie());
+  return reward;
+}
+const TerminationSpec& CassieTermination() {
+  static const TerminationSpec termination = TerminationSpecOf(Cassie());
+  return termination;
+}
 
 double Term(const RewardInputs& in, RewardTerm term) {
   return RewardTerms(CassieReward(), in)[static_cast<size_t>(term)];
@@ -41,7 +47,7 @@ double Term(const RewardInputs& in, RewardTerm term) {
 // The hand computations below rely on these values; if robot.toml changes they must be
 // redone, so say so here rather than through a dozen puzzling failures.
 TEST(RewardTest, CassieSpecHasTheValuesTheHandComputationsUse) {
-  const robot::RewardSpec& s = CassieReward();
+  const RewardSpec& s = CassieReward();
   EXPECT_EQ(s.rho_v, 1e-3);
   EXPECT_EQ(s.epsilon, 1e-5);
   EXPECT_EQ(s.e_vx, 0.1);
@@ -55,7 +61,7 @@ TEST(RewardTest, CassieSpecHasTheValuesTheHandComputationsUse) {
   const std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
   EXPECT_EQ(s.weights, weights);
 
-  const robot::TerminationSpec& t = CassieTermination();
+  const TerminationSpec& t = CassieTermination();
   EXPECT_EQ(t.max_roll, 0.5);
   EXPECT_EQ(t.max_pitch, 0.5);
   EXPECT_EQ(t.max_yaw, 0.5);
@@ -109,7 +115,7 @@ TEST(RewardTest, VelocityXOutsideTheBandIsMinusRhoOverErrorSquared) {
 }
 
 TEST(RewardTest, VelocityOutsideSlopeGrowsThePenaltyWithTheError) {
-  robot::RewardSpec spec = CassieReward();
+  RewardSpec spec = CassieReward();
   spec.velocity_outside_slope = 2;
   RewardInputs in;
   in.vbar_x = 0.3;   // 0.2 m/s beyond e_vx = 0.1.
@@ -280,7 +286,7 @@ TEST(RewardTest, WeightedRewardIsTheDotProductWithTheWeights) {
 TEST(RewardTest, WeightedRewardPicksEachWeightWithItsOwnTerm) {
   // Distinct weights, the last one nonzero (Cassie's r_stf weight is 0, which would hide a
   // sum that stops one term short).
-  robot::RewardSpec spec;
+  RewardSpec spec;
   spec.weights = {1, 2, 3, 4, 5, 6, 7, 8, 9};
   for (int k = 0; k < kRewardTerms; ++k) {
     RewardVector unit{};
@@ -388,15 +394,15 @@ TEST(TerminationTest, PlanarRobotIgnoresRollAndYawButNotTheRest) {
     in.pitch = 0.1;  // Walking pitches a little: the out-of-plane bounds must stay off regardless.
     v.apply(&in);
     const Termination expected = OutOfPlane(v.cause) ? Termination::kNone : v.cause;
-    EXPECT_EQ(TerminationCause(planar.termination, planar.planar, in), expected) << v.name;
-    EXPECT_EQ(Terminated(planar.termination, planar.planar, in), expected != Termination::kNone) << v.name;
+    EXPECT_EQ(TerminationCause(CassieTermination(), planar.planar, in), expected) << v.name;
+    EXPECT_EQ(Terminated(CassieTermination(), planar.planar, in), expected != Termination::kNone) << v.name;
   }
 }
 
 // Cassie's bounds repeat (0.5 for every angle, 2 for every rate), which would hide a check
 // reading its neighbour's limit; here every limit differs.
 TEST(TerminationTest, EachBoundReadsItsOwnLimit) {
-  robot::TerminationSpec spec;
+  TerminationSpec spec;
   spec.max_roll = 0.1;
   spec.max_pitch = 0.2;
   spec.max_yaw = 0.3;

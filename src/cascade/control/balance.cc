@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cascade/io/toml_fields.h"
 #include "cascade/math/angle.h"
 #include "cascade/mj/handles.h"
 
@@ -20,9 +21,38 @@ void Skew(const Eigen::Vector3d& r, Eigen::Ref<Eigen::Matrix3d> out) {
 
 }  // namespace
 
+template <class V>
+void VisitStandSpec(V& v, StandSpec& s) {
+  v("stand.kp_com", s.kp_com);
+  v("stand.kd_com", s.kd_com);
+  v("stand.kp_torso", s.kp_torso);
+  v("stand.kd_torso", s.kd_torso);
+  v("stand.kp_height", s.kp_height);
+  v("stand.kd_height", s.kd_height);
+  v("stand.foot_moment_weight", s.foot_moment_weight);
+  v("stand.posture_scale", s.posture_scale);
+}
+
+bool ReadStandSpec(const robot::RobotDescription& description, StandSpec* out, std::string* error) {
+  StandSpec s;
+  if (!io::ReadSection(description.file, "stand", [](auto& v, StandSpec& x) { VisitStandSpec(v, x); }, &s, error)) {
+    return false;
+  }
+  if (!(s.foot_moment_weight > 0)) {
+    *error = description.file.name() + ": stand.foot_moment_weight: must be positive";
+    return false;
+  }
+  *out = s;
+  return true;
+}
+
+StandSpec StandSpecOf(const robot::RobotDescription& description) {
+  return io::ReadCheckedSection(&ReadStandSpec, description);
+}
+
 StandingController::StandingController(const mjModel* model, const robot::RobotIndex& index,
-                                       const robot::RobotDescription& description)
-    : model_(model), index_(index), desc_(description) {
+                                       const robot::RobotDescription& description, const StandSpec& gains)
+    : model_(model), index_(index), desc_(description), gains_(gains) {
   const mjModel* m = model;
   posture_.resize(m->nu);
   const double* key = m->key_qpos + static_cast<size_t>(index_.stand_key) * m->nq;
@@ -48,7 +78,7 @@ StandingController::StandingController(const mjModel* model, const robot::RobotI
 
 void StandingController::Compute(const mjModel* m, const mjData* d, const Measurements& s,
                                  double* torques) {
-  const robot::StandSpec& g = desc_.stand;
+  const StandSpec& g = gains_;
   // 1. Posture: joint PD toward the stand keyframe.
   for (int a = 0; a < m->nu; ++a) {
     const robot::ActuatorIndex& ai = index_.actuators[a];

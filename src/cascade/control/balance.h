@@ -6,6 +6,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <string>
 #include <vector>
 
 #include "cascade/control/controller.h"
@@ -13,6 +14,27 @@
 #include "cascade/robot/robot_model.h"
 
 namespace cascade::control {
+
+/// Gains of the standing balance controller: robot.toml's [stand] section, read by ReadStandSpec.
+struct StandSpec {
+  double kp_com = 60;       ///< COM-over-feet feedback (1/s^2), through the ankles or hips.
+  double kd_com = 12;
+  double kp_torso = 200;    ///< Torso orientation PD on the hips (N m/rad).
+  double kd_torso = 20;
+  double kp_height = 40;    ///< Base height feedback (1/s^2).
+  double kd_height = 10;
+  double foot_moment_weight = 10;  ///< Cost of ankle moments against forces when sharing load.
+  double posture_scale = 1;  ///< Scales the actuators' PD gains for the standing posture.
+};
+
+
+/// Reads [stand] of the description's robot.toml (defaults for absent keys). On failure
+/// returns false with "<file>: stand.<key>: <problem>" and leaves `out` as it was.
+bool ReadStandSpec(const robot::RobotDescription& description, StandSpec* out, std::string* error);
+/// The same for a description whose sections were already read without error at load
+/// (LoadRobot's callers that check the layers); a bad section then is a caller's bug and
+/// aborts with the message.
+StandSpec StandSpecOf(const robot::RobotDescription& description);
 
 /// What to hold. Offsets are in the heading frame relative to the feet midpoint.
 struct StandTarget {
@@ -27,9 +49,11 @@ struct StandTarget {
 class StandingController final : public Controller {
  public:
   /// Takes gains, posture (the stand keyframe) and indices from the robot: `model` is the
-  /// compiled model whose state ComputeTick is given (a simulation's model). Lifetime: holds
-  /// `model`, `index` and `description` by reference; they must outlive the controller.
-  StandingController(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& description);
+  /// compiled model whose state ComputeTick is given (a simulation's model); `gains` are
+  /// copied. Lifetime: holds `model`, `index` and `description` by reference; they must
+  /// outlive the controller.
+  StandingController(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& description,
+                     const StandSpec& gains);
   ~StandingController() override = default;
   StandingController(const StandingController&) = delete;
   StandingController& operator=(const StandingController&) = delete;
@@ -47,6 +71,7 @@ class StandingController final : public Controller {
   const mjModel* model_;
   const robot::RobotIndex& index_;
   const robot::RobotDescription& desc_;
+  StandSpec gains_;
   StandTarget target_;
   std::vector<double> posture_;  // Target joint angle per actuator.
   std::vector<double> jacp_, jacr_;

@@ -16,15 +16,16 @@ robot::Side Other(robot::Side s) { return s == robot::kRight ? robot::kLeft : ro
 }  // namespace
 
 CascadeController::CascadeController(const mjModel* model, const robot::RobotIndex& index,
-                                     const robot::RobotDescription& description, const policy::Policy& policy)
+                                     const robot::RobotDescription& description, const RegulatorSpec& regulation,
+                                     const policy::Policy& policy)
     : index_(index),
       desc_(description),
       policy_(policy),
       plan_(index),
-      regulator_(model, index, description),
+      regulator_(model, index, description, regulation),
       average_(std::max(1, static_cast<int>(std::lround(description.step_duration / model->opt.timestep)))),
-      regulator_average_(std::max(1, static_cast<int>(std::lround((description.regulator.velocity_window > 0
-                                                                        ? description.regulator.velocity_window
+      regulator_average_(std::max(1, static_cast<int>(std::lround((regulation.velocity_window > 0
+                                                                        ? regulation.velocity_window
                                                                         : description.step_duration) /
                                                                    model->opt.timestep)))) {
   const mjModel* m = model;
@@ -174,7 +175,7 @@ void CascadeController::Compute(const Measurements& m, double* torques) {
   offset(si_sw.hip_roll, r.delta[kSwingHipRoll]);
   offset(si_sw.hip_pitch, r.delta[kSwingHipPitch]);
   offset(si_sw.hip_yaw, r.delta[kSwingHipYaw]);
-  if (desc_.regulator.swing_foot) {
+  if (regulator_.gains().swing_foot) {
     target(si_sw.toe_pitch, r.delta[kSwingToePitch]);
     target(si_sw.toe_roll, r.delta[kSwingToeRoll]);
   }
@@ -194,7 +195,7 @@ void CascadeController::Compute(const Measurements& m, double* torques) {
   }
   // IV-B: the stance hip roll and pitch hold the torso upright by torque. A joint the
   // policy also plans (Rabbit's stance hip) keeps its PD and gets the torque on top.
-  if (desc_.regulator.torso) {
+  if (regulator_.gains().torso) {
     auto torso = [&](const robot::JointIndex& j, double u) {
       if (j.actuator < 0) return;
       if (planned_of_actuator_[j.actuator] < 0) {

@@ -52,13 +52,14 @@ struct ControllerStatus {
 class CascadeController final : public Controller {
  public:
   /// Built for a robot: its compiled model (joint directions for the regulator, the control
-  /// period), joint index and description, and a policy that fits it (LoadPolicyForRobot
-  /// checks that). Needs no simulation: on hardware, build the index from the robot's MJCF.
-  /// Lifetime: holds `index` and `description` by reference (they must outlive the
-  /// controller; `model` is only read here); `policy` is copied. A copy (a snapshot of the
+  /// period), joint index and description, its regulator parameters (ReadRegulatorSpec),
+  /// and a policy that fits it (LoadPolicyForRobot checks that). Needs no simulation: on
+  /// hardware, build the index from the robot's MJCF. Lifetime: holds `index` and
+  /// `description` by reference (they must outlive the controller; `model` is only read
+  /// here); `regulation` and `policy` are copied. A copy (a snapshot of the
   /// controller's state, as the tests take) shares them; assignment is deleted.
   CascadeController(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& description,
-                    const policy::Policy& policy);
+                    const RegulatorSpec& regulation, const policy::Policy& policy);
   CascadeController(const CascadeController&) = default;
   CascadeController& operator=(const CascadeController&) = delete;
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cascade/io/toml_fields.h"
 #include "cascade/math/angle.h"
 #include "cascade/mj/handles.h"
 
@@ -44,11 +45,73 @@ double Sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
 
 using math::WrapAngle;
 
+// The one field list of [regulator]; the switches come from the regulation table.
+template <class V>
+void VisitRegulatorSpec(V& v, RegulatorSpec& g) {
+  v("regulator.kp_hip_roll_swing", g.kp_hip_roll_swing);
+  v("regulator.kd_hip_roll_swing", g.kd_hip_roll_swing);
+  v("regulator.kp_hip_pitch_swing", g.kp_hip_pitch_swing);
+  v("regulator.kd_hip_pitch_swing", g.kd_hip_pitch_swing);
+  v("regulator.kp_toe_pitch_stance", g.kp_toe_pitch_stance);
+  v("regulator.kp_toe_roll_stance", g.kp_toe_roll_stance);
+  v("regulator.kp_torso_roll", g.kp_torso_roll);
+  v("regulator.kd_torso_roll", g.kd_torso_roll);
+  v("regulator.kp_torso_pitch", g.kp_torso_pitch);
+  v("regulator.kd_torso_pitch", g.kd_torso_pitch);
+  v("regulator.lambda_roll", g.lambda_roll);
+  v("regulator.lambda_pitch", g.lambda_pitch);
+  v("regulator.ki_hip_pitch_swing", g.ki_hip_pitch_swing);
+  v("regulator.ki_hip_roll_swing", g.ki_hip_roll_swing);
+  v("regulator.beta_limit", g.beta_limit);
+  v("regulator.torso_pitch", g.torso_pitch);
+  v("regulator.velocity_window", g.velocity_window);
+  for (const RegulationEntry& e : Regulations()) v(std::string("regulator.") + e.name, g.*e.enabled);
+}
+
+const RegulationEntry kRegulations[] = {
+    {"integral", &RegulatorSpec::integral, "the PI terms beta_x, beta_y", &FeedbackRegulator::ApplyIntegral},
+    {"foot_placement", &RegulatorSpec::foot_placement, "swing hip roll and pitch from the velocity errors",
+     &FeedbackRegulator::ApplyFootPlacement},
+    {"heading", &RegulatorSpec::heading, "swing hip yaw toward the commanded heading", &FeedbackRegulator::ApplyHeading},
+    {"slope_estimate", &RegulatorSpec::slope_estimate, "the ground slope estimated from the stance foot",
+     &FeedbackRegulator::ApplySlopeEstimate},
+    {"swing_foot", &RegulatorSpec::swing_foot, "swing toe pitch and roll to the ground slope",
+     &FeedbackRegulator::ApplySwingFoot},
+    {"stance_foot", &RegulatorSpec::stance_foot, "stance toe pitch and roll offsets", &FeedbackRegulator::ApplyStanceFoot},
+    {"torso", &RegulatorSpec::torso, "stance hip roll and pitch torques that hold the torso",
+     &FeedbackRegulator::ApplyTorso},
+};
+
 }  // namespace
 
+std::span<const RegulationEntry> Regulations() { return kRegulations; }
+
+bool ReadRegulatorSpec(const robot::RobotDescription& description, RegulatorSpec* out, std::string* error) {
+  RegulatorSpec g;
+  if (!io::ReadSection(description.file, "regulator", [](auto& v, RegulatorSpec& s) { VisitRegulatorSpec(v, s); }, &g,
+                       error)) {
+    return false;
+  }
+  const std::string& file = description.file.name();
+  if (!(g.velocity_window >= 0)) {
+    *error = file + ": regulator.velocity_window: must be >= 0 s (0: one T_step)";
+    return false;
+  }
+  if (!(g.beta_limit >= 0)) {
+    *error = file + ": regulator.beta_limit: must be >= 0 rad";
+    return false;
+  }
+  *out = g;
+  return true;
+}
+
+RegulatorSpec RegulatorSpecOf(const robot::RobotDescription& description) {
+  return io::ReadCheckedSection(&ReadRegulatorSpec, description);
+}
+
 FeedbackRegulator::FeedbackRegulator(const mjModel* m, const robot::RobotIndex& index,
-                                     const robot::RobotDescription& d)
-    : index_(index), gains_(d.regulator), gait_(d.gait) {
+                                     const robot::RobotDescription& d, const RegulatorSpec& gains)
+    : index_(index), gains_(gains), gait_(d.gait) {
   mj::DataPtr data = mj::MakeData(m);
   mjData* dd = data.get();
   const int base = index.base_body;
@@ -126,67 +189,85 @@ void FeedbackRegulator::FootTilt(const Measurements& m, robot::Side side, double
 void FeedbackRegulator::Compute(const Measurements& m, robot::Side stance, double tau, const VelocityState& v,
                                 const VelocityCommand& c, Regulation* out) const {
   const robot::Side swing = stance == robot::kRight ? robot::kLeft : robot::kRight;
-  const robot::SideIndex& sw = index_.side[swing];
-  const robot::SideIndex& st = index_.side[stance];
-  const Directions& dsw = dir_[swing];
-  const Directions& dst = dir_[stance];
+  // tau ramps the placement regulations in at the start of the step (smaller torque jumps).
+  const Tick t{m, c, stance, swing, std::clamp(tau / gait_.smoothing_phase, 0.0, 1.0),
+               v.vbar_x - c.vx, v.vbar_x - v.last_x, v.vbar_y - c.vy, v.vbar_y - v.last_y};
   Regulation& r = *out;
   r.delta.fill(0);
-  // tau ramps the placement regulations in at the start of the step (smaller torque jumps).
-  const double ramp = std::clamp(tau / gait_.smoothing_phase, 0.0, 1.0);
-  const double ex = v.vbar_x - c.vx, ex_ls = v.vbar_x - v.last_x;
-  const double ey = v.vbar_y - c.vy, ey_ls = v.vbar_y - v.last_y;
-  r.beta_x = gains_.integral ? gains_.ki_hip_pitch_swing * integral_x_ : 0;
-  r.beta_y = gains_.integral ? gains_.ki_hip_roll_swing * integral_y_ : 0;
-  if (gains_.foot_placement || gains_.integral) {
-    // Faster than commanded: place the swing foot further ahead / further to that side.
-    double forward = r.beta_x, left = r.beta_y;
-    if (gains_.foot_placement) {
-      forward += gains_.kp_hip_pitch_swing * ex + gains_.kd_hip_pitch_swing * ex_ls;
-      left += gains_.kp_hip_roll_swing * ey + gains_.kd_hip_roll_swing * ey_ls;
-    }
-    r.delta[kSwingHipPitch] = ramp * dsw.hip_pitch_forward * forward;
-    r.delta[kSwingHipRoll] = ramp * dsw.hip_roll_left * left;
-  }
-  if (gains_.heading) {
-    // Land the swing foot at the desired heading; the stance hip yaw then turns the torso.
-    r.delta[kSwingHipYaw] = -ramp * dsw.hip_yaw_left * WrapAngle(m.rpy[2] - c.heading);
-  }
-  // Slope estimate: the stance foot is taken to lie flat on the ground.
+  r.beta_x = 0;
+  r.beta_y = 0;
   r.slope_pitch = 0;
   r.slope_roll = 0;
-  if (gains_.slope_estimate) FootTilt(m, stance, &r.slope_pitch, &r.slope_roll);
-  if (gains_.swing_foot) {
-    // Decoupled IK: turn the swing toe so the swing foot matches the ground's inclination.
-    double pitch = 0, roll = 0;
-    FootTilt(m, swing, &pitch, &roll);
-    if (sw.toe_pitch.present() && dsw.toe_pitch != 0) {
-      r.delta[kSwingToePitch] = m.qpos[sw.toe_pitch.qpos] + (r.slope_pitch + gains_.lambda_pitch - pitch) / dsw.toe_pitch;
-    }
-    if (sw.toe_roll.present() && dsw.toe_roll != 0) {
-      r.delta[kSwingToeRoll] = m.qpos[sw.toe_roll.qpos] + (r.slope_roll + gains_.lambda_roll - roll) / dsw.toe_roll;
-    }
-  }
-  if (gains_.stance_foot) {
-    // Tilting the stance foot toe-down moves the centre of pressure ahead and slows the
-    // robot; rolling it moves the centre of pressure sideways.
-    if (st.toe_pitch.present() && dst.toe_pitch != 0) {
-      r.delta[kStanceToePitch] = gains_.kp_toe_pitch_stance * ex / dst.toe_pitch;
-    }
-    if (st.toe_roll.present() && dst.toe_roll != 0) {
-      r.delta[kStanceToeRoll] = -gains_.kp_toe_roll_stance * ey / dst.toe_roll;
-    }
-  }
   r.torso_roll_torque = 0;
   r.torso_pitch_torque = 0;
-  if (gains_.torso) {
-    // A positive hip torque turns the torso opposite to the foot's turn relative to it.
-    const double e_roll = m.rpy[0], e_pitch = m.rpy[1] - gains_.torso_pitch;
-    r.torso_roll_torque = Sign(dst.hip_roll_tilt) *
-                          (gains_.kp_torso_roll * e_roll + gains_.kd_torso_roll * m.angular_velocity_heading[0]);
-    r.torso_pitch_torque = Sign(dst.hip_pitch_tilt) *
-                           (gains_.kp_torso_pitch * e_pitch + gains_.kd_torso_pitch * m.angular_velocity_heading[1]);
+  for (const RegulationEntry& e : kRegulations) {
+    if (gains_.*e.enabled) (this->*e.apply)(t, &r);
   }
+}
+
+void FeedbackRegulator::ApplyIntegral(const Tick& t, Regulation* r) const {
+  const Directions& dsw = dir_[t.swing];
+  r->beta_x = gains_.ki_hip_pitch_swing * integral_x_;
+  r->beta_y = gains_.ki_hip_roll_swing * integral_y_;
+  r->delta[kSwingHipPitch] = t.ramp * dsw.hip_pitch_forward * r->beta_x;
+  r->delta[kSwingHipRoll] = t.ramp * dsw.hip_roll_left * r->beta_y;
+}
+
+void FeedbackRegulator::ApplyFootPlacement(const Tick& t, Regulation* r) const {
+  // Faster than commanded: place the swing foot further ahead / further to that side. The
+  // PI terms (0 when the integral is off) are part of the same offset.
+  const Directions& dsw = dir_[t.swing];
+  const double forward = r->beta_x + (gains_.kp_hip_pitch_swing * t.ex + gains_.kd_hip_pitch_swing * t.ex_ls);
+  const double left = r->beta_y + (gains_.kp_hip_roll_swing * t.ey + gains_.kd_hip_roll_swing * t.ey_ls);
+  r->delta[kSwingHipPitch] = t.ramp * dsw.hip_pitch_forward * forward;
+  r->delta[kSwingHipRoll] = t.ramp * dsw.hip_roll_left * left;
+}
+
+void FeedbackRegulator::ApplyHeading(const Tick& t, Regulation* r) const {
+  // Land the swing foot at the desired heading; the stance hip yaw then turns the torso.
+  r->delta[kSwingHipYaw] = -t.ramp * dir_[t.swing].hip_yaw_left * WrapAngle(t.m.rpy[2] - t.command.heading);
+}
+
+void FeedbackRegulator::ApplySlopeEstimate(const Tick& t, Regulation* r) const {
+  // The stance foot is taken to lie flat on the ground.
+  FootTilt(t.m, t.stance, &r->slope_pitch, &r->slope_roll);
+}
+
+void FeedbackRegulator::ApplySwingFoot(const Tick& t, Regulation* r) const {
+  // Decoupled IK: turn the swing toe so the swing foot matches the ground's inclination.
+  const robot::SideIndex& sw = index_.side[t.swing];
+  const Directions& dsw = dir_[t.swing];
+  double pitch = 0, roll = 0;
+  FootTilt(t.m, t.swing, &pitch, &roll);
+  if (sw.toe_pitch.present() && dsw.toe_pitch != 0) {
+    r->delta[kSwingToePitch] = t.m.qpos[sw.toe_pitch.qpos] + (r->slope_pitch + gains_.lambda_pitch - pitch) / dsw.toe_pitch;
+  }
+  if (sw.toe_roll.present() && dsw.toe_roll != 0) {
+    r->delta[kSwingToeRoll] = t.m.qpos[sw.toe_roll.qpos] + (r->slope_roll + gains_.lambda_roll - roll) / dsw.toe_roll;
+  }
+}
+
+void FeedbackRegulator::ApplyStanceFoot(const Tick& t, Regulation* r) const {
+  // Tilting the stance foot toe-down moves the centre of pressure ahead and slows the
+  // robot; rolling it moves the centre of pressure sideways.
+  const robot::SideIndex& st = index_.side[t.stance];
+  const Directions& dst = dir_[t.stance];
+  if (st.toe_pitch.present() && dst.toe_pitch != 0) {
+    r->delta[kStanceToePitch] = gains_.kp_toe_pitch_stance * t.ex / dst.toe_pitch;
+  }
+  if (st.toe_roll.present() && dst.toe_roll != 0) {
+    r->delta[kStanceToeRoll] = -gains_.kp_toe_roll_stance * t.ey / dst.toe_roll;
+  }
+}
+
+void FeedbackRegulator::ApplyTorso(const Tick& t, Regulation* r) const {
+  // A positive hip torque turns the torso opposite to the foot's turn relative to it.
+  const Directions& dst = dir_[t.stance];
+  const double e_roll = t.m.rpy[0], e_pitch = t.m.rpy[1] - gains_.torso_pitch;
+  r->torso_roll_torque = Sign(dst.hip_roll_tilt) *
+                         (gains_.kp_torso_roll * e_roll + gains_.kd_torso_roll * t.m.angular_velocity_heading[0]);
+  r->torso_pitch_torque = Sign(dst.hip_pitch_tilt) *
+                          (gains_.kp_torso_pitch * e_pitch + gains_.kd_torso_pitch * t.m.angular_velocity_heading[1]);
 }
 
 }  // namespace cascade::control

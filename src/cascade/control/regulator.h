@@ -10,12 +10,53 @@
 #include <mujoco/mujoco.h>
 
 #include <array>
+#include <span>
+#include <string>
 
 #include "cascade/control/features.h"
 #include "cascade/control/measurements.h"
 #include "cascade/robot/robot_model.h"
 
 namespace cascade::control {
+
+/// Feedback regulator gains, Table 7 (and the IK offsets lambda_r, lambda_p): robot.toml's
+/// [regulator] section, read by ReadRegulatorSpec.
+struct RegulatorSpec {
+  double kp_hip_roll_swing = 1;
+  double kd_hip_roll_swing = 0.05;
+  double kp_hip_pitch_swing = 0.6;
+  double kd_hip_pitch_swing = 0.01;
+  double kp_toe_pitch_stance = 0;
+  double kp_toe_roll_stance = 0;
+  double kp_torso_roll = 100;
+  double kd_torso_roll = 20;
+  double kp_torso_pitch = 100;
+  double kd_torso_pitch = 20;
+  double lambda_roll = 0;
+  double lambda_pitch = 0;
+  double ki_hip_pitch_swing = 0.05;  ///< PI term beta_x: gain on the summed velocity error.
+  double ki_hip_roll_swing = 0.05;   ///< PI term beta_y.
+  double beta_limit = 0.1;           ///< |beta| bound (rad), anti-windup.
+  double torso_pitch = 0;            ///< Desired torso pitch q_theta^d (rad).
+  /// Window (s) of the velocity average vbar that the regulations compare; 0 means one
+  /// T_step, the per-step average of the paper. The policy's features always use T_step.
+  double velocity_window = 0;
+  // Each regulation can be switched off.
+  bool foot_placement = true;  ///< delta_hr^sw, delta_hp^sw from the velocity errors.
+  bool integral = true;        ///< beta_x, beta_y.
+  bool heading = true;         ///< delta_hy^sw.
+  bool swing_foot = true;      ///< xi_tp, xi_tr.
+  bool stance_foot = true;     ///< delta_tp^st, delta_tr^st.
+  bool torso = true;           ///< u_hr^st, u_hp^st.
+  bool slope_estimate = true;  ///< gamma, sigma from the stance foot; flat ground assumed when off.
+};
+
+/// Reads [regulator] of the description's robot.toml (defaults for absent keys). On failure
+/// returns false with "<file>: regulator.<key>: <problem>" and leaves `out` as it was.
+bool ReadRegulatorSpec(const robot::RobotDescription& description, RegulatorSpec* out, std::string* error);
+/// The same for a description whose sections were already read without error at load; a
+/// bad section then is a caller's bug and aborts with the message.
+RegulatorSpec RegulatorSpecOf(const robot::RobotDescription& description);
 
 /// The regulation vector delta_q of (22), in joint space of the current step's legs:
 ///   [0] delta_hr^sw  swing hip roll offset (lateral foot placement, with beta_y)
@@ -46,9 +87,10 @@ struct VelocityState {
 class FeedbackRegulator {
  public:
   /// Reads joint directions off `model` at the description's standing keyframe. Lifetime:
-  /// holds references to `index` and to the gains and gait of `d`, which must outlive it.
-  /// A copy (part of a controller's snapshot) shares them; assignment is deleted.
-  FeedbackRegulator(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& d);
+  /// holds references to `index` and to the gait of `d`, which must outlive it; `gains` is
+  /// copied. A copy (part of a controller's snapshot) shares them; assignment is deleted.
+  FeedbackRegulator(const mjModel* model, const robot::RobotIndex& index, const robot::RobotDescription& d,
+                    const RegulatorSpec& gains);
   FeedbackRegulator(const FeedbackRegulator&) = default;
   FeedbackRegulator& operator=(const FeedbackRegulator&) = delete;
 
@@ -77,13 +119,48 @@ class FeedbackRegulator {
   /// frame, from the IMU orientation (measured roll/pitch/yaw) and forward kinematics.
   void FootTilt(const Measurements& m, robot::Side side, double* pitch, double* roll) const;
 
+  const RegulatorSpec& gains() const { return gains_; }
+
+  /// What one tick's regulations read, computed once per Compute.
+  struct Tick {
+    const Measurements& m;
+    const VelocityCommand& command;
+    robot::Side stance, swing;
+    double ramp;            ///< tau / smoothing_phase, clamped to [0, 1].
+    double ex, ex_ls;       ///< vbar_x - v_x^d, vbar_x - v_x^ls.
+    double ey, ey_ls;
+  };
+  // One regulation each, in the order Regulations() applies them.
+  void ApplyIntegral(const Tick& t, Regulation* r) const;
+  void ApplyFootPlacement(const Tick& t, Regulation* r) const;
+  void ApplyHeading(const Tick& t, Regulation* r) const;
+  void ApplySlopeEstimate(const Tick& t, Regulation* r) const;
+  void ApplySwingFoot(const Tick& t, Regulation* r) const;
+  void ApplyStanceFoot(const Tick& t, Regulation* r) const;
+  void ApplyTorso(const Tick& t, Regulation* r) const;
+
  private:
   const robot::RobotIndex& index_;
-  const robot::RegulatorSpec& gains_;
+  RegulatorSpec gains_;
   const robot::GaitSpec& gait_;
   std::array<Directions, 2> dir_{};
   std::array<std::array<double, 9>, 2> foot_rel_nominal_{};  // Foot in base frame at the keyframe.
   double integral_x_ = 0, integral_y_ = 0;
 };
+
+/// One regulation: its name (its switch under [regulator] in robot.toml and the word
+/// `cascade run --disable` takes), its flag in RegulatorSpec, what it regulates, and the
+/// terms it adds to a tick's Regulation.
+struct RegulationEntry {
+  const char* name;
+  bool RegulatorSpec::*enabled;
+  const char* what;
+  void (FeedbackRegulator::*apply)(const FeedbackRegulator::Tick&, Regulation*) const;
+};
+
+/// Every regulation, in the order Compute applies the enabled ones (the integral before
+/// the foot placement that adds it; the slope estimate before the swing foot that uses
+/// it): the one list robot.toml's switches, `--disable` and its help come from.
+std::span<const RegulationEntry> Regulations();
 
 }  // namespace cascade::control

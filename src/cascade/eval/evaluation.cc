@@ -272,6 +272,8 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   EvalResult r;
   r.scenario = scenario;
   r.scenario.terrain = TerrainFor(scenario);
+  control::RegulatorSpec regulation;
+  if (!control::ReadRegulatorSpec(robot.description, &regulation, error)) return false;
   std::unique_ptr<sim::World> world = sim::World::Create(robot, r.scenario.terrain, error);
   if (!world) return false;
   std::vector<int> push_bodies;
@@ -295,7 +297,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   sim::Simulation sim(*world, SimOptionsFor(scenario));
   if (scenario.mismatch.randomize) sim.Randomize(scenario.mismatch.randomize_seed);
   sim.ResetToStand(0, 0, CommandAt(scenario, 0).heading);
-  control::CascadeController controller(sim.model(), sim.index(), sim.description(), policy);
+  control::CascadeController controller(sim.model(), sim.index(), sim.description(), regulation, policy);
 
   for (const robot::ActuatorIndex& a : sim.index().actuators) r.joints.push_back(a.name);
   Summary& summary = r.summary;

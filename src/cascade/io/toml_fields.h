@@ -7,9 +7,14 @@
 
 #include <toml++/toml.h>
 
+#include "cascade/io/toml_document.h"
+
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <optional>
@@ -163,8 +168,19 @@ class TomlFieldReader {
     }
   }
 
-  /// Reports the first key in the file that no field consumed.
-  void CheckUnknown() { Walk(root_, ""); }
+  /// Reports the first key in the file that no field consumed, leaving out the top-level
+  /// sections named in `others` (read by their own readers).
+  void CheckUnknown(std::initializer_list<const char*> others = {}) { Walk(root_, "", others); }
+  /// Reports the first key of the top-level section `section` that no field consumed.
+  void CheckUnknownIn(const std::string& section) {
+    toml::node_view<const toml::node> n = root_[section];
+    if (!n) return;
+    if (const toml::table* t = n.as_table()) {
+      Walk(*t, section + ".");
+    } else {
+      Fail(section, "expected a table ([" + section + "])");
+    }
+  }
 
   const std::string& error() const { return error_; }
 
@@ -200,10 +216,13 @@ class TomlFieldReader {
     }
     return n.as_table();
   }
-  void Walk(const toml::table& t, const std::string& prefix) {
+  void Walk(const toml::table& t, const std::string& prefix, std::initializer_list<const char*> skip = {}) {
     for (const auto& [name, node] : t) {
       std::string key = prefix + std::string(name.str());
       if (used_.count(key)) continue;
+      bool skipped = false;
+      for (const char* s : skip) skipped = skipped || key == s;
+      if (skipped) continue;
       if (const toml::table* sub = node.as_table()) {
         Walk(*sub, key + ".");
       } else if (const toml::array* a = node.as_array(); a && a->is_array_of_tables()) {
@@ -225,5 +244,42 @@ class TomlFieldReader {
   std::set<std::string> used_;
   std::string error_;
 };
+
+struct TomlDocument::Contents {
+  std::string name;
+  toml::table root;
+};
+
+/// Reads the section `section` of `document` into a default-constructed Spec through
+/// `visit(reader, spec)` (a struct's one field list, with full keys "section.key"), and
+/// reports a wrong type or a key of that section nobody read. On failure returns false with
+/// "<file>: <key>: <problem>" and leaves `out` as it was.
+template <class Spec, class Visit>
+bool ReadSection(const TomlDocument& document, const std::string& section, Visit visit, Spec* out,
+                 std::string* error) {
+  Spec spec;
+  TomlFieldReader reader(document.contents().root, document.name());
+  visit(reader, spec);
+  if (reader.error().empty()) reader.CheckUnknownIn(section);
+  if (!reader.error().empty()) {
+    *error = reader.error();
+    return false;
+  }
+  *out = spec;
+  return true;
+}
+
+/// For a section already read without error once (at load): reads it again, and treats a
+/// failure as a caller's bug (the description was not checked), aborting with the message.
+template <class Spec, class Source>
+Spec ReadCheckedSection(bool (*read)(const Source&, Spec*, std::string*), const Source& source) {
+  Spec spec;
+  std::string error;
+  if (!read(source, &spec, &error)) {
+    std::fprintf(stderr, "cascade: %s (the description's sections are read at load)\n", error.c_str());
+    std::abort();
+  }
+  return spec;
+}
 
 }  // namespace cascade::io

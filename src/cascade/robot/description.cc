@@ -34,6 +34,7 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("robot.drop_world_geoms", d.drop_world_geoms);
   v("robot.nominal_height", d.nominal_height);
   v("robot.step_duration", d.step_duration);
+  v("robot.fall_height", d.fall_height);
   v("robot.imu_site", d.imu_site);
   v("robot.loop_joints", d.loop_joints);
   VisitSide(v, "joints.left.", d.left);
@@ -68,58 +69,6 @@ void VisitDescription(V& v, RobotDescription& d) {
   v("gait.command_acceleration", d.gait.command_acceleration);
   v("commands.vx", d.commands.vx);
   v("commands.vy", d.commands.vy);
-  RewardSpec& r = d.reward;
-  v("reward.rho_v", r.rho_v);
-  v("reward.epsilon", r.epsilon);
-  v("reward.e_vx", r.e_vx);
-  v("reward.e_vy", r.e_vy);
-  v("reward.height", r.height);
-  v("reward.e_qz", r.e_qz);
-  v("reward.rho_d", r.rho_d);
-  v("reward.com_radius", r.com_radius);
-  v("reward.feet_min", r.feet_min);
-  v("reward.feet_max", r.feet_max);
-  v("reward.velocity_outside_slope", r.velocity_outside_slope);
-  v("reward.weights", r.weights);
-  RegulatorSpec& g = d.regulator;
-  v("regulator.kp_hip_roll_swing", g.kp_hip_roll_swing);
-  v("regulator.kd_hip_roll_swing", g.kd_hip_roll_swing);
-  v("regulator.kp_hip_pitch_swing", g.kp_hip_pitch_swing);
-  v("regulator.kd_hip_pitch_swing", g.kd_hip_pitch_swing);
-  v("regulator.kp_toe_pitch_stance", g.kp_toe_pitch_stance);
-  v("regulator.kp_toe_roll_stance", g.kp_toe_roll_stance);
-  v("regulator.kp_torso_roll", g.kp_torso_roll);
-  v("regulator.kd_torso_roll", g.kd_torso_roll);
-  v("regulator.kp_torso_pitch", g.kp_torso_pitch);
-  v("regulator.kd_torso_pitch", g.kd_torso_pitch);
-  v("regulator.lambda_roll", g.lambda_roll);
-  v("regulator.lambda_pitch", g.lambda_pitch);
-  v("regulator.ki_hip_pitch_swing", g.ki_hip_pitch_swing);
-  v("regulator.ki_hip_roll_swing", g.ki_hip_roll_swing);
-  v("regulator.beta_limit", g.beta_limit);
-  v("regulator.torso_pitch", g.torso_pitch);
-  v("regulator.velocity_window", g.velocity_window);
-  for (const RegulationSwitch& s : kRegulationSwitches) v(std::string("regulator.") + s.name, g.*s.enabled);
-  TerminationSpec& t = d.termination;
-  v("termination.max_roll", t.max_roll);
-  v("termination.max_pitch", t.max_pitch);
-  v("termination.max_yaw", t.max_yaw);
-  v("termination.max_roll_rate", t.max_roll_rate);
-  v("termination.max_pitch_rate", t.max_pitch_rate);
-  v("termination.max_yaw_rate", t.max_yaw_rate);
-  v("termination.min_height", t.min_height);
-  v("termination.max_height", t.max_height);
-  v("termination.feet_min", t.feet_min);
-  v("termination.feet_max", t.feet_max);
-  StandSpec& s = d.stand;
-  v("stand.kp_com", s.kp_com);
-  v("stand.kd_com", s.kd_com);
-  v("stand.kp_torso", s.kp_torso);
-  v("stand.kd_torso", s.kd_torso);
-  v("stand.kp_height", s.kp_height);
-  v("stand.kd_height", s.kd_height);
-  v("stand.foot_moment_weight", s.foot_moment_weight);
-  v("stand.posture_scale", s.posture_scale);
 }
 
 // Builds a TOML table from the fields, creating sub-tables along dotted keys.
@@ -162,6 +111,11 @@ class Writer {
     if (!a.empty()) Put(key, std::move(a));
   }
   const toml::table& root() const { return root_; }
+  void CopySections(const toml::table& from, std::initializer_list<const char*> sections) {
+    for (const char* section : sections) {
+      if (const toml::node* n = from.get(section)) root_.insert_or_assign(section, *n);
+    }
+  }
 
  private:
   template <class T>
@@ -182,17 +136,11 @@ class Writer {
 
 bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out,
                       std::string* error) {
-  toml::table parsed;
-  try {
-    parsed = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    *error = name + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
-    return false;
-  }
   RobotDescription d;
-  io::TomlFieldReader reader(parsed, name);
+  if (!io::TomlDocument::Parse(text, name, &d.file, error)) return false;
+  io::TomlFieldReader reader(d.file.contents().root, name);
   VisitDescription(reader, d);
-  if (reader.error().empty()) reader.CheckUnknown();
+  if (reader.error().empty()) reader.CheckUnknown(kLayerSections);
   if (!reader.error().empty()) {
     *error = reader.error();
     return false;
@@ -224,6 +172,8 @@ std::string WriteDescription(const RobotDescription& description) {
   RobotDescription copy = description;
   Writer writer;
   VisitDescription(writer, copy);
+  // The upper layers' sections as the file had them (with any Set on top).
+  writer.CopySections(description.file.contents().root, kLayerSections);
   std::ostringstream out;
   out << writer.root() << "\n";
   return out.str();

@@ -1,13 +1,20 @@
-// A robot description: everything the controller, trainer and evaluator need to know about
-// a biped beyond its MJCF, read from `robot.toml` beside the model. Plain structs with
-// defaults; one visitor (VisitDescription) both reads and writes them, so the file format
-// and the structs cannot drift apart.
+// A robot description: what every layer needs to know about a biped beyond its MJCF (its
+// joints, feet, actuators, gait, policy ranges), read from `robot.toml` beside the model.
+// Plain structs with defaults; one visitor (VisitDescription) both reads and writes them,
+// so the file format and the structs cannot drift apart. The sections that belong to one
+// layer are that layer's: [regulator] and [stand] are read by control/ (RegulatorSpec,
+// StandSpec), [reward] and [termination] by train/ (RewardSpec, TerminationSpec), each
+// with its own field list from the description's parsed file; this layer knows only
+// their names.
 #pragma once
 
 #include <array>
+#include <initializer_list>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "cascade/io/toml_document.h"
 
 namespace cascade::robot {
 
@@ -51,26 +58,6 @@ struct Coupling {
   double ratio = -1;
 };
 
-/// Weights and coefficients of the reward (13), Table 4. weights order:
-/// [r_vx, r_vy, r_h, r_u, r_CoM, r_ang, r_angvel, r_fd, r_stf].
-struct RewardSpec {
-  double rho_v = 1e-3;
-  double epsilon = 1e-5;
-  double e_vx = 0.1;
-  double e_vy = 0.2;
-  double height = 0.91;  ///< q_z^d, desired pelvis height (m).
-  double e_qz = 0.05;
-  double rho_d = 0.01;
-  double com_radius = 0.1;  ///< Radius of P about the feet midpoint (m).
-  double feet_min = 0.2;    ///< Delta_f min (m).
-  double feet_max = 0.4;    ///< Delta_f max (m).
-  /// Not in the paper: 0 keeps (14)'s -rho_v / e^2 outside the band, which shrinks as the
-  /// error grows, so it gives no pull toward the band; > 0 continues from the band edge's
-  /// value with a penalty growing by this much per m/s of error beyond the band.
-  double velocity_outside_slope = 0;
-  std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
-};
-
 /// One joint planned by the motion policy: a role ("stance_knee", "swing_hip_pitch", ...)
 /// and the range (rad) that Bezier coefficients 1..M-1 may take in the right-stance gait
 /// (stance = right leg, swing = left leg).
@@ -110,83 +97,6 @@ struct CommandSpec {
   std::vector<double> vy;  ///< [min, max], or empty (a planar robot ignores v_y).
 };
 
-/// Feedback regulator gains, Table 7 (and the IK offsets lambda_r, lambda_p).
-struct RegulatorSpec {
-  double kp_hip_roll_swing = 1;
-  double kd_hip_roll_swing = 0.05;
-  double kp_hip_pitch_swing = 0.6;
-  double kd_hip_pitch_swing = 0.01;
-  double kp_toe_pitch_stance = 0;
-  double kp_toe_roll_stance = 0;
-  double kp_torso_roll = 100;
-  double kd_torso_roll = 20;
-  double kp_torso_pitch = 100;
-  double kd_torso_pitch = 20;
-  double lambda_roll = 0;
-  double lambda_pitch = 0;
-  double ki_hip_pitch_swing = 0.05;  ///< PI term beta_x: gain on the summed velocity error.
-  double ki_hip_roll_swing = 0.05;   ///< PI term beta_y.
-  double beta_limit = 0.1;           ///< |beta| bound (rad), anti-windup.
-  double torso_pitch = 0;            ///< Desired torso pitch q_theta^d (rad).
-  /// Window (s) of the velocity average vbar that the regulations compare; 0 means one
-  /// T_step, the per-step average of the paper. The policy's features always use T_step.
-  double velocity_window = 0;
-  // Each regulation can be switched off.
-  bool foot_placement = true;  ///< delta_hr^sw, delta_hp^sw from the velocity errors.
-  bool integral = true;        ///< beta_x, beta_y.
-  bool heading = true;         ///< delta_hy^sw.
-  bool swing_foot = true;      ///< xi_tp, xi_tr.
-  bool stance_foot = true;     ///< delta_tp^st, delta_tr^st.
-  bool torso = true;           ///< u_hr^st, u_hp^st.
-  bool slope_estimate = true;  ///< gamma, sigma from the stance foot; flat ground assumed when off.
-};
-
-/// One regulation's switch: its name (its key under [regulator] in robot.toml and the word
-/// `cascade run --disable` takes), its flag in RegulatorSpec, and what it regulates.
-struct RegulationSwitch {
-  const char* name;
-  bool RegulatorSpec::*enabled;
-  const char* what;
-};
-
-/// Every regulation that can be switched off: the one list robot.toml's keys, `--disable`
-/// and its help come from.
-inline constexpr RegulationSwitch kRegulationSwitches[] = {
-    {"foot_placement", &RegulatorSpec::foot_placement, "swing hip roll and pitch from the velocity errors"},
-    {"integral", &RegulatorSpec::integral, "the PI terms beta_x, beta_y"},
-    {"heading", &RegulatorSpec::heading, "swing hip yaw toward the commanded heading"},
-    {"swing_foot", &RegulatorSpec::swing_foot, "swing toe pitch and roll to the ground slope"},
-    {"stance_foot", &RegulatorSpec::stance_foot, "stance toe pitch and roll offsets"},
-    {"torso", &RegulatorSpec::torso, "stance hip roll and pitch torques that hold the torso"},
-    {"slope_estimate", &RegulatorSpec::slope_estimate, "the ground slope estimated from the stance foot"},
-};
-
-/// Early termination bounds (27). Angles in rad, rates in rad/s, heights in m.
-struct TerminationSpec {
-  double max_roll = 0.5;
-  double max_pitch = 0.5;
-  double max_yaw = 0.5;
-  double max_roll_rate = 2;
-  double max_pitch_rate = 2;
-  double max_yaw_rate = 2;
-  double min_height = 0.8;
-  double max_height = 1.2;
-  double feet_min = 0.2;
-  double feet_max = 0.4;
-};
-
-/// Gains of the model-based standing balance controller (see control/balance.h).
-struct StandSpec {
-  double kp_com = 60;       ///< COM-over-feet feedback (1/s^2), through the ankles or hips.
-  double kd_com = 12;
-  double kp_torso = 200;    ///< Torso orientation PD on the hips (N m/rad).
-  double kd_torso = 20;
-  double kp_height = 40;    ///< Base height feedback (1/s^2).
-  double kd_height = 10;
-  double foot_moment_weight = 10;  ///< Cost of ankle moments against forces when sharing load.
-  double posture_scale = 1;  ///< Scales the actuators' PD gains for the standing posture.
-};
-
 /// The whole description of one robot.
 struct RobotDescription {
   std::string name;
@@ -211,17 +121,26 @@ struct RobotDescription {
   std::map<std::string, ActuatorSpec> actuators;  ///< Keyed by MJCF actuator name.
   std::vector<MirrorPair> symmetry;
   std::vector<Coupling> couplings;
+  /// Below this base height above the ground a run counts as fallen (m); 0 means
+  /// 0.6 x nominal_height.
+  double fall_height = 0;
   PolicySpec policy;
   GaitSpec gait;
   CommandSpec commands;
-  RewardSpec reward;
-  RegulatorSpec regulator;
-  TerminationSpec termination;
-  StandSpec stand;
 
+  /// The file as parsed, for the sections the upper layers read (kLayerSections); an
+  /// override of one of their keys (`cascade run --disable`) is a Set on it.
+  io::TomlDocument file;
   /// Folder the description was read from (not stored in the file).
   std::string folder;
+
+  /// fall_height, or its default.
+  double FallHeight() const { return fall_height > 0 ? fall_height : 0.6 * nominal_height; }
 };
+
+/// The sections of robot.toml that the upper layers own and read themselves; any other
+/// unknown section or key is an error of ReadDescription.
+inline constexpr std::initializer_list<const char*> kLayerSections = {"regulator", "stand", "reward", "termination"};
 
 /// Reads `path` (a robot.toml). On failure returns false and sets `error` to one line:
 /// "<file>: <key>: <problem>". Unknown keys are errors, so typos do not pass silently.

@@ -331,27 +331,9 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
     }
   }
 
-  const RewardSpec& r = d.reward;
-  if (check.ok() && !(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");
-  if (check.ok() && !(r.height > 0)) check.Fail("reward.height", "must be positive");
-  if (check.ok() && !(r.e_vx > 0 && r.e_vy > 0 && r.e_qz > 0)) check.Fail("reward", "e_vx, e_vy and e_qz must be positive");
-  if (check.ok() && !(r.velocity_outside_slope >= 0 && std::isfinite(r.velocity_outside_slope))) {
-    check.Fail("reward.velocity_outside_slope", "must be 0 (the paper's -rho_v / e^2) or a positive slope");
-  }
-  for (size_t i = 0; i < r.weights.size() && check.ok(); ++i) {
-    if (!std::isfinite(r.weights[i])) check.Fail("reward.weights", "entry " + std::to_string(i) + " is not finite");
-  }
-  const TerminationSpec& t = d.termination;
-  if (check.ok() && !(t.min_height < t.max_height)) {
-    check.Fail("termination.min_height", Num(t.min_height) + " must be below termination.max_height " + Num(t.max_height));
-  }
-  if (check.ok() && !(t.min_height < d.nominal_height && d.nominal_height < t.max_height)) {
-    check.Fail("robot.nominal_height", Num(d.nominal_height) + " lies outside the termination height bounds");
-  }
-  if (check.ok() && !(t.feet_min < t.feet_max)) check.Fail("termination.feet_min", "must be below termination.feet_max");
-  if (check.ok() && !(t.max_roll > 0 && t.max_pitch > 0 && t.max_yaw > 0 && t.max_roll_rate > 0 &&
-                      t.max_pitch_rate > 0 && t.max_yaw_rate > 0)) {
-    check.Fail("termination", "angle and rate bounds must be positive");
+  if (check.ok() && !(d.fall_height >= 0 && d.fall_height < d.nominal_height)) {
+    check.Fail("robot.fall_height", Num(d.fall_height) + " must be below robot.nominal_height " + Num(d.nominal_height) +
+                                        " (or 0: 0.6 x nominal_height)");
   }
   if (!check.ok()) {
     *error = check.error();

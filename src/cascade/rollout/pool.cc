@@ -99,8 +99,10 @@ BalanceCheck CheckBalanced(Simulation& sim) {
 
 bool BuildPool(const World& world, const PoolOptions& o, StatePool* pool, std::string* error,
                void (*progress)(int, int)) {
+  control::StandSpec gains;
+  if (!control::ReadStandSpec(world.description(), &gains, error)) return false;
   Simulation sim(world);
-  control::StandingController controller(sim.model(), sim.index(), sim.description());
+  control::StandingController controller(sim.model(), sim.index(), sim.description(), gains);
   Rollout settle(sim, controller);
   std::mt19937_64 rng(o.seed);
   std::uniform_real_distribution<double> u(-1, 1);

@@ -113,7 +113,7 @@ TrueBase MeasureTrueBase(const sim::Simulation& sim) {
 }
 
 bool HasFallen(const sim::Simulation& sim, const sim::Vec3& base_position, const sim::Vec3& rpy) {
-  const double min_height = sim.description().termination.min_height * 0.75;
+  const double min_height = sim.description().FallHeight();
   const double ground = sim.world().height()(base_position[0], base_position[1]);
   return sim.Unstable() || base_position[2] - ground < min_height || std::abs(rpy[0]) > 1.0 ||
          std::abs(rpy[1]) > 1.0;

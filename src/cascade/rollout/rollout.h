@@ -132,7 +132,7 @@ struct TrueBase {
 TrueBase MeasureTrueBase(const sim::Simulation& sim);
 
 /// True when the robot has fallen: the state is unstable, the base is lower than
-/// 0.75 x termination.min_height above the ground under it, or |roll| or |pitch| exceeds 1 rad.
+/// robot.fall_height above the ground under it, or |roll| or |pitch| exceeds 1 rad.
 bool HasFallen(const sim::Simulation& sim, const sim::Vec3& base_position, const sim::Vec3& rpy);
 
 /// The fall check as a terminator: at the start of each tick, HasFallen on the true state

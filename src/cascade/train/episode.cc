@@ -27,6 +27,21 @@ sim::SimOptions EpisodeSimOptions(const EpisodeConfig& config) {
 
 }  // namespace
 
+bool ReadEpisodeSpecs(const robot::RobotDescription& description, EpisodeSpecs* out, std::string* error) {
+  EpisodeSpecs specs;
+  if (!ReadRewardSpec(description, &specs.reward, error) ||
+      !ReadTerminationSpec(description, &specs.termination, error) ||
+      !control::ReadRegulatorSpec(description, &specs.regulation, error)) {
+    return false;
+  }
+  *out = specs;
+  return true;
+}
+
+EpisodeSpecs EpisodeSpecsOf(const robot::RobotDescription& description) {
+  return {RewardSpecOf(description), TerminationSpecOf(description), control::RegulatorSpecOf(description)};
+}
+
 void MeasureRewardInputs(const robot::RobotDescription& d, const sim::Measurements& s,
                          const control::ControllerStatus& st, double ground_height, double heading, RewardInputs* in) {
   in->vbar_x = st.velocity.vbar_x;
@@ -64,8 +79,9 @@ CommandOverride StratifiedCommand(const EpisodeConfig& config, int k, int n) {
 // on (27) (or only on a fall), and sums the reward (13) and the tracking error.
 class EpisodeScorer final : public rollout::Observer {
  public:
-  EpisodeScorer(const sim::World& world, const control::CascadeController& controller, const EpisodeConfig& config)
-      : world_(world), controller_(controller), config_(config) {}
+  EpisodeScorer(const sim::World& world, const control::CascadeController& controller, const EpisodeSpecs& specs,
+                const EpisodeConfig& config)
+      : world_(world), controller_(controller), specs_(specs), config_(config) {}
 
   void Begin(EpisodeResult* out, double heading, bool fall_only) {
     out_ = out;
@@ -89,12 +105,12 @@ class EpisodeScorer final : public rollout::Observer {
     in_.vx_cmd = controller_.command().vx;
     in_.vy_cmd = controller_.command().vy;
     MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading_, &in_);
-    const Termination full = TerminationCause(d.termination, d.planar, in_);
+    const Termination full = TerminationCause(specs_.termination, d.planar, in_);
     if (full != Termination::kNone && !violated_) {
       violated_ = true;
       out.steps_within_termination = r.ticks();
     }
-    const Termination cause = fall_only_ ? FallCause(d.termination, d.planar, in_) : full;
+    const Termination cause = fall_only_ ? FallCause(specs_.termination, d.planar, in_) : full;
     if (cause != Termination::kNone) {
       out.terminated = true;
       out.termination = cause;
@@ -112,9 +128,9 @@ class EpisodeScorer final : public rollout::Observer {
       const double u = data->ctrl[a] * act.gear / act.torque_limit;
       in_.control_squared += u * u;
     }
-    const RewardVector rv = RewardTerms(d.reward, in_);
+    const RewardVector rv = RewardTerms(specs_.reward, in_);
     for (int i = 0; i < kRewardTerms; ++i) {
-      const double weighted = d.reward.weights[i] * rv[i];
+      const double weighted = specs_.reward.weights[i] * rv[i];
       out.terms[i] += weighted;
       out.total += weighted;
     }
@@ -139,6 +155,7 @@ class EpisodeScorer final : public rollout::Observer {
  private:
   const sim::World& world_;
   const control::CascadeController& controller_;
+  const EpisodeSpecs& specs_;
   const EpisodeConfig& config_;
   EpisodeResult* out_ = nullptr;
   double heading_ = 0;
@@ -160,14 +177,15 @@ class EpisodeRunner::RecordingObserver final : public rollout::Observer {
 };
 
 EpisodeRunner::EpisodeRunner(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
-                             const EpisodeConfig& config)
+                             const EpisodeSpecs& specs, const EpisodeConfig& config)
     : world_(world),
       pool_(pool),
+      specs_(specs),
       config_(config),
       sim_(world, EpisodeSimOptions(config)),
-      controller_(sim_.model(), sim_.index(), sim_.description(), structure),
+      controller_(sim_.model(), sim_.index(), sim_.description(), specs_.regulation, structure),
       rollout_(sim_, controller_),
-      scorer_(std::make_unique<EpisodeScorer>(world, controller_, config_)) {
+      scorer_(std::make_unique<EpisodeScorer>(world, controller_, specs_, config_)) {
   rollout_.AddObserver(scorer_.get());
 }
 

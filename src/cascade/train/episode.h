@@ -25,6 +25,17 @@ struct EpisodeConfig {
   double tracking_after = 2.0;  ///< Velocity error statistics start after this time (s).
 };
 
+/// The robot's parameters that score and steer an episode, read once from its description.
+struct EpisodeSpecs {
+  RewardSpec reward;
+  TerminationSpec termination;
+  control::RegulatorSpec regulation;
+};
+/// Reads [reward], [termination] and [regulator]; on failure false with the one line.
+bool ReadEpisodeSpecs(const robot::RobotDescription& description, EpisodeSpecs* out, std::string* error);
+/// The same for a description already read without error (the trainer reads it at start).
+EpisodeSpecs EpisodeSpecsOf(const robot::RobotDescription& description);
+
 /// The outcome of one episode.
 struct EpisodeResult {
   double total = 0;          ///< Return: sum over steps of w^T r.
@@ -81,9 +92,9 @@ class EpisodeScorer;
 class EpisodeRunner {
  public:
   /// Lifetime: `world` and `pool` are referenced and must outlive the runner; the policy
-  /// structure and the config are copied.
+  /// structure, the specs and the config are copied.
   EpisodeRunner(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
-                const EpisodeConfig& config);
+                const EpisodeSpecs& specs, const EpisodeConfig& config);
   EpisodeRunner(const EpisodeRunner&) = delete;
   EpisodeRunner& operator=(const EpisodeRunner&) = delete;
   ~EpisodeRunner();
@@ -106,6 +117,7 @@ class EpisodeRunner {
 
   const sim::World& world_;
   const rollout::StatePool& pool_;
+  EpisodeSpecs specs_;
   EpisodeConfig config_;
   sim::Simulation sim_;
   control::CascadeController controller_;

@@ -2,11 +2,66 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+
+#include "cascade/io/toml_fields.h"
 
 namespace cascade::train {
 namespace {
 
-double VelocityTerm(double error, double bound, const robot::RewardSpec& s) {
+template <class V>
+void VisitRewardSpec(V& v, RewardSpec& r) {
+  v("reward.rho_v", r.rho_v);
+  v("reward.epsilon", r.epsilon);
+  v("reward.e_vx", r.e_vx);
+  v("reward.e_vy", r.e_vy);
+  v("reward.height", r.height);
+  v("reward.e_qz", r.e_qz);
+  v("reward.rho_d", r.rho_d);
+  v("reward.com_radius", r.com_radius);
+  v("reward.feet_min", r.feet_min);
+  v("reward.feet_max", r.feet_max);
+  v("reward.velocity_outside_slope", r.velocity_outside_slope);
+  v("reward.weights", r.weights);
+}
+
+template <class V>
+void VisitTerminationSpec(V& v, TerminationSpec& t) {
+  v("termination.max_roll", t.max_roll);
+  v("termination.max_pitch", t.max_pitch);
+  v("termination.max_yaw", t.max_yaw);
+  v("termination.max_roll_rate", t.max_roll_rate);
+  v("termination.max_pitch_rate", t.max_pitch_rate);
+  v("termination.max_yaw_rate", t.max_yaw_rate);
+  v("termination.min_height", t.min_height);
+  v("termination.max_height", t.max_height);
+  v("termination.feet_min", t.feet_min);
+  v("termination.feet_max", t.feet_max);
+}
+
+std::string Num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// The first problem of a section, as "<file>: <key>: <problem>".
+class Problems {
+ public:
+  explicit Problems(std::string file) : file_(std::move(file)) {}
+  bool ok() const { return error_.empty(); }
+  void Fail(const std::string& key, const std::string& problem) {
+    if (ok()) error_ = file_ + ": " + key + ": " + problem;
+  }
+  const std::string& error() const { return error_; }
+
+ private:
+  std::string file_;
+  std::string error_;
+};
+
+
+double VelocityTerm(double error, double bound, const RewardSpec& s) {
   const double e = std::abs(error);
   if (e <= bound) return std::max(s.rho_v / (e + s.epsilon), 1.0);
   if (s.velocity_outside_slope > 0) return -s.rho_v / (bound * bound) - s.velocity_outside_slope * (e - bound);
@@ -21,7 +76,7 @@ const char* RewardTermName(int term) {
   return term >= 0 && term < kRewardTerms ? kNames[term] : "?";
 }
 
-RewardVector RewardTerms(const robot::RewardSpec& s, const RewardInputs& in) {
+RewardVector RewardTerms(const RewardSpec& s, const RewardInputs& in) {
   RewardVector r{};
   r[kRewardVx] = VelocityTerm(in.vbar_x - in.vx_cmd, s.e_vx, s);
   r[kRewardVy] = VelocityTerm(in.vbar_y - in.vy_cmd, s.e_vy, s);
@@ -50,7 +105,7 @@ RewardVector RewardTerms(const robot::RewardSpec& s, const RewardInputs& in) {
   return r;
 }
 
-double WeightedReward(const robot::RewardSpec& s, const RewardVector& r) {
+double WeightedReward(const RewardSpec& s, const RewardVector& r) {
   double total = 0;
   for (int i = 0; i < kRewardTerms; ++i) total += s.weights[i] * r[i];
   return total;
@@ -72,7 +127,7 @@ const char* TerminationName(Termination cause) {
   return "unknown";
 }
 
-Termination TerminationCause(const robot::TerminationSpec& t, bool planar, const RewardInputs& in) {
+Termination TerminationCause(const TerminationSpec& t, bool planar, const RewardInputs& in) {
   if (!(in.height > t.min_height && in.height < t.max_height)) return Termination::kHeight;
   if (!(std::abs(in.pitch) < t.max_pitch)) return Termination::kPitch;
   if (!(std::abs(in.pitch_rate) < t.max_pitch_rate)) return Termination::kPitchRate;
@@ -85,11 +140,58 @@ Termination TerminationCause(const robot::TerminationSpec& t, bool planar, const
   return Termination::kNone;
 }
 
-Termination FallCause(const robot::TerminationSpec& t, bool planar, const RewardInputs& in) {
+Termination FallCause(const TerminationSpec& t, bool planar, const RewardInputs& in) {
   if (!(in.height > t.min_height && in.height < t.max_height)) return Termination::kHeight;
   if (!(std::abs(in.pitch) < t.max_pitch)) return Termination::kPitch;
   if (!planar && !(std::abs(in.roll) < t.max_roll)) return Termination::kRoll;
   return Termination::kNone;
 }
+
+bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::string* error) {
+  RewardSpec r;
+  if (!io::ReadSection(d.file, "reward", [](auto& v, RewardSpec& x) { VisitRewardSpec(v, x); }, &r, error)) return false;
+  Problems check(d.file.name());
+  if (!(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");
+  if (check.ok() && !(r.height > 0)) check.Fail("reward.height", "must be positive");
+  if (check.ok() && !(r.e_vx > 0 && r.e_vy > 0 && r.e_qz > 0)) check.Fail("reward", "e_vx, e_vy and e_qz must be positive");
+  if (check.ok() && !(r.velocity_outside_slope >= 0)) {
+    check.Fail("reward.velocity_outside_slope", "must be 0 (the paper's -rho_v / e^2) or a positive slope");
+  }
+  if (!check.ok()) {
+    *error = check.error();
+    return false;
+  }
+  *out = r;
+  return true;
+}
+
+bool ReadTerminationSpec(const robot::RobotDescription& d, TerminationSpec* out, std::string* error) {
+  TerminationSpec t;
+  if (!io::ReadSection(d.file, "termination", [](auto& v, TerminationSpec& x) { VisitTerminationSpec(v, x); }, &t,
+                       error)) {
+    return false;
+  }
+  Problems check(d.file.name());
+  if (!(t.min_height < t.max_height)) {
+    check.Fail("termination.min_height", Num(t.min_height) + " must be below termination.max_height " + Num(t.max_height));
+  }
+  if (check.ok() && !(t.min_height < d.nominal_height && d.nominal_height < t.max_height)) {
+    check.Fail("robot.nominal_height", Num(d.nominal_height) + " lies outside the termination height bounds");
+  }
+  if (check.ok() && !(t.feet_min < t.feet_max)) check.Fail("termination.feet_min", "must be below termination.feet_max");
+  if (check.ok() && !(t.max_roll > 0 && t.max_pitch > 0 && t.max_yaw > 0 && t.max_roll_rate > 0 &&
+                      t.max_pitch_rate > 0 && t.max_yaw_rate > 0)) {
+    check.Fail("termination", "angle and rate bounds must be positive");
+  }
+  if (!check.ok()) {
+    *error = check.error();
+    return false;
+  }
+  *out = t;
+  return true;
+}
+
+RewardSpec RewardSpecOf(const robot::RobotDescription& d) { return io::ReadCheckedSection(&ReadRewardSpec, d); }
+TerminationSpec TerminationSpecOf(const robot::RobotDescription& d) { return io::ReadCheckedSection(&ReadTerminationSpec, d); }
 
 }  // namespace cascade::train

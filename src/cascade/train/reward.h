@@ -2,10 +2,58 @@
 #pragma once
 
 #include <array>
+#include <string>
 
 #include "cascade/robot/description.h"
 
 namespace cascade::train {
+
+/// Weights and coefficients of the reward (13), Table 4: robot.toml's [reward] section,
+/// read by ReadRewardSpec. weights order:
+/// [r_vx, r_vy, r_h, r_u, r_CoM, r_ang, r_angvel, r_fd, r_stf].
+struct RewardSpec {
+  double rho_v = 1e-3;
+  double epsilon = 1e-5;
+  double e_vx = 0.1;
+  double e_vy = 0.2;
+  double height = 0.91;  ///< q_z^d, desired pelvis height (m).
+  double e_qz = 0.05;
+  double rho_d = 0.01;
+  double com_radius = 0.1;  ///< Radius of P about the feet midpoint (m).
+  double feet_min = 0.2;    ///< Delta_f min (m).
+  double feet_max = 0.4;    ///< Delta_f max (m).
+  /// Not in the paper: 0 keeps (14)'s -rho_v / e^2 outside the band, which shrinks as the
+  /// error grows, so it gives no pull toward the band; > 0 continues from the band edge's
+  /// value with a penalty growing by this much per m/s of error beyond the band.
+  double velocity_outside_slope = 0;
+  std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
+};
+
+/// Early termination bounds (27): robot.toml's [termination] section, read by
+/// ReadTerminationSpec. Angles in rad, rates in rad/s, heights in m.
+struct TerminationSpec {
+  double max_roll = 0.5;
+  double max_pitch = 0.5;
+  double max_yaw = 0.5;
+  double max_roll_rate = 2;
+  double max_pitch_rate = 2;
+  double max_yaw_rate = 2;
+  double min_height = 0.8;
+  double max_height = 1.2;
+  double feet_min = 0.2;
+  double feet_max = 0.4;
+};
+
+/// Read [reward] and [termination] of the description's robot.toml (defaults for absent
+/// keys) and check them against each other and the robot (the termination heights must
+/// bracket robot.nominal_height). On failure return false with "<file>: <key>: <problem>"
+/// and leave `out` as it was.
+bool ReadRewardSpec(const robot::RobotDescription& description, RewardSpec* out, std::string* error);
+bool ReadTerminationSpec(const robot::RobotDescription& description, TerminationSpec* out, std::string* error);
+/// The same for a description whose sections were already read without error at load; a
+/// bad section then is a caller's bug and aborts with the message.
+RewardSpec RewardSpecOf(const robot::RobotDescription& description);
+TerminationSpec TerminationSpecOf(const robot::RobotDescription& description);
 
 /// Reward terms in the order of (13):
 ///   [0] r_vx  [1] r_vy  [2] r_h  [3] r_u  [4] r_CoM  [5] r_ang  [6] r_angvel  [7] r_fd  [8] r_stf
@@ -40,10 +88,10 @@ struct RewardInputs {
 ///  - r_u = -||u||^2 with each torque divided by its actuator's limit: with torques in N m
 ///    the term outweighed every other (about -0.3 per step for Cassie, more than the
 ///    velocity terms earn), so a longer walk scored lower than an early fall.
-RewardVector RewardTerms(const robot::RewardSpec& spec, const RewardInputs& in);
+RewardVector RewardTerms(const RewardSpec& spec, const RewardInputs& in);
 
 /// The weighted sum w^T r.
-double WeightedReward(const robot::RewardSpec& spec, const RewardVector& terms);
+double WeightedReward(const RewardSpec& spec, const RewardVector& terms);
 
 /// Why an episode ended early: the first bound of (27) violated, in the order checked.
 enum class Termination { kNone, kHeight, kPitch, kPitchRate, kFeetDistance, kRoll, kYaw, kRollRate, kYawRate, kUnstable };
@@ -52,12 +100,12 @@ inline constexpr int kTerminationKinds = 10;
 const char* TerminationName(Termination cause);
 
 /// Early termination (27): the first violated bound, or kNone.
-Termination TerminationCause(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in);
+Termination TerminationCause(const TerminationSpec& spec, bool planar, const RewardInputs& in);
 /// Only the posture bounds of (27): height, pitch and roll (a fall); kNone otherwise. The
 /// gait search ends its episodes on these alone, so that a gait that steps but breaks a
 /// rate or feet-distance bound still scores by how long it stays up.
-Termination FallCause(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in);
-inline bool Terminated(const robot::TerminationSpec& spec, bool planar, const RewardInputs& in) {
+Termination FallCause(const TerminationSpec& spec, bool planar, const RewardInputs& in);
+inline bool Terminated(const TerminationSpec& spec, bool planar, const RewardInputs& in) {
   return TerminationCause(spec, planar, in) != Termination::kNone;
 }
 

@@ -96,8 +96,8 @@ RolloutWorkers::RolloutWorkers(const sim::World& world, const rollout::StatePool
     : config_(config),
       dimension_(structure.ParameterCount()),
       runners_(static_cast<size_t>(std::max(1, threads))),
-      pool_(threads, [&](int worker) {
-        runners_[static_cast<size_t>(worker)] = std::make_unique<EpisodeRunner>(world, pool, structure, config_);
+      pool_(threads, [&, specs = EpisodeSpecsOf(world.description())](int worker) {
+        runners_[static_cast<size_t>(worker)] = std::make_unique<EpisodeRunner>(world, pool, structure, specs, config_);
       }) {
   if (Cluster::leader() && Cluster::size() > 1 && !folder.empty()) {
     std::string setup(1, kSetup);

@@ -275,6 +275,8 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
   TrainConfig c = config;
   if (c.episode.steps == 0) c.episode.steps = DefaultEpisodeSteps(robot.description);
   if (!ValidateConfig(c, error)) return nullptr;
+  EpisodeSpecs specs;  // The robot's reward, termination and regulator sections, checked before anything runs.
+  if (!ReadEpisodeSpecs(robot.description, &specs, error)) return nullptr;
   bool existed = false;
   if (!IsEmptyOrMissingFolder(folder, &existed, error)) return nullptr;
   std::error_code ec;
@@ -457,7 +459,8 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   folder_ = folder;
   config_ = config;
   const std::string robot_toml = Path(kRobotFile);
-  if (!robot::LoadRobot(robot_toml, &asset_, error)) return false;
+  EpisodeSpecs specs;
+  if (!robot::LoadRobot(robot_toml, &asset_, error) || !ReadEpisodeSpecs(asset_.description, &specs, error)) return false;
   if (config_.episode.steps == 0) config_.episode.steps = DefaultEpisodeSteps(asset_.description);
   config_text_ = WriteConfig(config_);
   world_ = sim::World::Create(asset_, sim::TerrainSpec{}, error);
