@@ -12,6 +12,7 @@ endif()
 option(CASCADE_WERROR "Treat compiler warnings as errors (CI turns it on)" OFF)
 option(CASCADE_WITH_RENDER "Video and the interactive viewer (GLFW, OpenGL); OFF: a headless build that trains and evaluates" ON)
 option(CASCADE_WITH_MPI "Training across the processes of an MPI job (mpirun -n K cascade train; Open MPI); OFF: one process" ON)
+option(CASCADE_WITH_PYTHON "The Python module (import cascade; pybind11, Debian's Python 3)" ON)
 option(CASCADE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CASCADE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(CASCADE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
@@ -55,8 +56,20 @@ endif()
 # Where the robot models live; the CLI also looks next to the binary and in $CASCADE_MODELS.
 set(CASCADE_SOURCE_MODELS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/models")
 
+if(CASCADE_WITH_PYTHON)
+  # The libraries go into the Python extension, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # Debian's interpreter (with python3-numpy and python3-pytest), not one found first on PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+endif()
+
 add_subdirectory(src/cascade)
 add_subdirectory(apps/cascade)
+if(CASCADE_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(CASCADE_BUILD_TESTS)
   enable_testing()

@@ -16,6 +16,7 @@ packages=(
   libglfw3-dev libgl-dev xvfb xauth ffmpeg   # offscreen video
   gnuplot-nox                         # plots
   libopenmpi-dev openmpi-bin          # training across machines (mpirun -n K cascade train)
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest   # import cascade
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -121,3 +121,13 @@ cascade_gtest(wire_test eval eval/wire_test.cc LIBS cascade_eval)
 # curve) and the report folder (self-contained HTML, report.json): tiny real runs.
 cascade_gtest(suites_test eval eval/suites_test.cc TIMEOUT 300 LIBS cascade_eval fmt::fmt)
 cascade_gtest(report_test eval eval/report_test.cc TIMEOUT 300 LIBS cascade_eval cascade_io fmt::fmt)
+
+# The Python binding (python3 -m pytest): the CLI's numbers, the trainer's episode return
+# through the step-level MDP, errors as exceptions, no leak over 1000 resets.
+if(CASCADE_WITH_PYTHON)
+  add_test(NAME python.bindings
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.bindings PROPERTIES LABELS python TIMEOUT 300
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CASCADE_CLI=$<TARGET_FILE:cascade>;CASCADE_ROOT=${PROJECT_SOURCE_DIR};CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
+  add_dependencies(cascade _cascade)
+endif()

@@ -31,7 +31,8 @@ target_link_libraries(cascade_rollout PUBLIC cascade_control cascade_sim PRIVATE
 
 add_subdirectory(render)
 
-add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc train/rollout_workers.cc train/trainer.cc)
+add_library(cascade_train train/reward.cc train/episode.cc train/train_config.cc train/rollout_workers.cc train/trainer.cc
+  train/step_envs.cc)
 target_link_libraries(cascade_train PUBLIC cascade_rollout cascade_es
   PRIVATE cascade_parallel tomlplusplus::tomlplusplus fmt::fmt cascade_warnings)
 add_subdirectory(es)

@@ -38,6 +38,7 @@ CascadeController::CascadeController(const mjModel* model, const robot::RobotInd
   for (int a = 0; a < m->nu; ++a) posture_[a] = key[index_.actuators[a].qpos];
   for (size_t i = 0; i < index_.locked_actuators.size(); ++i) posture_[index_.locked_actuators[i]] = index_.locked_angles[i];
   q_ref_.assign(m->nu, kNaN);
+  step_start_qpos_.assign(static_cast<size_t>(m->nq), 0.0);
   qd_ref_.assign(m->nu, 0.0);
   planned_of_actuator_.assign(m->nu, -1);
 }
@@ -87,15 +88,31 @@ void CascadeController::StartStep(const Measurements& m, robot::Side stance) {
   // G: the features of the step that just ended; the left stance sees the mirror image.
   BuildFeatures(desc_.planar, command_, feature_vbar_x_, feature_vbar_y_, features_.data());
   if (stance == robot::kLeft) MirrorFeatures(desc_.planar, features_.data());
+  ++status_.policy_queries;
+  if (external_actions_) {
+    // The step's plan comes from SetStepAction; it starts from these angles.
+    std::copy(m.qpos.begin(), m.qpos.end(), step_start_qpos_.begin());
+    awaiting_action_ = true;
+    return;
+  }
   // pi_y: once per step.
   policy_.Evaluate(features_.data(), action_.data(), scratch_.data());
-  ++status_.policy_queries;
-  plan_.Decode(action_.data(), stance, m.qpos.data());
+  PlanStep(stance, m.qpos.data());
+}
+
+void CascadeController::PlanStep(robot::Side stance, const double* qpos) {
+  plan_.Decode(action_.data(), stance, qpos);
   std::fill(planned_of_actuator_.begin(), planned_of_actuator_.end(), -1);
   for (size_t i = 0; i < plan_.size(); ++i) {
     const int a = plan_.joint(i).joint.actuator;
     if (a >= 0) planned_of_actuator_[a] = static_cast<int>(i);
   }
+}
+
+void CascadeController::SetStepAction(const double* action) {
+  std::copy(action, action + action_.size(), action_.begin());
+  PlanStep(status_.stance, step_start_qpos_.data());
+  awaiting_action_ = false;
 }
 
 void CascadeController::Compute(const Measurements& m, double* torques) {
@@ -136,12 +153,19 @@ void CascadeController::Compute(const Measurements& m, double* torques) {
     step_sum_x_ = step_sum_y_ = 0;
     step_ticks_ = 0;
     StartStep(m, swing);
+    if (awaiting_action_) return;  // ResumeTick finishes this tick once the step's plan is given.
     tau = 0;
   } else {
     if (loaded && !swing_loaded_) touchdown_time_ = m.time;
     swing_loaded_ = loaded;
     swing_lifted_ = swing_lifted_ || !loaded;
   }
+  Track(m, tau, torques);
+}
+
+void CascadeController::Track(const Measurements& m, double tau, double* torques) {
+  const double t_step = desc_.step_duration;
+  const VelocityState& v = status_.velocity;
   status_.phase = tau;
   const robot::Side stance = status_.stance;
   const robot::Side sw = Other(stance);

@@ -82,6 +82,18 @@ class CascadeController final : public Controller {
   void Compute(const Measurements& m, double* torques);
   void ComputeTick(const Measurements& m, const mjData*, double* torques) override { Compute(m, torques); }
 
+  /// Step actions from outside instead of the policy (the step-level MDP): at each step's
+  /// start (Reset, and the tick of each stance switch) the controller builds the features
+  /// and waits (AwaitingDecision) until SetStepAction gives the step's coefficients; a
+  /// rollout pauses inside that tick meanwhile. Off (the default): the policy plans.
+  void set_external_actions(bool on) { external_actions_ = on; }
+  bool AwaitingDecision() const override { return awaiting_action_; }
+  /// The coefficients of the step that is waiting (output_count() values, right-stance
+  /// layout as the policy's outputs, each inside its joint's range): decoded as the
+  /// policy's would be.
+  void SetStepAction(const double* action);
+  void ResumeTick(const Measurements& m, const mjData*, double* torques) override { Track(m, 0.0, torques); }
+
   const ControllerStatus& status() const { return status_; }
   const StepPlan& plan() const { return plan_; }
   /// The last feature vector given to the policy (FeatureCount entries).
@@ -95,6 +107,9 @@ class CascadeController final : public Controller {
 
  private:
   void StartStep(const Measurements& m, robot::Side stance);
+  void PlanStep(robot::Side stance, const double* qpos);
+  // The rest of a tick after the stance switch: regulations, references, PD, limits.
+  void Track(const Measurements& m, double tau, double* torques);
 
   const robot::RobotIndex& index_;
   const robot::RobotDescription& desc_;
@@ -117,6 +132,9 @@ class CascadeController final : public Controller {
   std::vector<double> posture_;       // Keyframe (or locked) angle per actuator.
   std::vector<double> q_ref_, qd_ref_;
   std::vector<int> planned_of_actuator_;  // Per actuator: planned joint index this step, or -1.
+  bool external_actions_ = false;
+  bool awaiting_action_ = false;
+  std::vector<double> step_start_qpos_;  // Joint angles where the waiting step starts.
 };
 
 }  // namespace cascade::control

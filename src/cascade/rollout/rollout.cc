@@ -26,6 +26,7 @@ bool Rollout::Start(long ticks, std::string* error) {
   end_ = End::kRunning;
   stop_cause_ = 0;
   stop_requested_ = false;
+  paused_ = false;
   physics_seconds_ = 0;
   std::string ignored;
   for (Observer* o : observers_) {
@@ -61,6 +62,12 @@ bool Rollout::Notify(void (Observer::*hook)(Rollout&)) {
 
 bool Rollout::Tick() {
   if (end_ != End::kRunning) return false;
+  if (paused_) {
+    // The decision the tick waited for has been given: finish it.
+    paused_ = false;
+    controller_.ResumeTick(*measured_, sim_.data(), torques_.data());
+    return FinishTick();
+  }
   tick_time_ = sim_.time();
   if (stop_requested_) {  // Stopped from OnStart or between ticks.
     Finish(End::kStopped);
@@ -75,6 +82,14 @@ bool Rollout::Tick() {
   // simulation's noise stream.
   measured_ = &sim_.Measure();
   controller_.ComputeTick(*measured_, sim_.data(), torques_.data());
+  if (controller_.AwaitingDecision()) {
+    paused_ = true;
+    return true;
+  }
+  return FinishTick();
+}
+
+bool Rollout::FinishTick() {
   sim_.SetTorques(torques_.data());
   if (Notify(&Observer::OnTick)) return false;
   if (timing_) {
@@ -93,7 +108,7 @@ bool Rollout::Tick() {
 }
 
 End Rollout::Run() {
-  while (Tick()) {
+  while (Tick() && !paused_) {
   }
   return end_;
 }

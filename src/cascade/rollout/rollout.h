@@ -68,10 +68,16 @@ class Rollout {
   /// Starts a rollout of at most `ticks` ticks (< 0: until stopped) from the simulation's
   /// current state. False (with the observer's `*error`) when an observer's OnStart fails.
   bool Start(long ticks, std::string* error = nullptr);
-  /// One tick; false once the rollout has ended (OnEnd has then been called).
+  /// One tick; false once the rollout has ended (OnEnd has then been called). When the
+  /// controller awaits a decision (control::Controller::AwaitingDecision) the tick stops
+  /// after its ComputeTick and paused() is true; the next Tick, once the decision is given,
+  /// finishes that tick (ResumeTick) instead of starting another.
   bool Tick();
-  /// Ticks until the rollout ends; returns why.
+  /// Ticks until the rollout ends, or pauses for a decision; returns why (kRunning when
+  /// paused).
   End Run();
+  /// The current tick waits for the controller's decision.
+  bool paused() const { return paused_; }
   /// Ends the rollout at this point of the tick (from an observer). `cause` is kept for
   /// whoever reads the rollout afterwards (stop_cause()); the physics step is skipped when
   /// called before it.
@@ -108,6 +114,8 @@ class Rollout {
 
   sim::Simulation& sim_;
   control::Controller& controller_;
+  bool FinishTick();  // Torques to the simulation, OnTick, the physics step, OnStep.
+
   control::CascadeController* walking_;
   std::vector<Observer*> observers_;
   std::vector<double> torques_;
@@ -118,6 +126,7 @@ class Rollout {
   End end_ = End::kRunning;
   int stop_cause_ = 0;
   bool stop_requested_ = false;
+  bool paused_ = false;
   bool timing_ = false;
   double physics_seconds_ = 0;
 };

@@ -204,32 +204,38 @@ void EpisodeRunner::set_timing(bool on, StateRecorder* recorder) {
   }
 }
 
-EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command, int steps,
-                                 bool fall_only) {
-  using Clock = std::chrono::steady_clock;
-  const Clock::time_point episode_start = timing_ ? Clock::now() : Clock::time_point{};
+void EpisodeRunner::Setup(const double* params, uint64_t seed, const CommandOverride* command, int steps,
+                          bool fall_only, EpisodeResult* out) {
   std::mt19937_64 rng(seed);
-  EpisodeResult out;
   const robot::RobotDescription& d = world_.description();
   const size_t start = static_cast<size_t>(rng() % pool_.states.size());
-  out.vx_cmd = Uniform(rng, config_.vx_min, config_.vx_max);
-  out.vy_cmd = d.planar ? 0 : Uniform(rng, config_.vy_min, config_.vy_max);
+  out->vx_cmd = Uniform(rng, config_.vx_min, config_.vx_max);
+  out->vy_cmd = d.planar ? 0 : Uniform(rng, config_.vy_min, config_.vy_max);
   if (command) {
-    out.vx_cmd = command->vx;
-    out.vy_cmd = d.planar ? 0 : command->vy;
+    out->vx_cmd = command->vx;
+    out->vy_cmd = d.planar ? 0 : command->vy;
   }
   const uint64_t randomization_seed = rng();
   if (config_.randomize) {
     sim_.Randomize(randomization_seed);
   }
   sim_.Reset(pool_.states[start]);
-  controller_.SetPolicyParameters(params);
+  if (params) controller_.SetPolicyParameters(params);
+  controller_.set_external_actions(params == nullptr);
   const double heading = sim_.Measure().rpy[2];
-  controller_.SetCommand({out.vx_cmd, out.vy_cmd, heading});
+  controller_.SetCommand({out->vx_cmd, out->vy_cmd, heading});
   controller_.Reset(sim_.Measure());
-
-  scorer_->Begin(&out, heading, fall_only);
+  scorer_->Begin(out, heading, fall_only);
   rollout_.Start(steps > 0 ? steps : config_.steps);
+}
+
+EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command, int steps,
+                                 bool fall_only) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point episode_start = timing_ ? Clock::now() : Clock::time_point{};
+  EpisodeResult out;
+  stepping_done_ = true;
+  Setup(params, seed, command, steps, fall_only, &out);
   rollout_.Run();
   scorer_->Begin(nullptr, 0, false);  // `out` is about to go.
   if (timing_) {
@@ -237,6 +243,28 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
     out.wall_seconds = std::chrono::duration<double>(Clock::now() - episode_start).count();
   }
   return out;
+}
+
+void EpisodeRunner::BeginSteps(uint64_t seed, const CommandOverride* command, int steps) {
+  stepped_ = EpisodeResult{};
+  stepping_done_ = false;
+  Setup(nullptr, seed, command, steps, false, &stepped_);
+}
+
+EpisodeRunner::StepOutcome EpisodeRunner::StepWith(const double* action) {
+  StepOutcome outcome;
+  if (stepping_done_) return outcome;
+  controller_.SetStepAction(action);
+  const double before = stepped_.total;
+  const rollout::End end = rollout_.Run();
+  outcome.reward = stepped_.total - before;
+  if (end != rollout::End::kRunning) {
+    stepping_done_ = true;
+    outcome.terminated = stepped_.terminated;
+    outcome.truncated = !stepped_.terminated;
+    scorer_->Begin(nullptr, 0, false);
+  }
+  return outcome;
 }
 
 }  // namespace cascade::train

@@ -107,6 +107,29 @@ class EpisodeRunner {
   EpisodeResult Run(const double* params, uint64_t seed, const CommandOverride* command = nullptr, int steps = 0,
                     bool fall_only = false);
 
+  /// The step-level MDP: one action = one walking step's Bezier coefficients. BeginSteps
+  /// sets up the episode Run(params, seed, command, steps) would run (the same start state,
+  /// command and randomization) and stops where its first step waits for its action; then
+  /// each StepWith plans the waiting step with `action` (the policy's output_count()
+  /// values, in its output ranges) and simulates until the next step waits or the episode
+  /// ends. Giving each step the policy's own output for observation() gives Run's episode,
+  /// bit for bit.
+  void BeginSteps(uint64_t seed, const CommandOverride* command = nullptr, int steps = 0);
+  struct StepOutcome {
+    double reward = 0;        ///< (13), weighted, summed over the step's simulation steps.
+    bool terminated = false;  ///< (27) ended the episode, or the simulation diverged.
+    bool truncated = false;   ///< The episode's length ran out.
+  };
+  StepOutcome StepWith(const double* action);
+  /// The features G the waiting step's action is for (mirrored in left stance).
+  const std::vector<double>& observation() const { return controller_.features(); }
+  /// The running totals of the stepped episode (its return so far is `total`).
+  const EpisodeResult& stepped() const { return stepped_; }
+  bool stepping_done() const { return stepping_done_; }
+  /// Simulation steps and walking steps (policy queries, or step actions) so far.
+  long stepped_ticks() const { return rollout_.ticks(); }
+  long stepped_queries() const { return controller_.status().policy_queries; }
+
   /// Times the episodes Run from now on (EpisodeResult::wall_seconds, physics_seconds).
   /// Changes no result; costs two clock reads per simulation step. `recorder` (not owned;
   /// may be null) is shown the state before every step of the timed episodes.
@@ -114,6 +137,9 @@ class EpisodeRunner {
 
  private:
   class RecordingObserver;
+  // Everything of an episode before its first tick; `params` null: external step actions.
+  void Setup(const double* params, uint64_t seed, const CommandOverride* command, int steps, bool fall_only,
+             EpisodeResult* out);
 
   const sim::World& world_;
   const rollout::StatePool& pool_;
@@ -125,6 +151,8 @@ class EpisodeRunner {
   std::unique_ptr<EpisodeScorer> scorer_;  // The reward (13) and termination (27) of each tick.
   std::unique_ptr<RecordingObserver> recording_;
   bool timing_ = false;
+  EpisodeResult stepped_;
+  bool stepping_done_ = true;
 };
 
 }  // namespace cascade::train
