@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cascade/control/balance.h"
@@ -199,7 +200,8 @@ py::object RunReportPy(const Robot& robot, const Policy& policy, const std::stri
 class VectorEnv {
  public:
   VectorEnv(const Robot& robot, int count, int threads, int episode_steps, double vx_min, double vx_max, double vy_min,
-            double vy_max, bool randomize, int pool_count, uint64_t pool_seed, const std::string& terrain)
+            double vy_max, bool randomize, int pool_count, uint64_t pool_seed, const std::string& terrain,
+            const std::vector<std::tuple<double, double, double, double, double, bool>>& pushes)
       : robot_(robot) {
     train::StepEnvOptions o = train::DefaultStepEnvOptions(robot.d());
     o.count = count;
@@ -213,6 +215,9 @@ class VectorEnv {
     if (pool_count > 0) o.pool.count = pool_count;
     o.pool.seed = pool_seed;
     o.terrain = terrain;
+    for (const auto& [start, duration, fx, fy, fz, heading] : pushes) {
+      o.pushes.push_back({start, duration, {fx, fy, fz}, heading});
+    }
     if (!(o.episode.vx_min <= o.episode.vx_max && o.episode.vy_min <= o.episode.vy_max)) {
       throw py::value_error("VectorEnv: command ranges need min <= max");
     }
@@ -328,11 +333,15 @@ void BindStepEnv(py::module_& m) {
                         "N step-level environments of the paper's MDP, stepped together on C++ threads: one action "
                         "= one walking step's Bezier coefficients; observation = the features G; reward = (13) summed "
                         "over the step; termination = (27). Each episode is a training episode of its seed.")
-      .def(py::init<const Robot&, int, int, int, double, double, double, double, bool, int, uint64_t, const std::string&>(),
+      .def(py::init<const Robot&, int, int, int, double, double, double, double, bool, int, uint64_t, const std::string&,
+                    const std::vector<std::tuple<double, double, double, double, double, bool>>&>(),
            py::arg("robot"), py::arg("count") = 1, py::arg("threads") = 0, py::arg("episode_steps") = 0,
            py::arg("vx_min") = NAN, py::arg("vx_max") = NAN, py::arg("vy_min") = NAN, py::arg("vy_max") = NAN,
            py::arg("randomize") = true, py::arg("pool_count") = 0, py::arg("pool_seed") = 1,
-           py::arg("terrain") = "flat")
+           py::arg("terrain") = "flat",
+           py::arg("pushes") = std::vector<std::tuple<double, double, double, double, double, bool>>{},
+           "terrain: as `cascade stand --terrain` (flat, slope:DEG[:HEADING], rough:AMP:WAVE[:SEED]); pushes: "
+           "(start s, duration s, fx, fy, fz N, heading_frame) on the base, in every episode.")
       .def_property_readonly("count", &VectorEnv::count)
       .def_property_readonly("observation_size", [](const VectorEnv& e) { return e.envs().observation_size(); })
       .def_property_readonly("action_size", [](const VectorEnv& e) { return e.envs().action_size(); })

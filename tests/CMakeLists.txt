@@ -55,6 +55,7 @@ cascade_gtest(html_test io io/html_test.cc LIBS cascade_io)
 cascade_gtest(evolution_strategy_test es es/evolution_strategy_test.cc LIBS cascade_es)
 cascade_gtest(trainer_test train train/trainer_test.cc LIBS cascade_train cascade_io)
 cascade_gtest(reward_test train train/reward_test.cc LIBS cascade_train)
+cascade_gtest(step_envs_test train train/step_envs_test.cc LIBS cascade_train)
 # A real (short) Rabbit training run: about 10 s on 2 cores; label `slow` so a quick pass
 # can skip it with `ctest -LE slow`.
 cascade_gtest(trainer_learning_test slow train/trainer_learning_test.cc TIMEOUT 300 LIBS cascade_train)

@@ -206,3 +206,20 @@ def test_the_env_walks_on_the_terrain_it_is_given(rabbit, rabbit_policy):
     assert totals[0] != totals[1]
     with pytest.raises(cascade.Error, match="terrain"):
         cascade.VectorEnv(rabbit, count=1, pool_count=1, terrain="hills")
+
+
+def test_pushes_reach_the_env(rabbit, rabbit_policy):
+    def episode(pushes):
+        env = cascade.VectorEnv(rabbit, count=1, episode_steps=4000, pool_count=2, randomize=False, pushes=pushes)
+        obs = env.reset([6])
+        done = False
+        while not done:
+            obs, reward, terminated, truncated = env.step(np.array([rabbit_policy.infer(list(obs[0]))]))
+            done = bool(terminated[0] or truncated[0])
+        return env.episode_info(0)["episode_return"]
+
+    calm = episode([])
+    assert episode([(0.5, 0.2, 0.0, 0.0, 0.0, False)]) == calm  # A zero force changes nothing.
+    assert episode([(0.5, 0.2, 60.0, 0.0, 0.0, True)]) != calm
+    with pytest.raises(cascade.Error, match="push 0"):
+        cascade.VectorEnv(rabbit, count=1, pool_count=1, pushes=[(0.5, -1.0, 1.0, 0.0, 0.0, False)])

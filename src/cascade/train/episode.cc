@@ -176,6 +176,43 @@ class EpisodeRunner::RecordingObserver final : public rollout::Observer {
   StateRecorder* recorder_;
 };
 
+// Starts each push at the first tick at (or within half a step of) its start time.
+class EpisodeRunner::PushObserver final : public rollout::Observer {
+ public:
+  explicit PushObserver(std::vector<EpisodePush> pushes) : pushes_(std::move(pushes)) {}
+  bool OnStart(rollout::Rollout&, std::string*) override {
+    next_ = 0;
+    return true;
+  }
+  void BeforeTick(rollout::Rollout& r) override {
+    sim::Simulation& sim = r.sim();
+    const double dt = sim.model()->opt.timestep;
+    const double t = static_cast<double>(r.ticks()) * dt;
+    while (next_ < pushes_.size() && t >= pushes_[next_].start - 0.5 * dt) {
+      const EpisodePush& p = pushes_[next_++];
+      sim::Vec3 force = p.force;
+      if (p.heading_frame) {
+        const double yaw = rollout::MeasureTrueBase(sim).rpy[2];
+        const double c = std::cos(yaw), s = std::sin(yaw);
+        force = {c * p.force[0] - s * p.force[1], s * p.force[0] + c * p.force[1], p.force[2]};
+      }
+      sim.Push(force, p.duration);
+    }
+  }
+
+ private:
+  std::vector<EpisodePush> pushes_;
+  size_t next_ = 0;
+};
+
+void EpisodeRunner::set_pushes(std::vector<EpisodePush> pushes) {
+  pushes_ = pushes.empty() ? nullptr : std::make_unique<PushObserver>(std::move(pushes));
+  rollout_.ClearObservers();
+  if (pushes_) rollout_.AddObserver(pushes_.get());
+  rollout_.AddObserver(scorer_.get());
+  if (recording_) rollout_.AddObserver(recording_.get());
+}
+
 EpisodeRunner::EpisodeRunner(const sim::World& world, const rollout::StatePool& pool, const policy::Policy& structure,
                              const EpisodeSpecs& specs, const EpisodeConfig& config)
     : world_(world),
@@ -195,6 +232,7 @@ void EpisodeRunner::set_timing(bool on, StateRecorder* recorder) {
   timing_ = on;
   rollout_.set_timing(on);
   rollout_.ClearObservers();
+  if (pushes_) rollout_.AddObserver(pushes_.get());
   rollout_.AddObserver(scorer_.get());
   recording_.reset();
   if (on && recorder) {

@@ -88,6 +88,14 @@ class StateRecorder {
 
 class EpisodeScorer;
 
+/// A push on the base during an episode (the step-level environments' disturbances).
+struct EpisodePush {
+  double start = 0;            ///< s after the episode's start.
+  double duration = 0.1;       ///< s.
+  std::array<double, 3> force{};  ///< N: world frame, or the base's heading frame.
+  bool heading_frame = false;
+};
+
 /// Runs episodes on one thread: owns its Simulation (and model copy for randomization).
 class EpisodeRunner {
  public:
@@ -121,6 +129,9 @@ class EpisodeRunner {
     bool truncated = false;   ///< The episode's length ran out.
   };
   StepOutcome StepWith(const double* action);
+  /// Pushes every episode from now on gets (in start order); none by default.
+  void set_pushes(std::vector<EpisodePush> pushes);
+
   /// The features G the waiting step's action is for (mirrored in left stance).
   const std::vector<double>& observation() const { return controller_.features(); }
   /// The running totals of the stepped episode (its return so far is `total`).
@@ -137,6 +148,7 @@ class EpisodeRunner {
 
  private:
   class RecordingObserver;
+  class PushObserver;
   // Everything of an episode before its first tick; `params` null: external step actions.
   void Setup(const double* params, uint64_t seed, const CommandOverride* command, int steps, bool fall_only,
              EpisodeResult* out);
@@ -150,6 +162,7 @@ class EpisodeRunner {
   rollout::Rollout rollout_;
   std::unique_ptr<EpisodeScorer> scorer_;  // The reward (13) and termination (27) of each tick.
   std::unique_ptr<RecordingObserver> recording_;
+  std::unique_ptr<PushObserver> pushes_;
   bool timing_ = false;
   EpisodeResult stepped_;
   bool stepping_done_ = true;

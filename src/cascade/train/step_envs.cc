@@ -1,6 +1,7 @@
 #include "cascade/train/step_envs.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "cascade/control/motion_policy.h"
 #include "cascade/sim/terrain.h"
@@ -27,6 +28,16 @@ std::unique_ptr<StepEnvs> StepEnvs::Create(const robot::RobotAsset& robot, const
     *error = "step environments: episode steps must be >= 0 and the pool must hold at least one state";
     return nullptr;
   }
+  for (size_t i = 0; i < options.pushes.size(); ++i) {
+    const EpisodePush& p = options.pushes[i];
+    const bool finite = std::isfinite(p.start) && std::isfinite(p.duration) && std::isfinite(p.force[0]) &&
+                        std::isfinite(p.force[1]) && std::isfinite(p.force[2]);
+    if (!finite || p.start < 0 || !(p.duration > 0) || (i > 0 && p.start < options.pushes[i - 1].start)) {
+      *error = "step environments: push " + std::to_string(i) +
+               ": needs a finite force, start >= 0 (in order) and duration > 0";
+      return nullptr;
+    }
+  }
   EpisodeSpecs specs;
   sim::TerrainSpec terrain;
   if (!ReadEpisodeSpecs(robot.description, &specs, error) || !sim::ParseTerrain(options.terrain, &terrain, error)) {
@@ -43,6 +54,7 @@ std::unique_ptr<StepEnvs> StepEnvs::Create(const robot::RobotAsset& robot, const
   const policy::Policy structure = control::MakePolicy(robot.description);
   for (int i = 0; i < options.count; ++i) {
     envs->runners_.push_back(std::make_unique<EpisodeRunner>(*envs->world_, envs->pool_, structure, specs, episode));
+    if (!options.pushes.empty()) envs->runners_.back()->set_pushes(options.pushes);
   }
   envs->threads_ = std::make_unique<parallel::WorkerPool>(parallel::ThreadsFor(options.threads, options.count));
   envs->observation_size_ = structure.input_count();

@@ -25,6 +25,7 @@ struct StepEnvOptions {
   EpisodeConfig episode;         ///< steps 0: the robot's default episode length.
   rollout::PoolOptions pool;     ///< The start states (built once, on construction).
   std::string terrain = "flat";  ///< As `--terrain`: flat, slope:DEG[:HEADING], rough:AMP:WAVE[:SEED].
+  std::vector<EpisodePush> pushes;  ///< On the base, in every episode (start order).
 };
 
 /// The trainer's defaults for the robot: its episode length, command ranges and pool.
