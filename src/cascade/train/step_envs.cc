@@ -97,7 +97,10 @@ void StepEnvs::Step(const double* actions, double* observations, double* rewards
 }
 
 EpisodeResult StepEnvs::RunEpisode(const std::vector<double>& params, uint64_t seed) {
-  return runners_.front()->Run(params.data(), seed);
+  // On the pool's thread, where the stepped episodes run, so that the two compare.
+  EpisodeResult result;
+  threads_->Run(1, [&](size_t, int) { result = runners_.front()->Run(params.data(), seed); });
+  return result;
 }
 
 }  // namespace cascade::train
