@@ -42,7 +42,8 @@ struct Fixture {
 // are recorded first, then replayed (a copy into ctrl) while only mj_step is timed.
 void BM_MjStep(benchmark::State& state, const std::string& robot) {
   Fixture f(robot);
-  cascade::control::StandingController controller(f.sim->model(), f.sim->index(), f.sim->description(), cascade::control::StandSpecOf(f.sim->description()));
+  cascade::control::StandingController controller(f.sim->model(), f.sim->index(), f.sim->description(),
+                                                  cascade::control::StandSpecOf(f.sim->description()));
   const mjModel* m = f.sim->model();
   mjData* d = f.sim->data();
   std::vector<double> ctrl(static_cast<size_t>(kStepsBetweenResets) * m->nu);
@@ -76,7 +77,8 @@ void BM_MjStep(benchmark::State& state, const std::string& robot) {
 // One full standing tick of a Rollout: measure, balance controller, torques, step.
 void BM_StandingTick(benchmark::State& state, const std::string& robot) {
   Fixture f(robot);
-  cascade::control::StandingController controller(f.sim->model(), f.sim->index(), f.sim->description(), cascade::control::StandSpecOf(f.sim->description()));
+  cascade::control::StandingController controller(f.sim->model(), f.sim->index(), f.sim->description(),
+                                                  cascade::control::StandSpecOf(f.sim->description()));
   cascade::rollout::Rollout rollout(*f.sim, controller);
   rollout.Start(-1);
   int n = 0;
@@ -96,7 +98,8 @@ void BM_StandingTick(benchmark::State& state, const std::string& robot) {
 // The controller alone (measurements + balance), without stepping.
 void BM_StandingControllerOnly(benchmark::State& state, const std::string& robot) {
   Fixture f(robot);
-  cascade::control::StandingController controller(f.sim->model(), f.sim->index(), f.sim->description(), cascade::control::StandSpecOf(f.sim->description()));
+  cascade::control::StandingController controller(f.sim->model(), f.sim->index(), f.sim->description(),
+                                                  cascade::control::StandSpecOf(f.sim->description()));
   std::vector<double> torques(f.sim->model()->nu);
   for (auto _ : state) {
     controller.Compute(f.sim->model(), f.sim->data(), f.sim->Measure(), torques.data());
@@ -130,7 +133,8 @@ void BM_CascadeTick(benchmark::State& state, const std::string& robot) {
     state.SkipWithError(error.c_str());
     return;
   }
-  cascade::control::CascadeController controller(f.sim->model(), f.sim->index(), f.sim->description(), cascade::control::RegulatorSpecOf(f.sim->description()), p);
+  cascade::control::CascadeController controller(f.sim->model(), f.sim->index(), f.sim->description(),
+                                                 cascade::control::RegulatorSpecOf(f.sim->description()), p);
   controller.Reset(f.sim->Measure());
   std::vector<double> torques(f.sim->model()->nu);
   // Walk 1 s first so the tick is timed mid-gait, then time Compute on fresh measurements.

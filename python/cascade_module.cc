@@ -3,15 +3,13 @@
 // becomes a cascade.Error; a wrong shape or size is a ValueError. The Python package
 // (python/cascade/__init__.py) adds the scenario-from-dict conversion and the step-level
 // environment on top.
+#include <cascade/policy_inference.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <nlohmann/json.hpp>
-
-#include <cascade/policy_inference.h>
-
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -52,7 +50,8 @@ struct Robot {
     std::string error;
     control::StandSpec stand;
     train::EpisodeSpecs specs;
-    Check(robot::LoadRobot(name_or_path, &r.asset, &error) && control::ReadStandSpec(r.asset.description, &stand, &error) &&
+    Check(robot::LoadRobot(name_or_path, &r.asset, &error) &&
+              control::ReadStandSpec(r.asset.description, &stand, &error) &&
               train::ReadEpisodeSpecs(r.asset.description, &specs, &error),
           error);
     return r;
@@ -71,8 +70,8 @@ py::array_t<double> ToArray(const std::vector<double>& v) {
   return a;
 }
 
-std::vector<double> FromArray(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
-                              size_t expected, const char* what) {
+std::vector<double> FromArray(const py::array_t<double, py::array::c_style | py::array::forcecast>& a, size_t expected,
+                              const char* what) {
   if (a.ndim() != 1 || static_cast<size_t>(a.shape(0)) != expected) {
     throw py::value_error(std::string(what) + ": expected a 1-D array of " + std::to_string(expected) +
                           " numbers, got shape " + py::str(py::make_tuple(a.request().shape)).cast<std::string>());
@@ -80,9 +79,7 @@ std::vector<double> FromArray(const py::array_t<double, py::array::c_style | py:
   return std::vector<double>(a.data(), a.data() + expected);
 }
 
-py::object JsonToPython(const nlohmann::ordered_json& j) {
-  return py::module_::import("json").attr("loads")(j.dump());
-}
+py::object JsonToPython(const nlohmann::ordered_json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
 nlohmann::json PythonToJson(const py::object& o) {
   if (o.is_none()) return nullptr;
@@ -92,8 +89,9 @@ nlohmann::json PythonToJson(const py::object& o) {
 // An N x k array of the rows' values (k fixed by the first row or given).
 template <class Row, class F>
 py::array_t<double> Column(const std::vector<Row>& rows, size_t k, F get) {
-  py::array_t<double> a(k == 1 ? std::vector<py::ssize_t>{static_cast<py::ssize_t>(rows.size())}
-                               : std::vector<py::ssize_t>{static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(k)});
+  py::array_t<double> a(
+      k == 1 ? std::vector<py::ssize_t>{static_cast<py::ssize_t>(rows.size())}
+             : std::vector<py::ssize_t>{static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(k)});
   double* out = a.mutable_data();
   for (size_t i = 0; i < rows.size(); ++i) get(rows[i], out + i * k);
   return a;
@@ -104,9 +102,11 @@ py::dict SeriesDict(const eval::EvalResult& r) {
   const size_t nu = r.joints.size();
   py::dict d;
   d["t"] = Column(s, 1, [](const eval::Sample& x, double* o) { o[0] = x.t; });
-  d["position"] = Column(s, 3, [](const eval::Sample& x, double* o) { std::copy(x.position.begin(), x.position.end(), o); });
+  d["position"] =
+      Column(s, 3, [](const eval::Sample& x, double* o) { std::copy(x.position.begin(), x.position.end(), o); });
   d["rpy"] = Column(s, 3, [](const eval::Sample& x, double* o) { std::copy(x.rpy.begin(), x.rpy.end(), o); });
-  d["velocity"] = Column(s, 3, [](const eval::Sample& x, double* o) { std::copy(x.velocity.begin(), x.velocity.end(), o); });
+  d["velocity"] =
+      Column(s, 3, [](const eval::Sample& x, double* o) { std::copy(x.velocity.begin(), x.velocity.end(), o); });
   d["vbar"] = Column(s, 2, [](const eval::Sample& x, double* o) { o[0] = x.vbar_x, o[1] = x.vbar_y; });
   d["step_velocity"] = Column(s, 2, [](const eval::Sample& x, double* o) { o[0] = x.step_vx, o[1] = x.step_vy; });
   d["command"] = Column(s, 3, [](const eval::Sample& x, double* o) {
@@ -115,7 +115,8 @@ py::dict SeriesDict(const eval::EvalResult& r) {
   d["stance"] = Column(s, 1, [](const eval::Sample& x, double* o) { o[0] = x.stance == robot::kLeft ? 0 : 1; });
   d["phase"] = Column(s, 1, [](const eval::Sample& x, double* o) { o[0] = x.phase; });
   d["steps"] = Column(s, 1, [](const eval::Sample& x, double* o) { o[0] = static_cast<double>(x.steps); });
-  d["push_force"] = Column(s, 3, [](const eval::Sample& x, double* o) { std::copy(x.push_force.begin(), x.push_force.end(), o); });
+  d["push_force"] =
+      Column(s, 3, [](const eval::Sample& x, double* o) { std::copy(x.push_force.begin(), x.push_force.end(), o); });
   auto joint = [&](std::vector<double> eval::Sample::*field) {
     return Column(s, nu, [&](const eval::Sample& x, double* o) {
       const std::vector<double>& v = x.*field;
@@ -333,8 +334,8 @@ void BindStepEnv(py::module_& m) {
                         "N step-level environments of the paper's MDP, stepped together on C++ threads: one action "
                         "= one walking step's Bezier coefficients; observation = the features G; reward = (13) summed "
                         "over the step; termination = (27). Each episode is a training episode of its seed.")
-      .def(py::init<const Robot&, int, int, int, double, double, double, double, bool, int, uint64_t, const std::string&,
-                    const std::vector<std::tuple<double, double, double, double, double, bool>>&>(),
+      .def(py::init<const Robot&, int, int, int, double, double, double, double, bool, int, uint64_t,
+                    const std::string&, const std::vector<std::tuple<double, double, double, double, double, bool>>&>(),
            py::arg("robot"), py::arg("count") = 1, py::arg("threads") = 0, py::arg("episode_steps") = 0,
            py::arg("vx_min") = NAN, py::arg("vx_max") = NAN, py::arg("vy_min") = NAN, py::arg("vy_max") = NAN,
            py::arg("randomize") = true, py::arg("pool_count") = 0, py::arg("pool_seed") = 1,
@@ -348,7 +349,8 @@ void BindStepEnv(py::module_& m) {
       .def_property_readonly("action_low", [](const VectorEnv& e) { return ToArray(e.envs().action_low()); })
       .def_property_readonly("action_high", [](const VectorEnv& e) { return ToArray(e.envs().action_high()); })
       .def_property_readonly("episode_steps", [](const VectorEnv& e) { return e.options().episode.steps; })
-      .def("reset", &VectorEnv::Reset, py::arg("seeds"), "Starts every environment's episode; returns N x F observations.")
+      .def("reset", &VectorEnv::Reset, py::arg("seeds"),
+           "Starts every environment's episode; returns N x F observations.")
       .def("reset_one", &VectorEnv::ResetOne, py::arg("index"), py::arg("seed"))
       .def("step", &VectorEnv::Step, py::arg("actions"),
            "One walking step of each environment: returns (observations, rewards, terminated, truncated).")
@@ -374,18 +376,21 @@ PYBIND11_MODULE(_cascade, m) {
       .def_property_readonly("planar", [](const Robot& r) { return r.d().planar; })
       .def_property_readonly("nominal_height", [](const Robot& r) { return r.d().nominal_height; })
       .def_property_readonly("step_duration", [](const Robot& r) { return r.d().step_duration; })
-      .def_property_readonly("path", [](const Robot& r) { return r.asset.description_path; }, "Its robot.toml.")
-      .def_property_readonly("feature_names", [](const Robot& r) { return control::FeatureNames(r.d().planar); },
-                             "The features G the motion policy sees, in order.")
-      .def_property_readonly("policy_joints",
-                             [](const Robot& r) {
-                               py::list joints;
-                               for (const robot::PolicyJointSpec& j : r.d().policy.joints) {
-                                 joints.append(py::make_tuple(j.role, j.lo, j.hi));
-                               }
-                               return joints;
-                             },
-                             "(role, lo, hi) per planned joint: each plans 4 Bezier coefficients within [lo, hi] rad.")
+      .def_property_readonly(
+          "path", [](const Robot& r) { return r.asset.description_path; }, "Its robot.toml.")
+      .def_property_readonly(
+          "feature_names", [](const Robot& r) { return control::FeatureNames(r.d().planar); },
+          "The features G the motion policy sees, in order.")
+      .def_property_readonly(
+          "policy_joints",
+          [](const Robot& r) {
+            py::list joints;
+            for (const robot::PolicyJointSpec& j : r.d().policy.joints) {
+              joints.append(py::make_tuple(j.role, j.lo, j.hi));
+            }
+            return joints;
+          },
+          "(role, lo, hi) per planned joint: each plans 4 Bezier coefficients within [lo, hi] rad.")
       .def("__repr__", [](const Robot& r) { return "<cascade.Robot " + r.d().name + ">"; });
 
   py::class_<Policy>(m, "Policy", "A motion policy: the MLP that plans one step's Bezier coefficients.")
@@ -457,18 +462,22 @@ PYBIND11_MODULE(_cascade, m) {
             Check(control::SavePolicy(p.net, PythonToJson(metadata), path, &error), error);
           },
           py::arg("path"), py::arg("metadata") = py::none(), "Writes the policy file atomically.")
-      .def("text", [](const Policy& p) { return control::PolicyText(p.net, nullptr); }, "The policy file's text.")
+      .def(
+          "text", [](const Policy& p) { return control::PolicyText(p.net, nullptr); }, "The policy file's text.")
       .def("__repr__", [](const Policy& p) {
         return "<cascade.Policy for " + p.robot + ": " + std::to_string(p.net.input_count()) + " features -> " +
                std::to_string(p.net.output_count()) + " coefficients, " + std::to_string(p.net.ParameterCount()) +
                " parameters>";
       });
 
-  m.def("scenario_names", [] {
-    std::vector<std::string> names;
-    for (const eval::BuiltinScenario& s : eval::BuiltinScenarios()) names.push_back(s.name);
-    return names;
-  }, "The built-in scenarios.");
+  m.def(
+      "scenario_names",
+      [] {
+        std::vector<std::string> names;
+        for (const eval::BuiltinScenario& s : eval::BuiltinScenarios()) names.push_back(s.name);
+        return names;
+      },
+      "The built-in scenarios.");
   m.def("_run_scenario", &RunScenarioPy, py::arg("robot"), py::arg("policy"), py::arg("name_or_file"),
         py::arg("toml_text"), py::arg("sample_period"), py::arg("tracking_start"), py::arg("policy_path"));
   m.def("_run_report", &RunReportPy, py::arg("robot"), py::arg("policy"), py::arg("out"), py::arg("quick"),

@@ -3,18 +3,17 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
 #include "cascade/control/balance.h"
 #include "cascade/control/motion_policy.h"
-#include "cascade/rollout/pool.h"
 #include "cascade/control/regulator.h"
 #include "cascade/io/files.h"
 #include "cascade/math/angle.h"
@@ -22,8 +21,9 @@
 #include "cascade/parallel/cluster.h"
 #include "cascade/render/display.h"
 #include "cascade/render/video_recorder.h"
-#include "cascade/rollout/rollout.h"
 #include "cascade/robot/robot_model.h"
+#include "cascade/rollout/pool.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/episode.h"
 #include "commands.h"

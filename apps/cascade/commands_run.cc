@@ -193,8 +193,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!LoadCheckedRobot(robot_name, &asset, &error) ||
-        !DisableRegulations(a->disable, &asset.description, &error)) {
+    if (!LoadCheckedRobot(robot_name, &asset, &error) || !DisableRegulations(a->disable, &asset.description, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;

@@ -39,9 +39,9 @@ struct Walker {
     world = test::MakeWorld(asset, "flat");
     sim = std::make_unique<sim::Simulation>(*world);
     sim->ResetToStand();
-    controller = std::make_unique<CascadeController>(sim->model(), sim->index(), sim->description(),
-                                                     RegulatorSpecOf(sim->description()),
-                                                     LoadCassiePolicy(asset.description));
+    controller =
+        std::make_unique<CascadeController>(sim->model(), sim->index(), sim->description(),
+                                            RegulatorSpecOf(sim->description()), LoadCassiePolicy(asset.description));
     controller->SetCommand({0, 0, 0});
     controller->Reset(sim->Measure());
     torques.assign(sim->model()->nu, 0.0);

@@ -74,7 +74,8 @@ TEST(ControllerWithoutSimTest, TheCascadeControllerComputesTorquesFromMeasuremen
   ASSERT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json", r.asset.description,
                                  &policy, &error))
       << error;
-  CascadeController controller(r.model.get(), r.index, r.asset.description, control::RegulatorSpecOf(r.asset.description), policy);
+  CascadeController controller(r.model.get(), r.index, r.asset.description,
+                               control::RegulatorSpecOf(r.asset.description), policy);
   const Measurements m = Standing(r);
   controller.SetCommand({0.3, 0, 0});
   controller.Reset(m);

@@ -291,8 +291,8 @@ TEST(ParseDescriptionTest, EachLayerChecksItsOwnSection) {
   std::string error;
   ASSERT_FALSE(ParseDescription("[robot]\nname = \"x\"\n[regualtor]\nkp_torso_roll = 1\n", "x.toml", &d, &error));
   EXPECT_EQ(error, "x.toml: regualtor.kp_torso_roll: unknown key");
-  ASSERT_TRUE(ParseDescription("[robot]\nname = \"x\"\n[regulator]\nkp_torso_rol = 1\ntorso = false\n", "x.toml", &d,
-                               &error))
+  ASSERT_TRUE(
+      ParseDescription("[robot]\nname = \"x\"\n[regulator]\nkp_torso_rol = 1\ntorso = false\n", "x.toml", &d, &error))
       << error;
   control::RegulatorSpec regulation;
   regulation.kp_torso_roll = 7;

@@ -136,7 +136,8 @@ TEST(NoAllocTest, CascadeControllerTicksAllocateNothingAcrossSwitches) {
     options.noise_gyro = 0.01;
     sim::Simulation sim(*cassie.world, options);
     sim.ResetToStand();
-    CascadeController controller(sim.model(), sim.index(), sim.description(), control::RegulatorSpecOf(sim.description()), cassie.policy);
+    CascadeController controller(sim.model(), sim.index(), sim.description(),
+                                 control::RegulatorSpecOf(sim.description()), cassie.policy);
     controller.SetCommand({0, 0, 0});
     controller.Reset(sim.Measure());
     // The rollout as training steps it: a terminator that checks every tick, a counter.

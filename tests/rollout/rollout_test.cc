@@ -53,7 +53,8 @@ struct Standing {
   Standing() : world(test::MakeWorld(test::LoadAsset("cassie"), "flat")) {
     sim = std::make_unique<sim::Simulation>(*world);
     sim->ResetToStand();
-    controller = std::make_unique<control::StandingController>(sim->model(), sim->index(), sim->description(), control::StandSpecOf(sim->description()));
+    controller = std::make_unique<control::StandingController>(sim->model(), sim->index(), sim->description(),
+                                                               control::StandSpecOf(sim->description()));
   }
   double dt() const { return sim->model()->opt.timestep; }
   std::unique_ptr<sim::World> world;

@@ -245,7 +245,8 @@ TEST(SimulationTest, NoiseChangesMeasurementsButNotTheState) {
   noisy.noise_velocity = 0.05;
   noisy.noise_seed = 11;
   Simulation clean(world), a(world, noisy), b(world, noisy);
-  control::StandingController controller(clean.model(), clean.index(), clean.description(), control::StandSpecOf(clean.description()));
+  control::StandingController controller(clean.model(), clean.index(), clean.description(),
+                                         control::StandSpecOf(clean.description()));
   std::vector<double> torques(clean.model()->nu);
   const int nq = clean.model()->nq;
   for (int i = 0; i < 200; ++i) {
@@ -517,7 +518,8 @@ TEST(PushTest, StandingRobotGainsAboutTheImpulse) {
     SCOPED_TRACE("axis " + std::to_string(c.axis) + " force " + std::to_string(c.force));
     Simulation sim(world);
     test::RunStanding(sim, 0.5);  // Settle.
-    control::StandingController controller(sim.model(), sim.index(), sim.description(), control::StandSpecOf(sim.description()));
+    control::StandingController controller(sim.model(), sim.index(), sim.description(),
+                                           control::StandSpecOf(sim.description()));
     std::vector<double> torques(sim.model()->nu);
     const double p0 = Momentum(sim, c.axis);
     Vec3 force{0, 0, 0};

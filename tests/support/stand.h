@@ -37,7 +37,8 @@ inline StandStats RunStanding(sim::Simulation& sim, double seconds, bool zero_to
       }
     }
   } watch;
-  control::StandingController balance(sim.model(), sim.index(), sim.description(), control::StandSpecOf(sim.description()));
+  control::StandingController balance(sim.model(), sim.index(), sim.description(),
+                                      control::StandSpecOf(sim.description()));
   ZeroTorques zero;
   rollout::Rollout run(sim, zero_torques ? static_cast<control::Controller&>(zero) : balance);
   run.AddObserver(&watch);

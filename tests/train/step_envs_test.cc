@@ -19,8 +19,8 @@ namespace {
 struct Rabbit {
   Rabbit() : asset(test::LoadAsset("rabbit")) {
     std::string error;
-    EXPECT_TRUE(control::LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/rabbit.json",
-                                            asset.description, &policy, &error))
+    EXPECT_TRUE(control::LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/rabbit.json", asset.description,
+                                            &policy, &error))
         << error;
   }
   std::unique_ptr<StepEnvs> Make(int count, int threads) {

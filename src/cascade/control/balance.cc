@@ -35,7 +35,8 @@ void VisitStandSpec(V& v, StandSpec& s) {
 
 bool ReadStandSpec(const robot::RobotDescription& description, StandSpec* out, std::string* error) {
   StandSpec s;
-  if (!io::ReadSection(description.file, "stand", [](auto& v, StandSpec& x) { VisitStandSpec(v, x); }, &s, error)) {
+  if (!io::ReadSection(
+          description.file, "stand", [](auto& v, StandSpec& x) { VisitStandSpec(v, x); }, &s, error)) {
     return false;
   }
   if (!(s.foot_moment_weight > 0)) {

@@ -17,16 +17,15 @@ namespace cascade::control {
 
 /// Gains of the standing balance controller: robot.toml's [stand] section, read by ReadStandSpec.
 struct StandSpec {
-  double kp_com = 60;       ///< COM-over-feet feedback (1/s^2), through the ankles or hips.
+  double kp_com = 60;  ///< COM-over-feet feedback (1/s^2), through the ankles or hips.
   double kd_com = 12;
-  double kp_torso = 200;    ///< Torso orientation PD on the hips (N m/rad).
+  double kp_torso = 200;  ///< Torso orientation PD on the hips (N m/rad).
   double kd_torso = 20;
-  double kp_height = 40;    ///< Base height feedback (1/s^2).
+  double kp_height = 40;  ///< Base height feedback (1/s^2).
   double kd_height = 10;
   double foot_moment_weight = 10;  ///< Cost of ankle moments against forces when sharing load.
-  double posture_scale = 1;  ///< Scales the actuators' PD gains for the standing posture.
+  double posture_scale = 1;        ///< Scales the actuators' PD gains for the standing posture.
 };
-
 
 /// Reads [stand] of the description's robot.toml (defaults for absent keys). On failure
 /// returns false with "<file>: stand.<key>: <problem>" and leaves `out` as it was.

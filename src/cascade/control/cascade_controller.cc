@@ -24,10 +24,10 @@ CascadeController::CascadeController(const mjModel* model, const robot::RobotInd
       plan_(index),
       regulator_(model, index, description, regulation),
       average_(std::max(1, static_cast<int>(std::lround(description.step_duration / model->opt.timestep)))),
-      regulator_average_(std::max(1, static_cast<int>(std::lround((regulation.velocity_window > 0
-                                                                        ? regulation.velocity_window
-                                                                        : description.step_duration) /
-                                                                   model->opt.timestep)))) {
+      regulator_average_(std::max(
+          1, static_cast<int>(
+                 std::lround((regulation.velocity_window > 0 ? regulation.velocity_window : description.step_duration) /
+                             model->opt.timestep)))) {
   const mjModel* m = model;
   dt_ = m->opt.timestep;
   features_.assign(FeatureCount(desc_.planar), 0.0);

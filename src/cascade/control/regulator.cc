@@ -72,12 +72,14 @@ const RegulationEntry kRegulations[] = {
     {"integral", &RegulatorSpec::integral, "the PI terms beta_x, beta_y", &FeedbackRegulator::ApplyIntegral},
     {"foot_placement", &RegulatorSpec::foot_placement, "swing hip roll and pitch from the velocity errors",
      &FeedbackRegulator::ApplyFootPlacement},
-    {"heading", &RegulatorSpec::heading, "swing hip yaw toward the commanded heading", &FeedbackRegulator::ApplyHeading},
+    {"heading", &RegulatorSpec::heading, "swing hip yaw toward the commanded heading",
+     &FeedbackRegulator::ApplyHeading},
     {"slope_estimate", &RegulatorSpec::slope_estimate, "the ground slope estimated from the stance foot",
      &FeedbackRegulator::ApplySlopeEstimate},
     {"swing_foot", &RegulatorSpec::swing_foot, "swing toe pitch and roll to the ground slope",
      &FeedbackRegulator::ApplySwingFoot},
-    {"stance_foot", &RegulatorSpec::stance_foot, "stance toe pitch and roll offsets", &FeedbackRegulator::ApplyStanceFoot},
+    {"stance_foot", &RegulatorSpec::stance_foot, "stance toe pitch and roll offsets",
+     &FeedbackRegulator::ApplyStanceFoot},
     {"torso", &RegulatorSpec::torso, "stance hip roll and pitch torques that hold the torso",
      &FeedbackRegulator::ApplyTorso},
 };
@@ -88,8 +90,8 @@ std::span<const RegulationEntry> Regulations() { return kRegulations; }
 
 bool ReadRegulatorSpec(const robot::RobotDescription& description, RegulatorSpec* out, std::string* error) {
   RegulatorSpec g;
-  if (!io::ReadSection(description.file, "regulator", [](auto& v, RegulatorSpec& s) { VisitRegulatorSpec(v, s); }, &g,
-                       error)) {
+  if (!io::ReadSection(
+          description.file, "regulator", [](auto& v, RegulatorSpec& s) { VisitRegulatorSpec(v, s); }, &g, error)) {
     return false;
   }
   const std::string& file = description.file.name();
@@ -109,8 +111,8 @@ RegulatorSpec RegulatorSpecOf(const robot::RobotDescription& description) {
   return io::ReadCheckedSection(&ReadRegulatorSpec, description);
 }
 
-FeedbackRegulator::FeedbackRegulator(const mjModel* m, const robot::RobotIndex& index,
-                                     const robot::RobotDescription& d, const RegulatorSpec& gains)
+FeedbackRegulator::FeedbackRegulator(const mjModel* m, const robot::RobotIndex& index, const robot::RobotDescription& d,
+                                     const RegulatorSpec& gains)
     : index_(index), gains_(gains), gait_(d.gait) {
   mj::DataPtr data = mj::MakeData(m);
   mjData* dd = data.get();
@@ -190,8 +192,15 @@ void FeedbackRegulator::Compute(const Measurements& m, robot::Side stance, doubl
                                 const VelocityCommand& c, Regulation* out) const {
   const robot::Side swing = stance == robot::kRight ? robot::kLeft : robot::kRight;
   // tau ramps the placement regulations in at the start of the step (smaller torque jumps).
-  const Tick t{m, c, stance, swing, std::clamp(tau / gait_.smoothing_phase, 0.0, 1.0),
-               v.vbar_x - c.vx, v.vbar_x - v.last_x, v.vbar_y - c.vy, v.vbar_y - v.last_y};
+  const Tick t{m,
+               c,
+               stance,
+               swing,
+               std::clamp(tau / gait_.smoothing_phase, 0.0, 1.0),
+               v.vbar_x - c.vx,
+               v.vbar_x - v.last_x,
+               v.vbar_y - c.vy,
+               v.vbar_y - v.last_y};
   Regulation& r = *out;
   r.delta.fill(0);
   r.beta_x = 0;
@@ -240,7 +249,8 @@ void FeedbackRegulator::ApplySwingFoot(const Tick& t, Regulation* r) const {
   double pitch = 0, roll = 0;
   FootTilt(t.m, t.swing, &pitch, &roll);
   if (sw.toe_pitch.present() && dsw.toe_pitch != 0) {
-    r->delta[kSwingToePitch] = t.m.qpos[sw.toe_pitch.qpos] + (r->slope_pitch + gains_.lambda_pitch - pitch) / dsw.toe_pitch;
+    r->delta[kSwingToePitch] =
+        t.m.qpos[sw.toe_pitch.qpos] + (r->slope_pitch + gains_.lambda_pitch - pitch) / dsw.toe_pitch;
   }
   if (sw.toe_roll.present() && dsw.toe_roll != 0) {
     r->delta[kSwingToeRoll] = t.m.qpos[sw.toe_roll.qpos] + (r->slope_roll + gains_.lambda_roll - roll) / dsw.toe_roll;

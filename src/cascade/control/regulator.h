@@ -126,8 +126,8 @@ class FeedbackRegulator {
     const Measurements& m;
     const VelocityCommand& command;
     robot::Side stance, swing;
-    double ramp;            ///< tau / smoothing_phase, clamped to [0, 1].
-    double ex, ex_ls;       ///< vbar_x - v_x^d, vbar_x - v_x^ls.
+    double ramp;       ///< tau / smoothing_phase, clamped to [0, 1].
+    double ex, ex_ls;  ///< vbar_x - v_x^d, vbar_x - v_x^ls.
     double ey, ey_ls;
   };
   // One regulation each, in the order Regulations() applies them.

@@ -7,8 +7,6 @@
 
 #include <toml++/toml.h>
 
-#include "cascade/io/toml_document.h"
-
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -22,6 +20,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "cascade/io/toml_document.h"
 
 namespace cascade::io {
 
@@ -255,8 +255,7 @@ struct TomlDocument::Contents {
 /// reports a wrong type or a key of that section nobody read. On failure returns false with
 /// "<file>: <key>: <problem>" and leaves `out` as it was.
 template <class Spec, class Visit>
-bool ReadSection(const TomlDocument& document, const std::string& section, Visit visit, Spec* out,
-                 std::string* error) {
+bool ReadSection(const TomlDocument& document, const std::string& section, Visit visit, Spec* out, std::string* error) {
   Spec spec;
   TomlFieldReader reader(document.contents().root, document.name());
   visit(reader, spec);

@@ -134,8 +134,7 @@ class Writer {
 
 }  // namespace
 
-bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out,
-                      std::string* error) {
+bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out, std::string* error) {
   RobotDescription d;
   if (!io::TomlDocument::Parse(text, name, &d.file, error)) return false;
   io::TomlFieldReader reader(d.file.contents().root, name);

@@ -332,8 +332,8 @@ bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string
   }
 
   if (check.ok() && !(d.fall_height >= 0 && d.fall_height < d.nominal_height)) {
-    check.Fail("robot.fall_height", Num(d.fall_height) + " must be below robot.nominal_height " + Num(d.nominal_height) +
-                                        " (or 0: 0.6 x nominal_height)");
+    check.Fail("robot.fall_height", Num(d.fall_height) + " must be below robot.nominal_height " +
+                                        Num(d.nominal_height) + " (or 0: 0.6 x nominal_height)");
   }
   if (!check.ok()) {
     *error = check.error();

@@ -90,8 +90,8 @@ class EpisodeScorer;
 
 /// A push on the base during an episode (the step-level environments' disturbances).
 struct EpisodePush {
-  double start = 0;            ///< s after the episode's start.
-  double duration = 0.1;       ///< s.
+  double start = 0;               ///< s after the episode's start.
+  double duration = 0.1;          ///< s.
   std::array<double, 3> force{};  ///< N: world frame, or the base's heading frame.
   bool heading_frame = false;
 };

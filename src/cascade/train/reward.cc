@@ -60,7 +60,6 @@ class Problems {
   std::string error_;
 };
 
-
 double VelocityTerm(double error, double bound, const RewardSpec& s) {
   const double e = std::abs(error);
   if (e <= bound) return std::max(s.rho_v / (e + s.epsilon), 1.0);
@@ -149,11 +148,14 @@ Termination FallCause(const TerminationSpec& t, bool planar, const RewardInputs&
 
 bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::string* error) {
   RewardSpec r;
-  if (!io::ReadSection(d.file, "reward", [](auto& v, RewardSpec& x) { VisitRewardSpec(v, x); }, &r, error)) return false;
+  if (!io::ReadSection(
+          d.file, "reward", [](auto& v, RewardSpec& x) { VisitRewardSpec(v, x); }, &r, error))
+    return false;
   Problems check(d.file.name());
   if (!(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");
   if (check.ok() && !(r.height > 0)) check.Fail("reward.height", "must be positive");
-  if (check.ok() && !(r.e_vx > 0 && r.e_vy > 0 && r.e_qz > 0)) check.Fail("reward", "e_vx, e_vy and e_qz must be positive");
+  if (check.ok() && !(r.e_vx > 0 && r.e_vy > 0 && r.e_qz > 0))
+    check.Fail("reward", "e_vx, e_vy and e_qz must be positive");
   if (check.ok() && !(r.velocity_outside_slope >= 0)) {
     check.Fail("reward.velocity_outside_slope", "must be 0 (the paper's -rho_v / e^2) or a positive slope");
   }
@@ -167,18 +169,20 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
 
 bool ReadTerminationSpec(const robot::RobotDescription& d, TerminationSpec* out, std::string* error) {
   TerminationSpec t;
-  if (!io::ReadSection(d.file, "termination", [](auto& v, TerminationSpec& x) { VisitTerminationSpec(v, x); }, &t,
-                       error)) {
+  if (!io::ReadSection(
+          d.file, "termination", [](auto& v, TerminationSpec& x) { VisitTerminationSpec(v, x); }, &t, error)) {
     return false;
   }
   Problems check(d.file.name());
   if (!(t.min_height < t.max_height)) {
-    check.Fail("termination.min_height", Num(t.min_height) + " must be below termination.max_height " + Num(t.max_height));
+    check.Fail("termination.min_height",
+               Num(t.min_height) + " must be below termination.max_height " + Num(t.max_height));
   }
   if (check.ok() && !(t.min_height < d.nominal_height && d.nominal_height < t.max_height)) {
     check.Fail("robot.nominal_height", Num(d.nominal_height) + " lies outside the termination height bounds");
   }
-  if (check.ok() && !(t.feet_min < t.feet_max)) check.Fail("termination.feet_min", "must be below termination.feet_max");
+  if (check.ok() && !(t.feet_min < t.feet_max))
+    check.Fail("termination.feet_min", "must be below termination.feet_max");
   if (check.ok() && !(t.max_roll > 0 && t.max_pitch > 0 && t.max_yaw > 0 && t.max_roll_rate > 0 &&
                       t.max_pitch_rate > 0 && t.max_yaw_rate > 0)) {
     check.Fail("termination", "angle and rate bounds must be positive");
@@ -192,6 +196,8 @@ bool ReadTerminationSpec(const robot::RobotDescription& d, TerminationSpec* out,
 }
 
 RewardSpec RewardSpecOf(const robot::RobotDescription& d) { return io::ReadCheckedSection(&ReadRewardSpec, d); }
-TerminationSpec TerminationSpecOf(const robot::RobotDescription& d) { return io::ReadCheckedSection(&ReadTerminationSpec, d); }
+TerminationSpec TerminationSpecOf(const robot::RobotDescription& d) {
+  return io::ReadCheckedSection(&ReadTerminationSpec, d);
+}
 
 }  // namespace cascade::train

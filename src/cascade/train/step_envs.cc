@@ -81,8 +81,7 @@ void StepEnvs::Reset(const uint64_t* seeds, double* observations) {
   });
 }
 
-void StepEnvs::Step(const double* actions, double* observations, double* rewards, bool* terminated,
-                    bool* truncated) {
+void StepEnvs::Step(const double* actions, double* observations, double* rewards, bool* terminated, bool* truncated) {
   const size_t m = static_cast<size_t>(action_size_), f = static_cast<size_t>(observation_size_);
   threads_->Run(runners_.size(), [&](size_t i, int) {
     EpisodeRunner& r = *runners_[i];

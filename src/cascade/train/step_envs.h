@@ -20,11 +20,11 @@
 namespace cascade::train {
 
 struct StepEnvOptions {
-  int count = 1;                 ///< N environments.
-  int threads = 0;               ///< 0: one per hardware thread (never more than N).
-  EpisodeConfig episode;         ///< steps 0: the robot's default episode length.
-  rollout::PoolOptions pool;     ///< The start states (built once, on construction).
-  std::string terrain = "flat";  ///< As `--terrain`: flat, slope:DEG[:HEADING], rough:AMP:WAVE[:SEED].
+  int count = 1;                    ///< N environments.
+  int threads = 0;                  ///< 0: one per hardware thread (never more than N).
+  EpisodeConfig episode;            ///< steps 0: the robot's default episode length.
+  rollout::PoolOptions pool;        ///< The start states (built once, on construction).
+  std::string terrain = "flat";     ///< As `--terrain`: flat, slope:DEG[:HEADING], rough:AMP:WAVE[:SEED].
   std::vector<EpisodePush> pushes;  ///< On the base, in every episode (start order).
 };
 

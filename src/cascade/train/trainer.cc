@@ -460,7 +460,8 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   config_ = config;
   const std::string robot_toml = Path(kRobotFile);
   EpisodeSpecs specs;
-  if (!robot::LoadRobot(robot_toml, &asset_, error) || !ReadEpisodeSpecs(asset_.description, &specs, error)) return false;
+  if (!robot::LoadRobot(robot_toml, &asset_, error) || !ReadEpisodeSpecs(asset_.description, &specs, error))
+    return false;
   if (config_.episode.steps == 0) config_.episode.steps = DefaultEpisodeSteps(asset_.description);
   config_text_ = WriteConfig(config_);
   world_ = sim::World::Create(asset_, sim::TerrainSpec{}, error);
