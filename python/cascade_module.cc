@@ -48,12 +48,7 @@ struct Robot {
   static Robot Load(const std::string& name_or_path) {
     Robot r;
     std::string error;
-    control::StandSpec stand;
-    train::EpisodeSpecs specs;
-    Check(robot::LoadRobot(name_or_path, &r.asset, &error) &&
-              control::ReadStandSpec(r.asset.description, &stand, &error) &&
-              train::ReadEpisodeSpecs(r.asset.description, &specs, &error),
-          error);
+    Check(train::LoadCheckedRobot(name_or_path, &r.asset, &error), error);
     return r;
   }
   const robot::RobotDescription& d() const { return asset.description; }

@@ -56,6 +56,7 @@ cascade_gtest(evolution_strategy_test es es/evolution_strategy_test.cc LIBS casc
 cascade_gtest(trainer_test train train/trainer_test.cc LIBS cascade_train cascade_io)
 cascade_gtest(reward_test train train/reward_test.cc LIBS cascade_train)
 cascade_gtest(step_envs_test train train/step_envs_test.cc LIBS cascade_train)
+cascade_gtest(episode_test train train/episode_test.cc LIBS cascade_train)
 # A real (short) Rabbit training run: about 10 s on 2 cores; label `slow` so a quick pass
 # can skip it with `ctest -LE slow`.
 cascade_gtest(trainer_learning_test slow train/trainer_learning_test.cc TIMEOUT 300 LIBS cascade_train)
@@ -73,6 +74,9 @@ foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60
                        ENVIRONMENT "CASCADE_MODELS=${PROJECT_SOURCE_DIR}/models")
 endforeach()
+# It builds a pool, trains and walks a robot: ~20 s alone, over 60 s when the two cores
+# are shared with a training or a second build.
+set_tests_properties(cli.bring_your_own_biped PROPERTIES TIMEOUT 180)
 set(cli_render_cases render_short render_bad_policy play_no_display report_quick robot_check_video)
 if(NOT CASCADE_WITH_RENDER)
   set(cli_render_cases headless_refuses_video)

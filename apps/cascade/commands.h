@@ -107,11 +107,6 @@ void PrintError(const std::string& message);
 bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
                     std::string* error);
 
-/// robot::LoadRobot, then every layer's own section of its robot.toml read once ([regulator],
-/// [stand], [reward], [termination]), so that a typo in any of them stops every command
-/// before it simulates. The *SpecOf readers may be used on the description afterwards.
-bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error);
-
 /// Loads the robot (RobotForPolicy) and the policy, checked against it. Errors name the file.
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
                         policy::Policy* policy, std::string* error);

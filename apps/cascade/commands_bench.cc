@@ -343,7 +343,7 @@ void RegisterBench(CLI::App& app, int* exit_code) {
     std::string error;
     robot::RobotAsset asset;
     std::unique_ptr<sim::World> world;
-    if (!LoadCheckedRobot(a->robot, &asset, &error) || !(world = sim::World::Create(asset, {}, &error))) {
+    if (!train::LoadCheckedRobot(a->robot, &asset, &error) || !(world = sim::World::Create(asset, {}, &error))) {
       PrintError(error);
       *exit_code = kError;
       return;

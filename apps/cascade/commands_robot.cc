@@ -128,22 +128,11 @@ bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path
   return true;
 }
 
-bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error) {
-  robot::RobotAsset loaded;
-  control::StandSpec stand;
-  train::EpisodeSpecs episode;  // [reward], [termination] and [regulator].
-  if (!robot::LoadRobot(name_or_path, &loaded, error) || !control::ReadStandSpec(loaded.description, &stand, error) ||
-      !train::ReadEpisodeSpecs(loaded.description, &episode, error)) {
-    return false;
-  }
-  *asset = std::move(loaded);
-  return true;
-}
-
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
                         policy::Policy* policy, std::string* error) {
   std::string robot_name, warning;
-  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, error) || !LoadCheckedRobot(robot_name, asset, error) ||
+  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, error) ||
+      !train::LoadCheckedRobot(robot_name, asset, error) ||
       !control::LoadPolicyForRobot(policy_path, asset->description, policy, error, &warning)) {
     return false;
   }
@@ -352,7 +341,7 @@ StandResult StandOnce(sim::Simulation& sim, const sim::State* start, double seco
 
 bool MakeWorld(const std::string& robot_name, const StandArgs& a, robot::RobotAsset* asset,
                std::unique_ptr<sim::World>* world, std::string* error) {
-  if (!LoadCheckedRobot(robot_name, asset, error)) return false;
+  if (!train::LoadCheckedRobot(robot_name, asset, error)) return false;
   sim::TerrainSpec terrain;
   if (!a.terrain.empty()) {
     if (!sim::ParseTerrain(a.terrain, &terrain, error)) return false;
@@ -806,7 +795,7 @@ int RobotCheck(const std::string& name, const std::string& video_path) {
   std::string error;
   // A robot that does not load is bad input (exit 1), like everywhere else in the CLI; a
   // robot that loads but fails a check exits 3.
-  if (!LoadCheckedRobot(name, &asset, &error)) {
+  if (!train::LoadCheckedRobot(name, &asset, &error)) {
     report.Line(Verdict::kFail, "description and MJCF", error);
     return kError;
   }

@@ -193,7 +193,8 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!LoadCheckedRobot(robot_name, &asset, &error) || !DisableRegulations(a->disable, &asset.description, &error)) {
+    if (!train::LoadCheckedRobot(robot_name, &asset, &error) ||
+        !DisableRegulations(a->disable, &asset.description, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;
@@ -310,7 +311,7 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!LoadCheckedRobot(*robot_name, &asset, &error)) {
+    if (!train::LoadCheckedRobot(*robot_name, &asset, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;
@@ -389,7 +390,7 @@ void RegisterPolicy(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!LoadCheckedRobot(*init_robot, &asset, &error)) {
+    if (!train::LoadCheckedRobot(*init_robot, &asset, &error)) {
       PrintError(error);
       *exit_code = kError;
       return;

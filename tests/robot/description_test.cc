@@ -28,15 +28,6 @@ void ReplaceOnce(std::string* text, const std::string& from, const std::string& 
   text->replace(at, from.size(), to);
 }
 
-// LoadRobot, then the sections the upper layers own, each read by its layer, as the CLI
-// loads a robot (one error for the whole file, whichever layer finds it).
-bool LoadWithSections(const std::string& path, RobotAsset* asset, std::string* error) {
-  control::StandSpec stand;
-  train::EpisodeSpecs episode;
-  return LoadRobot(path, asset, error) && control::ReadStandSpec(asset->description, &stand, error) &&
-         train::ReadEpisodeSpecs(asset->description, &episode, error);
-}
-
 // A copy of the real Cassie (robot.toml edited, robot.xml as shipped) in a temp folder.
 class BadCassieTest : public ::testing::Test {
  protected:
@@ -52,7 +43,7 @@ class BadCassieTest : public ::testing::Test {
     test::WriteText(path(), text);
     RobotAsset asset;
     std::string error;
-    const bool ok = LoadWithSections(dir_.path().string(), &asset, &error);
+    const bool ok = train::LoadCheckedRobot(dir_.path().string(), &asset, &error);
     EXPECT_FALSE(ok) << "the edited description loaded";
     EXPECT_FALSE(error.empty());
     EXPECT_EQ(error.find('\n'), std::string::npos) << "not one line: " << error;
@@ -110,6 +101,7 @@ TEST_F(BadCassieTest, WrongTypeIsRejected) {
   ExpectMessage(Load({{"kp_com = 40", "kp_com = inf"}}), "stand.kp_com", "expected a finite number (got inf)");
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nvelocity_outside_slope = -1"}}),
                 "reward.velocity_outside_slope", "must be 0");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nguard_hold = -0.5"}}), "reward.guard_hold", "must be 0");
 }
 
 TEST_F(BadCassieTest, JointNotInModelIsRejected) {

@@ -19,17 +19,37 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cascade/io/toml_document.h"
 
 namespace cascade::io {
 
+/// The first problem found in a file, kept as the one line "<file>: <key>: <problem>" that
+/// every reader of robot.toml and config.toml reports.
+class FileProblems {
+ public:
+  explicit FileProblems(std::string file) : file_(std::move(file)) {}
+  /// Records the problem unless an earlier one is recorded; returns false, so that a check
+  /// can end with `return problems.Fail(...)`.
+  bool Fail(const std::string& key, const std::string& problem) {
+    if (error_.empty()) error_ = file_ + ": " + key + ": " + problem;
+    return false;
+  }
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+ private:
+  std::string file_;
+  std::string error_;
+};
+
 // Reads fields from a parsed table; remembers which keys it consumed so that every other
 // key in the file can be reported as unknown.
 class TomlFieldReader {
  public:
-  TomlFieldReader(const toml::table& root, std::string file) : root_(root), file_(std::move(file)) {}
+  TomlFieldReader(const toml::table& root, std::string file) : root_(root), problems_(std::move(file)) {}
   virtual ~TomlFieldReader() = default;
 
   void operator()(const std::string& key, std::string& out) {
@@ -182,7 +202,7 @@ class TomlFieldReader {
     }
   }
 
-  const std::string& error() const { return error_; }
+  const std::string& error() const { return problems_.error(); }
 
  protected:
   static std::string NotFinite(double x) {
@@ -235,14 +255,11 @@ class TomlFieldReader {
     }
   }
   /// Records the first failure.
-  void Fail(const std::string& key, const std::string& problem) {
-    if (error_.empty()) error_ = file_ + ": " + key + ": " + problem;
-  }
+  void Fail(const std::string& key, const std::string& problem) { problems_.Fail(key, problem); }
 
   const toml::table& root_;
-  std::string file_;
+  FileProblems problems_;
   std::set<std::string> used_;
-  std::string error_;
 };
 
 struct TomlDocument::Contents {

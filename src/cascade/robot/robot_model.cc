@@ -1,7 +1,5 @@
 #include "cascade/robot/robot_model.h"
 
-#include <regex>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +10,7 @@
 #include <sstream>
 #include <utility>
 
+#include "cascade/io/toml_fields.h"
 #include "cascade/mj/handles.h"
 
 #ifndef CASCADE_SOURCE_MODELS_DIR
@@ -23,29 +22,14 @@ namespace fs = std::filesystem;
 namespace {
 
 // Collects the first validation failure as "<file>: <key>: <problem>".
-class Checker {
- public:
-  explicit Checker(std::string file) : file_(std::move(file)) {}
-  bool Fail(const std::string& key, const std::string& problem) {
-    if (error_.empty()) error_ = file_ + ": " + key + ": " + problem;
-    return false;
-  }
-  bool ok() const { return error_.empty(); }
-  const std::string& error() const { return error_; }
-
- private:
-  std::string file_;
-  std::string error_;
-};
-
 std::string Num(double x) {
   std::ostringstream s;
   s << x;
   return s.str();
 }
 
-bool ResolveJoint(const mjModel* m, const std::string& key, const std::string& name,
-                  JointIndex* out, Checker* check) {
+bool ResolveJoint(const mjModel* m, const std::string& key, const std::string& name, JointIndex* out,
+                  io::FileProblems* check) {
   if (name.empty()) return true;
   const int id = mj_name2id(m, mjOBJ_JOINT, name.c_str());
   if (id < 0) return check->Fail(key, "no joint named '" + name + "' in the model");
@@ -61,8 +45,8 @@ bool ResolveJoint(const mjModel* m, const std::string& key, const std::string& n
   return true;
 }
 
-bool ResolveSide(const mjModel* m, const std::string& p, const SideJoints& s, int base_body,
-                 SideIndex* out, Checker* check) {
+bool ResolveSide(const mjModel* m, const std::string& p, const SideJoints& s, int base_body, SideIndex* out,
+                 io::FileProblems* check) {
   for (const JointRoleInfo& r : kJointRoles) {
     ResolveJoint(m, p + r.name, s.*r.joint_name, &(out->*r.joint_index), check);
   }
@@ -137,7 +121,7 @@ std::string GaitRoleName(const GaitRole& role) {
 
 bool ResolveIndex(const RobotDescription& d, const mjModel* m, const std::string& file,
                   RobotIndex* out, std::string* error) {
-  Checker check(file);
+  io::FileProblems check(file);
   RobotIndex index;
   if (d.name.empty()) check.Fail("robot.name", "required");
   index.base_body = mj_name2id(m, mjOBJ_BODY, d.base_body.c_str());

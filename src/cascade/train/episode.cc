@@ -6,6 +6,7 @@
 #include <numeric>
 #include <random>
 
+#include "cascade/control/balance.h"
 #include "cascade/math/angle.h"
 
 namespace cascade::train {
@@ -35,6 +36,18 @@ bool ReadEpisodeSpecs(const robot::RobotDescription& description, EpisodeSpecs* 
     return false;
   }
   *out = specs;
+  return true;
+}
+
+bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error) {
+  robot::RobotAsset loaded;
+  control::StandSpec stand;
+  EpisodeSpecs episode;
+  if (!robot::LoadRobot(name_or_path, &loaded, error) || !control::ReadStandSpec(loaded.description, &stand, error) ||
+      !ReadEpisodeSpecs(loaded.description, &episode, error)) {
+    return false;
+  }
+  *asset = std::move(loaded);
   return true;
 }
 
@@ -100,6 +113,12 @@ class EpisodeScorer final : public rollout::Observer {
     if (st.switched && st.steps > 1) {
       ++out.step_ends[static_cast<size_t>(st.last_step_end)];
       if (!st.last_step_lifted) ++out.dragged_steps;
+      if (specs_.reward.guard_hold > 0 && st.last_step_end == control::StepEnd::kMinPhase) {
+        const double held_ticks = st.last_step_guard_hold / r.sim().model()->opt.timestep;
+        const double penalty = -specs_.reward.guard_hold * held_ticks;
+        out.guard_hold_penalty += penalty;
+        out.total += penalty;
+      }
     }
     // The command the controller follows (ramped toward the sampled one, see GaitSpec).
     in_.vx_cmd = controller_.command().vx;

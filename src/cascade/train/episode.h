@@ -36,6 +36,12 @@ bool ReadEpisodeSpecs(const robot::RobotDescription& description, EpisodeSpecs* 
 /// The same for a description already read without error (the trainer reads it at start).
 EpisodeSpecs EpisodeSpecsOf(const robot::RobotDescription& description);
 
+/// robot::LoadRobot, then every section the upper layers own ([stand], [regulator],
+/// [reward], [termination]), each read by its layer, so that a typo anywhere in the file is
+/// one error before any simulation: the load of the CLI, the Python module and the tests.
+/// On failure false with "<file>: <key>: <problem>" and `asset` left as it was.
+bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error);
+
 /// The outcome of one episode.
 struct EpisodeResult {
   double total = 0;          ///< Return: sum over steps of w^T r.
@@ -49,6 +55,8 @@ struct EpisodeResult {
   /// never lifted the swing foot: the gait's health, for the train log's diagnosis.
   std::array<long, control::kStepEndKinds> step_ends{};
   long dragged_steps = 0;
+  /// The reward.guard_hold penalty charged (already in `total`, as a negative number).
+  double guard_hold_penalty = 0;
   bool terminated = false;   ///< Ended early by (27) or an unstable simulation.
   Termination termination = Termination::kNone;  ///< Why, when terminated.
   double mean_velocity_error = 0;  ///< Mean |vbar - v^d| (both axes) at step ends after tracking_after.

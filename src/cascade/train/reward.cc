@@ -22,6 +22,7 @@ void VisitRewardSpec(V& v, RewardSpec& r) {
   v("reward.feet_min", r.feet_min);
   v("reward.feet_max", r.feet_max);
   v("reward.velocity_outside_slope", r.velocity_outside_slope);
+  v("reward.guard_hold", r.guard_hold);
   v("reward.weights", r.weights);
 }
 
@@ -46,20 +47,6 @@ std::string Num(double x) {
 }
 
 // The first problem of a section, as "<file>: <key>: <problem>".
-class Problems {
- public:
-  explicit Problems(std::string file) : file_(std::move(file)) {}
-  bool ok() const { return error_.empty(); }
-  void Fail(const std::string& key, const std::string& problem) {
-    if (ok()) error_ = file_ + ": " + key + ": " + problem;
-  }
-  const std::string& error() const { return error_; }
-
- private:
-  std::string file_;
-  std::string error_;
-};
-
 double VelocityTerm(double error, double bound, const RewardSpec& s) {
   const double e = std::abs(error);
   if (e <= bound) return std::max(s.rho_v / (e + s.epsilon), 1.0);
@@ -151,7 +138,7 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
   if (!io::ReadSection(
           d.file, "reward", [](auto& v, RewardSpec& x) { VisitRewardSpec(v, x); }, &r, error))
     return false;
-  Problems check(d.file.name());
+  io::FileProblems check(d.file.name());
   if (!(r.feet_min < r.feet_max)) check.Fail("reward.feet_min", "must be below reward.feet_max");
   if (check.ok() && !(r.height > 0)) check.Fail("reward.height", "must be positive");
   if (check.ok() && !(r.e_vx > 0 && r.e_vy > 0 && r.e_qz > 0))
@@ -159,6 +146,7 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
   if (check.ok() && !(r.velocity_outside_slope >= 0)) {
     check.Fail("reward.velocity_outside_slope", "must be 0 (the paper's -rho_v / e^2) or a positive slope");
   }
+  if (check.ok() && !(r.guard_hold >= 0)) check.Fail("reward.guard_hold", "must be 0 (off) or a positive penalty");
   if (!check.ok()) {
     *error = check.error();
     return false;
@@ -173,7 +161,7 @@ bool ReadTerminationSpec(const robot::RobotDescription& d, TerminationSpec* out,
           d.file, "termination", [](auto& v, TerminationSpec& x) { VisitTerminationSpec(v, x); }, &t, error)) {
     return false;
   }
-  Problems check(d.file.name());
+  io::FileProblems check(d.file.name());
   if (!(t.min_height < t.max_height)) {
     check.Fail("termination.min_height",
                Num(t.min_height) + " must be below termination.max_height " + Num(t.max_height));

@@ -26,6 +26,11 @@ struct RewardSpec {
   /// error grows, so it gives no pull toward the band; > 0 continues from the band edge's
   /// value with a penalty growing by this much per m/s of error beyond the band.
   double velocity_outside_slope = 0;
+  /// Not in the paper: a penalty per simulation tick that the gait.min_phase guard held a
+  /// step whose swing foot had already landed (or never lifted), charged when the step
+  /// ends. 0 (the default) leaves (13) as it is; > 0 makes landing early cost return, so
+  /// that the ground reaction, not the guard, ends the steps (issue 12 item 3).
+  double guard_hold = 0;
   std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
 };
 

@@ -47,8 +47,11 @@ std::unique_ptr<StepEnvs> StepEnvs::Create(const robot::RobotAsset& robot, const
   envs->world_ = sim::World::Create(robot, terrain, error);
   if (!envs->world_) return nullptr;
   // The start states are balanced on flat ground, as the trainer's are.
-  std::unique_ptr<sim::World> flat = sim::World::Create(robot, sim::TerrainSpec{}, error);
-  if (!flat || !rollout::BuildPool(*flat, options.pool, &envs->pool_, error)) return nullptr;
+  std::unique_ptr<sim::World> flat;
+  if (terrain.kind != sim::TerrainSpec::Kind::kFlat && !(flat = sim::World::Create(robot, sim::TerrainSpec{}, error))) {
+    return nullptr;
+  }
+  if (!rollout::BuildPool(flat ? *flat : *envs->world_, options.pool, &envs->pool_, error)) return nullptr;
   EpisodeConfig episode = options.episode;
   if (episode.steps == 0) episode.steps = DefaultEpisodeSteps(robot.description);
   const policy::Policy structure = control::MakePolicy(robot.description);

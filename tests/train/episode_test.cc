@@ -1,0 +1,58 @@
+// The episode's score beyond the nine terms of (13): reward.guard_hold charges the ticks the
+// gait.min_phase guard held a step whose swing foot had landed, and nothing else changes.
+#include "cascade/train/episode.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cascade/control/motion_policy.h"
+#include "support/robots.h"
+
+namespace cascade::train {
+namespace {
+
+TEST(EpisodeGuardHoldTest, ChargesTheTicksTheGuardHeldALandedFootAndNothingElse) {
+  robot::RobotAsset asset = test::LoadAsset("cassie");
+  // The shipped policy lands its swing foot at tau ~0.47: a guard at 0.75 holds every step.
+  asset.description.gait.min_phase = 0.75;
+  const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
+  ASSERT_TRUE(world);
+  std::string error;
+  policy::Policy policy;
+  ASSERT_TRUE(control::LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json", asset.description,
+                                          &policy, &error))
+      << error;
+  rollout::PoolOptions pool_options;
+  pool_options.count = 2;
+  rollout::StatePool pool;
+  ASSERT_TRUE(rollout::BuildPool(*world, pool_options, &pool, &error)) << error;
+  EpisodeConfig config;
+  config.steps = 3000;  // 1.5 s: several steps.
+  const EpisodeSpecs plain_specs = EpisodeSpecsOf(world->description());
+  EpisodeSpecs charged_specs = plain_specs;
+  charged_specs.reward.guard_hold = 0.5;
+  EpisodeRunner plain(*world, pool, policy, plain_specs, config);
+  EpisodeRunner charged(*world, pool, policy, charged_specs, config);
+  const std::vector<double> params = control::GetParameters(policy);
+  const EpisodeResult a = plain.Run(params.data(), 7);
+  const EpisodeResult b = charged.Run(params.data(), 7);
+
+  EXPECT_EQ(a.guard_hold_penalty, 0);
+  const long held = b.step_ends[static_cast<size_t>(control::StepEnd::kMinPhase)];
+  ASSERT_GE(held, 2) << "the guard held no step";
+  // The same episode: the penalty changes the score, never the motion.
+  EXPECT_EQ(a.sim_steps, b.sim_steps);
+  EXPECT_EQ(a.step_ends, b.step_ends);
+  EXPECT_EQ(a.terms, b.terms);
+  // Each held step costs 0.5 per tick held: at least one tick, at most the whole episode.
+  EXPECT_LE(b.guard_hold_penalty, -0.5 * static_cast<double>(held));
+  EXPECT_GE(b.guard_hold_penalty, -0.5 * static_cast<double>(b.sim_steps));
+  EXPECT_NEAR(b.total, a.total + b.guard_hold_penalty, 1e-9 * std::abs(a.total) + 1e-9);
+}
+
+}  // namespace
+}  // namespace cascade::train
