@@ -357,6 +357,13 @@ void RegisterBench(CLI::App& app, int* exit_code) {
         *exit_code = kError;
         return;
       }
+      // The robot as the run would train it.
+      if (!config.robot_set.empty() && (!train::LoadCheckedRobot(a->robot, config.robot_set, &asset, &error) ||
+                                        !(world = sim::World::Create(asset, {}, &error)))) {
+        PrintError(error + " (with the config's robot_set applied)");
+        *exit_code = kError;
+        return;
+      }
     }
     config.robot = a->robot;
     config.updates = a->updates;

@@ -175,7 +175,10 @@ bool BuildConfig(const TrainArgs& a, const CLI::App& cmd, train::TrainConfig* c,
     *error = "--robot " + a.robot + " and --set robot=" + probe.robot + " disagree: give the robot once";
     return false;
   }
-  if (!train::LoadCheckedRobot(probe.robot, asset, error)) return false;
+  if (!train::LoadCheckedRobot(probe.robot, probe.robot_set, asset, error)) {
+    if (!probe.robot_set.empty()) *error += " (with the config's robot_set applied)";
+    return false;
+  }
   *c = train::RobotTrainDefaults(asset->description);
   c->robot = probe.robot;
   return layer(c) && valid(*c);
@@ -199,8 +202,10 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
   cmd->add_option("--seed", a->seed, "Run seed: fixes every perturbation and episode (default 1)");
   cmd->add_option("--updates", a->updates, "ES updates of the whole run (default 1500); with --resume, a new total")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--set", a->set, "Override any config key, e.g. --set es.sigma=0.05 --set episode.steps=4000 "
-                                   "(repeatable)");
+  cmd->add_option("--set", a->set,
+                  "Override any config key, e.g. --set es.sigma=0.05 --set episode.steps=4000; "
+                  "robot_set.KEY=NUMBER changes a robot.toml value for this run, e.g. "
+                  "--set robot_set.gait.min_phase=0.3 (repeatable)");
   cmd->callback([a, cmd, exit_code] {
     std::string error;
     std::unique_ptr<train::Trainer> trainer;

@@ -414,6 +414,28 @@ case "$case_name" in
     expect_code 1
     expect_output "^cascade: error: $scratch/bot/robot.toml: termination.min_height: expected a number"
     ;;
+  train_robot_set)
+    # A variant of a robot is part of the run's config: robot_set changes robot.toml values,
+    # the run folder's robot.toml carries them (so a resume sees them), and a misspelt key
+    # or a bad value stops the run before any folder is made.
+    tiny="--set episode.steps=200 --set pool.count=2 --set es.population=2 --threads 1"
+    run train --robot rabbit --out "$scratch/run" --updates 1 $tiny --set robot_set.gait.min_phase=0.375 \
+        --set robot_set.reward.guard_hold=0.5
+    expect_code 0
+    grep -q '^min_phase = 0.375$' "$scratch/run/robot.toml" || fail "robot.toml lacks the set min_phase"
+    grep -q '^guard_hold = 0.5$' "$scratch/run/robot.toml" || fail "robot.toml lacks the set guard_hold"
+    grep -q '^gait.min_phase = 0.375$' "$scratch/run/config.toml" || fail "config.toml lacks robot_set"
+    run train --resume "$scratch/run" --updates 2
+    expect_code 0
+    grep -q '^min_phase = 0.375$' "$scratch/run/robot.toml" || fail "the resume lost the set min_phase"
+    run train --robot rabbit --out "$scratch/bad" --updates 1 --set robot_set.gait.min_phse=0.3
+    expect_code 1
+    expect_output "^cascade: error: .*/rabbit/robot.toml: gait.min_phse: unknown key \(with the config's robot_set applied\)$"
+    run train --robot rabbit --out "$scratch/bad" --updates 1 --set robot_set.gait.min_phase=2
+    expect_code 1
+    expect_output "gait.min_phase: must be in \[0, gait.max_phase\)"
+    [ ! -e "$scratch/bad" ] || fail "a refused robot_set left a run folder behind"
+    ;;
   run_disable)
     # --disable takes the names of the one regulation table (control::Regulations()), in the
     # order the regulations are applied.

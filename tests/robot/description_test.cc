@@ -410,6 +410,31 @@ void ExpectSameDescription(const RobotDescription& a, const RobotDescription& b)
   EXPECT_EQ(sa.foot_moment_weight, sb.foot_moment_weight);
 }
 
+// A training config's robot_set: values at dotted keys read like the file's own, in the
+// robot's sections and the upper layers' alike; a bad key changes nothing.
+TEST(SetDescriptionValuesTest, ValuesReadLikeTheFilesOwnAndABadKeyChangesNothing) {
+  RobotDescription d;
+  std::string error;
+  ASSERT_TRUE(ReadDescription(test::RobotDir("cassie") + "/robot.toml", &d, &error)) << error;
+  const RobotDescription original = d;
+  ASSERT_TRUE(SetDescriptionValues({{"gait.min_phase", 0.3}, {"reward.guard_hold", 0.5}, {"step_duration", 0}}, &d,
+                                   &error) == false);
+  EXPECT_EQ(error, test::RobotDir("cassie") + "/robot.toml: step_duration: unknown key") << error;
+  ExpectSameDescription(original, d);
+  ASSERT_TRUE(SetDescriptionValues({{"gait.min_phase", 0.3}, {"reward.guard_hold", 0.5}}, &d, &error)) << error;
+  EXPECT_EQ(d.gait.min_phase, 0.3);
+  EXPECT_EQ(d.gait.max_phase, original.gait.max_phase);
+  EXPECT_EQ(d.folder, original.folder);
+  train::RewardSpec reward;
+  ASSERT_TRUE(train::ReadRewardSpec(d, &reward, &error)) << error;
+  EXPECT_EQ(reward.guard_hold, 0.5);
+  // What a run folder writes has them.
+  RobotDescription written;
+  ASSERT_TRUE(ParseDescription(WriteDescription(d), "written.toml", &written, &error)) << error;
+  EXPECT_EQ(written.gait.min_phase, 0.3);
+  EXPECT_EQ(train::RewardSpecOf(written).guard_hold, 0.5);
+}
+
 class RoundTripTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RoundTripTest, WriteThenParseGivesEqualDescription) {

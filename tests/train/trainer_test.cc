@@ -5,16 +5,16 @@
 #include "cascade/train/trainer.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <stdlib.h>
-
-#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -173,6 +173,7 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   c.pool.count = 3;
   c.pool.seed = 77;
   c.pool.settle_seconds = 1.5;
+  c.robot_set = {{"gait.min_phase", 0.1 + 0.2}, {"reward.guard_hold", 0.5}};
   const std::string text = WriteConfig(c);
   TrainConfig parsed;
   std::string error;
@@ -187,6 +188,10 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   EXPECT_EQ(parsed.episode.steps, 4321);
   EXPECT_EQ(parsed.pool.seed, 77u);
   EXPECT_EQ(parsed.eval_commands, "stratified");
+  EXPECT_EQ(parsed.robot_set, c.robot_set);
+  EXPECT_NE(text.find("[robot_set]\ngait.min_phase = 0.30000000000000004\nreward.guard_hold = 0.5\n"),
+            std::string::npos)
+      << text;
   // Every key goes through the same visitor, so equal text means every field is equal.
   EXPECT_EQ(WriteConfig(parsed), text);
   // And the defaults survive too.
@@ -307,6 +312,23 @@ TEST(TrainConfigTest, OverridesSetAnyKey) {
   EXPECT_FALSE(c.episode.randomize);
   EXPECT_EQ(c.episode.steps, 4000);
   EXPECT_EQ(c.seed, 42u);
+}
+
+// robot_set takes robot.toml's dotted keys from the file and from --set, the two adding up;
+// the run folder's config writes nothing for it when it is empty.
+TEST(TrainConfigTest, RobotSetTakesDottedKeysFromTheFileAndTheCommandLine) {
+  TrainConfig c;
+  std::string error;
+  ASSERT_TRUE(
+      ParseConfig("[robot_set]\ngait.min_phase = 0.3\n\n[robot_set.reward]\nguard_hold = 1\n", "c.toml", &c, &error))
+      << error;
+  ASSERT_TRUE(ApplyOverride("robot_set.regulator.kp_torso_roll=2000", &c, &error)) << error;
+  const std::map<std::string, double> expected{
+      {"gait.min_phase", 0.3}, {"reward.guard_hold", 1.0}, {"regulator.kp_torso_roll", 2000.0}};
+  EXPECT_EQ(c.robot_set, expected);
+  EXPECT_FALSE(ApplyOverride("robot_set.gait.min_phase=fast", &c, &error));
+  EXPECT_EQ(error, "--set robot_set.gait.min_phase=fast: robot_set.gait.min_phase: expected a number");
+  EXPECT_EQ(WriteConfig(TrainConfig{}).find("robot_set"), std::string::npos);
 }
 
 TEST(TrainConfigTest, RejectsBadOverridesWithOneLine) {

@@ -134,10 +134,13 @@ class Writer {
 
 }  // namespace
 
-bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out, std::string* error) {
+namespace {
+
+// The robot's own sections read from a parsed document (which the result keeps).
+bool ReadDocument(const io::TomlDocument& file, RobotDescription* out, std::string* error) {
   RobotDescription d;
-  if (!io::TomlDocument::Parse(text, name, &d.file, error)) return false;
-  io::TomlFieldReader reader(d.file.contents().root, name);
+  d.file = file;
+  io::TomlFieldReader reader(d.file.contents().root, d.file.name());
   VisitDescription(reader, d);
   if (reader.error().empty()) reader.CheckUnknown(kLayerSections);
   if (!reader.error().empty()) {
@@ -145,6 +148,25 @@ bool ParseDescription(const std::string& text, const std::string& name, RobotDes
     return false;
   }
   *out = std::move(d);
+  return true;
+}
+
+}  // namespace
+
+bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out, std::string* error) {
+  io::TomlDocument file;
+  return io::TomlDocument::Parse(text, name, &file, error) && ReadDocument(file, out, error);
+}
+
+bool SetDescriptionValues(const std::map<std::string, double>& values, RobotDescription* description,
+                          std::string* error) {
+  if (values.empty()) return true;
+  io::TomlDocument file = description->file;
+  for (const auto& [key, value] : values) file.Set(key, value);
+  RobotDescription updated;
+  if (!ReadDocument(file, &updated, error)) return false;
+  updated.folder = description->folder;
+  *description = std::move(updated);
   return true;
 }
 

@@ -150,6 +150,13 @@ bool ReadDescription(const std::string& path, RobotDescription* out, std::string
 bool ParseDescription(const std::string& text, const std::string& name, RobotDescription* out,
                       std::string* error);
 
+/// Sets numbers at dotted keys of the description's file ("gait.min_phase" -> 0.5, any
+/// section, the upper layers' too) and reads the robot's own sections again, so the values
+/// read like the file's own. On failure (an unknown key, a wrong type) returns false with
+/// "<file>: <key>: <problem>" and leaves `description` as it was.
+bool SetDescriptionValues(const std::map<std::string, double>& values, RobotDescription* description,
+                          std::string* error);
+
 /// Writes a description as TOML text (the same keys ReadDescription accepts).
 std::string WriteDescription(const RobotDescription& description);
 

@@ -456,6 +456,11 @@ bool CheckDroppedGeoms(const RobotAsset& asset, const mjModel* m, std::string* e
 }  // namespace
 
 bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* error) {
+  return LoadRobot(name_or_path, {}, out, error);
+}
+
+bool LoadRobot(const std::string& name_or_path, const std::map<std::string, double>& set, RobotAsset* out,
+               std::string* error) {
   fs::path toml_path;
   std::error_code ec;
   bool by_name = false;
@@ -497,6 +502,7 @@ bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* er
   RobotAsset asset;
   asset.description_path = toml_path.string();
   if (!ReadDescription(asset.description_path, &asset.description, error)) return false;
+  if (!SetDescriptionValues(set, &asset.description, error)) return false;
   if (by_name && asset.description.name != name_or_path) {
     // A policy names its robot: a copied robot.toml that kept another robot's name would
     // let that robot's policies run on this one.

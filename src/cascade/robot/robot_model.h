@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 
 #include <array>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -147,6 +148,11 @@ struct RobotAsset {
 /// holding robot.toml, or the .toml itself), reads the description and the MJCF, compiles
 /// it once on flat ground and validates every name and number. One-line error on failure.
 bool LoadRobot(const std::string& name_or_path, RobotAsset* out, std::string* error);
+/// The same with `set` applied to the description (SetDescriptionValues) before the model
+/// is compiled and every name and number checked: a variant of the robot, as a training
+/// config's robot_set makes one.
+bool LoadRobot(const std::string& name_or_path, const std::map<std::string, double>& set, RobotAsset* out,
+               std::string* error);
 
 /// The files an MJCF text names (meshes, skins and height fields under the compiler's
 /// meshdir, textures under its texturedir, includes), as paths relative to the model's

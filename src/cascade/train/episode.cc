@@ -40,10 +40,16 @@ bool ReadEpisodeSpecs(const robot::RobotDescription& description, EpisodeSpecs* 
 }
 
 bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error) {
+  return LoadCheckedRobot(name_or_path, {}, asset, error);
+}
+
+bool LoadCheckedRobot(const std::string& name_or_path, const std::map<std::string, double>& set,
+                      robot::RobotAsset* asset, std::string* error) {
   robot::RobotAsset loaded;
   control::StandSpec stand;
   EpisodeSpecs episode;
-  if (!robot::LoadRobot(name_or_path, &loaded, error) || !control::ReadStandSpec(loaded.description, &stand, error) ||
+  if (!robot::LoadRobot(name_or_path, set, &loaded, error) ||
+      !control::ReadStandSpec(loaded.description, &stand, error) ||
       !ReadEpisodeSpecs(loaded.description, &episode, error)) {
     return false;
   }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <memory>
 
 #include "cascade/control/cascade_controller.h"
@@ -41,6 +42,9 @@ EpisodeSpecs EpisodeSpecsOf(const robot::RobotDescription& description);
 /// one error before any simulation: the load of the CLI, the Python module and the tests.
 /// On failure false with "<file>: <key>: <problem>" and `asset` left as it was.
 bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error);
+/// The same for a variant: `set` as robot::LoadRobot takes it (a config's robot_set).
+bool LoadCheckedRobot(const std::string& name_or_path, const std::map<std::string, double>& set,
+                      robot::RobotAsset* asset, std::string* error);
 
 /// The outcome of one episode.
 struct EpisodeResult {

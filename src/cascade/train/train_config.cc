@@ -76,6 +76,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("gait_search.episodes", g.episodes);
   v("gait_search.sigma", g.sigma);
   v("gait_search.learning_rate", g.learning_rate);
+  v("robot_set", c.robot_set);
 }
 
 const char* OptimizerName(es::EsOptimizer o) { return o == es::EsOptimizer::kSgd ? "sgd" : "adam"; }
@@ -129,6 +130,27 @@ class Reader : public io::TomlFieldReader {
       return true;
     }, "\"adam\" or \"sgd\"");
   }
+  // [robot_set]: every number under it by its dotted key below the table, nested tables
+  // ("gait.min_phase = 0.5" in the file, --set robot_set.gait.min_phase=0.5) flattened.
+  // Adds to what an earlier layer (the --config file before a --set) gave.
+  void operator()(const std::string& key, std::map<std::string, double>& out) {
+    if (const toml::table* t = Table(key)) Flatten(*t, key, "", out);
+  }
+
+ private:
+  void Flatten(const toml::table& t, const std::string& key, const std::string& prefix,
+               std::map<std::string, double>& out) {
+    for (const auto& [name, node] : t) {
+      const std::string sub = prefix + std::string(name.str());
+      if (const toml::table* inner = node.as_table()) {
+        Flatten(*inner, key, sub + ".", out);
+      } else {
+        double value = 0;
+        (*this)(key + "." + sub, value);
+        out[sub] = value;
+      }
+    }
+  }
 };
 
 // Writes "key = value" lines, opening a [table] whenever the dotted prefix changes.
@@ -140,6 +162,10 @@ class Writer {
   void operator()(const std::string& key, double v) { Line(key, DoubleText(v)); }
   void operator()(const std::string& key, bool v) { Line(key, v ? "true" : "false"); }
   void operator()(const std::string& key, es::EsOptimizer v) { Line(key, QuoteToml(OptimizerName(v))); }
+  // "[robot_set]" with dotted keys ("gait.min_phase = 0.5"); nothing when empty.
+  void operator()(const std::string& key, const std::map<std::string, double>& values) {
+    for (const auto& [name, value] : values) Line(key + "." + name, DoubleText(value));
+  }
   std::string text() const { return out_.str(); }
 
  private:

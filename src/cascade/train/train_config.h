@@ -15,15 +15,17 @@
 //   [episode]  steps (0: the robot's default) vx_min vx_max vy_min vy_max randomize tracking_after
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
 //   [gait_search] updates steps episodes sigma learning_rate
+//   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
-#include "cascade/rollout/pool.h"
 #include "cascade/es/evolution_strategy.h"
 #include "cascade/robot/description.h"
+#include "cascade/rollout/pool.h"
 #include "cascade/train/episode.h"
 
 namespace cascade::train {
@@ -88,6 +90,12 @@ struct TrainConfig {
   EpisodeConfig episode{.steps = 0, .vx_min = -0.35, .vx_max = 0.65, .vy_min = -0.25, .vy_max = 0.25};
   rollout::PoolOptions pool;  ///< The pool of balanced initial states built for the run.
   GaitSearchConfig gait_search;  ///< The first stage; its updates count in `updates`.
+  /// Numbers of the robot's robot.toml that this run changes, by dotted key
+  /// ("gait.min_phase" -> 0.5, "reward.guard_hold" -> 0.3), so that a variant of a robot is
+  /// part of the run's one config instead of a copied folder. They are set on the robot as
+  /// loaded (LoadCheckedRobot), checked like the file's own values, and the run folder's
+  /// robot.toml has them: a resume, an MPI rank or a report from the folder sees them.
+  std::map<std::string, double> robot_set;
 };
 
 /// The most rollout threads a run may ask for (more than any machine this runs on has
