@@ -21,7 +21,6 @@ namespace cascade::robot {
 namespace fs = std::filesystem;
 namespace {
 
-// Collects the first validation failure as "<file>: <key>: <problem>".
 std::string Num(double x) {
   std::ostringstream s;
   s << x;
