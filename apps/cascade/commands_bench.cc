@@ -360,7 +360,7 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       // The robot as the run would train it.
       if (!config.robot_set.empty() && (!train::LoadCheckedRobot(a->robot, config.robot_set, &asset, &error) ||
                                         !(world = sim::World::Create(asset, {}, &error)))) {
-        PrintError(error + " (with the config's robot_set applied)");
+        PrintError(error);
         *exit_code = kError;
         return;
       }

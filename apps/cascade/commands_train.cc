@@ -175,10 +175,7 @@ bool BuildConfig(const TrainArgs& a, const CLI::App& cmd, train::TrainConfig* c,
     *error = "--robot " + a.robot + " and --set robot=" + probe.robot + " disagree: give the robot once";
     return false;
   }
-  if (!train::LoadCheckedRobot(probe.robot, probe.robot_set, asset, error)) {
-    if (!probe.robot_set.empty()) *error += " (with the config's robot_set applied)";
-    return false;
-  }
+  if (!train::LoadCheckedRobot(probe.robot, probe.robot_set, asset, error)) return false;
   *c = train::RobotTrainDefaults(asset->description);
   c->robot = probe.robot;
   return layer(c) && valid(*c);

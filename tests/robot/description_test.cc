@@ -435,6 +435,20 @@ TEST(SetDescriptionValuesTest, ValuesReadLikeTheFilesOwnAndABadKeyChangesNothing
   EXPECT_EQ(train::RewardSpecOf(written).guard_hold, 0.5);
 }
 
+TEST(SetDescriptionValuesTest, ACheckedLoadSaysTheSetWasApplied) {
+  robot::RobotAsset asset;
+  std::string error;
+  // Out of range only because of the set: the error must say the set is involved.
+  EXPECT_FALSE(train::LoadCheckedRobot(test::RobotDir("cassie"), {{"reward.guard_hold", -1}}, &asset, &error));
+  EXPECT_NE(error.find("/robot.toml: "), std::string::npos) << error;
+  EXPECT_TRUE(error.ends_with(" (with the config's robot_set applied)")) << error;
+  // Without a set the same file loads, and its errors carry no such suffix.
+  ASSERT_TRUE(train::LoadCheckedRobot(test::RobotDir("cassie"), {}, &asset, &error)) << error;
+  ASSERT_TRUE(train::LoadCheckedRobot(test::RobotDir("cassie"), {{"reward.guard_hold", 0.5}}, &asset, &error))
+      << error;
+  EXPECT_EQ(train::RewardSpecOf(asset.description).guard_hold, 0.5);
+}
+
 class RoundTripTest : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(RoundTripTest, WriteThenParseGivesEqualDescription) {

@@ -51,6 +51,8 @@ bool LoadCheckedRobot(const std::string& name_or_path, const std::map<std::strin
   if (!robot::LoadRobot(name_or_path, set, &loaded, error) ||
       !control::ReadStandSpec(loaded.description, &stand, error) ||
       !ReadEpisodeSpecs(loaded.description, &episode, error)) {
+    // A value from the set reads as if the file had it: say where it came from.
+    if (!set.empty()) *error += " (with the config's robot_set applied)";
     return false;
   }
   *asset = std::move(loaded);

@@ -42,7 +42,8 @@ EpisodeSpecs EpisodeSpecsOf(const robot::RobotDescription& description);
 /// one error before any simulation: the load of the CLI, the Python module and the tests.
 /// On failure false with "<file>: <key>: <problem>" and `asset` left as it was.
 bool LoadCheckedRobot(const std::string& name_or_path, robot::RobotAsset* asset, std::string* error);
-/// The same for a variant: `set` as robot::LoadRobot takes it (a config's robot_set).
+/// The same for a variant: `set` as robot::LoadRobot takes it (a config's robot_set); an
+/// error then ends in " (with the config's robot_set applied)".
 bool LoadCheckedRobot(const std::string& name_or_path, const std::map<std::string, double>& set,
                       robot::RobotAsset* asset, std::string* error);
 
