@@ -173,6 +173,7 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   c.pool.count = 3;
   c.pool.seed = 77;
   c.pool.settle_seconds = 1.5;
+  c.gait_search.commands = "random";
   c.robot_set = {{"gait.min_phase", 0.1 + 0.2}, {"reward.guard_hold", 0.5}};
   const std::string text = WriteConfig(c);
   TrainConfig parsed;
@@ -189,6 +190,7 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   EXPECT_EQ(parsed.pool.seed, 77u);
   EXPECT_EQ(parsed.eval_commands, "stratified");
   EXPECT_EQ(parsed.robot_set, c.robot_set);
+  EXPECT_EQ(parsed.gait_search.commands, "random");
   EXPECT_NE(text.find("[robot_set]\ngait.min_phase = 0.30000000000000004\nreward.guard_hold = 0.5\n"),
             std::string::npos)
       << text;
@@ -1001,6 +1003,46 @@ TEST(GaitSearchTest, ResumeInsideAndAfterTheSearchIsBitIdentical) {
   }
 }
 
+// The reward terms of a run's first (gait-search) update.
+RewardVector FirstUpdateTerms(const TrainConfig& c) {
+  test::TempDir dir;
+  std::unique_ptr<Trainer> t = CreateRun(dir / "run", c);
+  EXPECT_TRUE(t);
+  if (!t) return {};
+  RewardVector terms{};
+  std::string error;
+  EXPECT_TRUE(t->RunUpdates(1, [&](const UpdateRow& r) { terms = r.terms; }, nullptr, &error)) << error;
+  return terms;
+}
+
+TEST(GaitSearchTest, ZeroCommandsStepInPlaceWhateverTheTrainingRanges) {
+  TrainConfig c = GaitSearchConfig();
+  ASSERT_EQ(c.gait_search.commands, "zero");  // The default.
+  TrainConfig wider = c;
+  wider.episode.vx_min = 0.2;
+  wider.episode.vx_max = 0.9;
+  // r_vx depends on the command: equal terms mean the ranges never reached the episodes.
+  EXPECT_EQ(FirstUpdateTerms(c), FirstUpdateTerms(wider));
+  c.gait_search.commands = "random";
+  wider.gait_search.commands = "random";
+  EXPECT_NE(FirstUpdateTerms(c)[kRewardVx], FirstUpdateTerms(wider)[kRewardVx]);
+}
+
+TEST(GaitSearchTest, ZeroStepsMeansAsLongAsATrainingEpisode) {
+  TrainConfig c = GaitSearchConfig();
+  c.gait_search.steps = 0;
+  c.episode.steps = 300;  // Shorter than any fall: every episode runs to its end.
+  test::TempDir dir;
+  std::unique_ptr<Trainer> t = CreateRun(dir / "run", c);
+  ASSERT_TRUE(t);
+  std::vector<UpdateRow> rows;
+  std::string error;
+  ASSERT_TRUE(t->RunUpdates(1, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_TRUE(rows[0].gait_search);
+  EXPECT_EQ(rows[0].sim_steps, c.es.population * c.gait_search.episodes * 300L);
+}
+
 TEST(GaitSearchTest, ConfigIsValidated) {
   TrainConfig c = SmallConfig();
   std::string error;
@@ -1012,8 +1054,18 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_NE(error.find("gait_search.sigma"), std::string::npos) << error;
   c = SmallConfig();
+  c.gait_search.steps = -1;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("gait_search.steps"), std::string::npos) << error;
+  c = SmallConfig();
+  c.gait_search.commands = "still";
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_EQ(error, "gait_search.commands must be \"zero\" or \"random\" (got \"still\")");
+  c = SmallConfig();
   ASSERT_TRUE(ApplyOverride("gait_search.updates=3", &c, &error)) << error;
   EXPECT_EQ(c.gait_search.updates, 3);
+  ASSERT_TRUE(ApplyOverride("gait_search.commands=random", &c, &error)) << error;
+  EXPECT_EQ(c.gait_search.commands, "random");
 }
 
 // --- Diagnosis of a configuration that cannot learn --------------------------------------

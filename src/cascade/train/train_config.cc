@@ -76,6 +76,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("gait_search.episodes", g.episodes);
   v("gait_search.sigma", g.sigma);
   v("gait_search.learning_rate", g.learning_rate);
+  v("gait_search.commands", g.commands);
   v("robot_set", c.robot_set);
 }
 
@@ -312,13 +313,17 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (g.updates > c.updates) {
     return Bad(error, "gait_search.updates", "must be <= updates (" + std::to_string(c.updates) + ")", g.updates);
   }
-  if (g.steps < 1) return Bad(error, "gait_search.steps", "must be >= 1", g.steps);
+  if (g.steps < 0) return Bad(error, "gait_search.steps", "must be >= 0 (0: as long as a training episode)", g.steps);
   if (g.episodes < 1) return Bad(error, "gait_search.episodes", "must be >= 1", g.episodes);
   if (!(Finite(g.sigma) && g.sigma > 0 && g.sigma <= kMaxStepSize)) {
     return Bad(error, "gait_search.sigma", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.sigma);
   }
   if (!(Finite(g.learning_rate) && g.learning_rate > 0 && g.learning_rate <= kMaxStepSize)) {
     return Bad(error, "gait_search.learning_rate", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.learning_rate);
+  }
+  if (g.commands != "zero" && g.commands != "random") {
+    *error = "gait_search.commands must be \"zero\" or \"random\" (got \"" + g.commands + "\")";
+    return false;
   }
   return true;
 }

@@ -14,7 +14,8 @@
 //              momentum adam_beta1 adam_beta2 adam_epsilon weight_decay
 //   [episode]  steps (0: the robot's default) vx_min vx_max vy_min vy_max randomize tracking_after
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
-//   [gait_search] updates steps episodes sigma learning_rate
+//   [gait_search] updates steps (0: as long as [episode]) episodes sigma learning_rate
+//              commands ("zero" | "random")
 //   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
@@ -38,10 +39,15 @@ namespace cascade::train {
 struct GaitSearchConfig {
   /// The first `updates` updates of the run are gait-search updates (0: no search).
   int updates = 0;
-  int steps = 4000;       ///< Simulation steps of a gait-search episode (short: a gait first).
-  int episodes = 2;       ///< Episodes per candidate (both members of a pair share them).
-  double sigma = 0.5;     ///< Perturbation scale, in logit units of the sigmoid outputs.
-  double learning_rate = 0.05;  ///< Adam step size on the biases.
+  /// Simulation steps of a gait-search episode; 0: as long as a training episode. Shorter
+  /// episodes (2 s) reward gaits that topple slowly as much as gaits that step.
+  int steps = 0;
+  int episodes = 1;       ///< Episodes per candidate (both members of a pair share them).
+  double sigma = 1.0;     ///< Perturbation scale, in logit units of the sigmoid outputs.
+  double learning_rate = 0.2;  ///< Adam step size on the biases.
+  /// The gait-search episodes' command: "zero" (stepping in place, what a hand-found gait
+  /// does) or "random" (drawn like a training episode's).
+  std::string commands = "zero";
 };
 
 /// Everything that defines a training run. Two runs with equal configs (and the same robot

@@ -718,13 +718,13 @@ void Trainer::StartFullSearch() {
 }
 
 void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int per, int steps,
-                               bool fall_only) {
+                               bool fall_only, std::optional<CommandOverride> command) {
   const uint64_t u = updates_done();
   std::vector<RolloutJob>& jobs = workers_->jobs();
   for (int i = 0; i < config_.es.population; ++i) {
     const int pair = CandidatePair(config_.es, i);
     for (int e = 0; e < per; ++e) {
-      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), std::nullopt,
+      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), command,
                       steps, fall_only});
     }
   }
@@ -827,9 +827,11 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
   const size_t first = pending_row_ ? AddEvaluationJobs() : 0;
   if (row->gait_search) {
     FillGaitCandidates(asked);
-    AddCandidateJobs(gait_candidates_, config_.gait_search.episodes, config_.gait_search.steps, true);
+    std::optional<CommandOverride> in_place;
+    if (config_.gait_search.commands == "zero") in_place = CommandOverride{0, 0};
+    AddCandidateJobs(gait_candidates_, config_.gait_search.episodes, config_.gait_search.steps, true, in_place);
   } else {
-    AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false);
+    AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false, std::nullopt);
   }
   workers_->Run();
   io::CrashPoint("rollouts-done");

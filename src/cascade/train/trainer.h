@@ -281,7 +281,9 @@ class Trainer {
   // `finished`) and the candidates' training episodes; fills `row` but its evaluation.
   bool RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, std::string* error);
   // Appends the candidates' training episodes to the workers' jobs.
-  void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only);
+  // `steps` 0: the training episode's length; `command`: every episode's (none: each drawn).
+  void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only,
+                        std::optional<CommandOverride> command);
   // Fills the row's statistics and fitness_ from the results from index `first` on.
   void ScoreCandidates(size_t first, int episodes, bool fall_only, UpdateRow* row);
   // Appends the evaluation episodes of eval_theta_ to the workers' jobs; returns how many.
