@@ -252,9 +252,9 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
       }
     }
     const train::TrainConfig& c = trainer->config();
-    fmt::print("training {} ({} parameters) in {}: {} updates, population {}, {} steps per episode, {} threads\n",
+    fmt::print("training {} ({} parameters) in {}: {} updates, population {}, {} steps per episode, {} thread{}\n",
                trainer->description().name, trainer->parameter_count(), trainer->folder(), c.updates,
-               c.es.population, c.episode.steps, trainer->threads());
+               c.es.population, c.episode.steps, trainer->threads(), trainer->threads() == 1 ? "" : "s");
     std::fflush(stdout);
 
     ProgressPrinter printer(*trainer, ::isatty(STDOUT_FILENO) != 0);

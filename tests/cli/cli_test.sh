@@ -422,11 +422,14 @@ case "$case_name" in
     run train --robot rabbit --out "$scratch/run" --updates 1 $tiny --set robot_set.gait.min_phase=0.375 \
         --set robot_set.reward.guard_hold=0.5
     expect_code 0
+    expect_output ' steps per episode, 1 thread$'
+    grep -q ', 1 thread, population 2,' "$scratch/run/train.log" || fail "train.log: not '1 thread'"
     grep -q '^min_phase = 0.375$' "$scratch/run/robot.toml" || fail "robot.toml lacks the set min_phase"
     grep -q '^guard_hold = 0.5$' "$scratch/run/robot.toml" || fail "robot.toml lacks the set guard_hold"
     grep -q '^gait.min_phase = 0.375$' "$scratch/run/config.toml" || fail "config.toml lacks robot_set"
     run train --resume "$scratch/run" --updates 2
     expect_code 0
+    grep -q 'resumed at update 1 with 1 thread: ' "$scratch/run/train.log" || fail "train.log: no resume with 1 thread"
     grep -q '^min_phase = 0.375$' "$scratch/run/robot.toml" || fail "the resume lost the set min_phase"
     run train --robot rabbit --out "$scratch/bad" --updates 1 --set robot_set.gait.min_phse=0.3
     expect_code 1

@@ -381,9 +381,10 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
   t->progress_hash_ = Fnv1a(JoinColumns() + "\n");  // progress.csv as Create wrote it.
   if (!t->Open(folder, c, error)) return nullptr;
   t->Log(log_prefix + command_line);
-  t->Log(fmt::format("robot {} ({} policy parameters), {} threads, population {}, {} updates, episode {} steps, "
+  t->Log(fmt::format("robot {} ({} policy parameters), {} thread{}, population {}, {} updates, episode {} steps, "
                      "seed {}; pool of {} states built in {:.1f} s",
-                     t->description().name, t->parameter_count(), t->threads_, c.es.population, c.updates,
+                     t->description().name, t->parameter_count(), t->threads_, t->threads_ == 1 ? "" : "s",
+                     c.es.population, c.updates,
                      c.episode.steps, c.seed, t->pool_.states.size(), pool_seconds));
   if (!t->WriteCheckpoint(error)) return nullptr;
   return t;
@@ -450,7 +451,8 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
     return nullptr;
   }
   if (rewrite_config && !io::WriteFileAtomically(config_path, t->config_text_, error)) return nullptr;
-  t->Log(fmt::format("resumed at update {} with {} threads: {}", t->updates_done(), t->threads_,
+  t->Log(fmt::format("resumed at update {} with {} thread{}: {}", t->updates_done(), t->threads_,
+                     t->threads_ == 1 ? "" : "s",
                      options.command_line.empty() ? "(no command line)" : options.command_line));
   return t;
 }
