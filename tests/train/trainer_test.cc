@@ -977,6 +977,25 @@ TEST(GaitSearchTest, TheFirstUpdatesMoveOnlyTheOutputBiases) {
                           theta0.begin()));
 }
 
+TEST(GaitSearchTest, TheLearningCurveMarksWhereTheSearchEnds) {
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> with = CreateRun(dir / "with", GaitSearchConfig());
+  ASSERT_TRUE(with && with->RunUpdates(1, nullptr, nullptr, &error)) << error;
+  const std::string script = test::ReadText(dir / "with" + "/" + kPlotScriptFile);
+  EXPECT_NE(script.find("set arrow from first 2.5, graph 0 to first 2.5, graph 1 nohead"), std::string::npos) << script;
+  EXPECT_NE(script.find("left of the dashed line: gait search (sigma 1, learning rate 0.2), candidates scored in steps survived"),
+            std::string::npos)
+      << script;
+  TrainConfig plain = GaitSearchConfig();
+  plain.gait_search.updates = 0;
+  std::unique_ptr<Trainer> without = CreateRun(dir / "without", plain);
+  ASSERT_TRUE(without && without->RunUpdates(1, nullptr, nullptr, &error)) << error;
+  const std::string plain_script = test::ReadText(dir / "without" + "/" + kPlotScriptFile);
+  EXPECT_EQ(plain_script.find("gait search"), std::string::npos) << plain_script;
+  EXPECT_EQ(plain_script.find("set arrow"), std::string::npos) << plain_script;
+}
+
 TEST(GaitSearchTest, ResumeInsideAndAfterTheSearchIsBitIdentical) {
   test::TempDir dir;
   std::string error;

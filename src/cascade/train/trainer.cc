@@ -983,6 +983,25 @@ bool Trainer::WriteCheckpoint(std::string* error) {
   return true;
 }
 
+namespace {
+
+// The gait search's rows score steps, not returns: the curve marks where they end, so their
+// band is not read as a return that collapsed when the whole network's ES took over.
+std::string GaitSearchMarks(const GaitSearchConfig& g) {
+  if (g.updates == 0) return "";
+  const double end = g.updates + 0.5;
+  return fmt::format(
+      "set arrow from first {0}, graph 0 to first {0}, graph 1 nohead dt 2 lc rgb '#636363'\n"
+      "set style textbox opaque noborder\n"
+      "set label {1} at graph 0.01, graph 0.96 left front boxed tc rgb '#636363' noenhanced\n",
+      end,
+      io::GnuplotQuote(fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
+                                   "scored in steps survived + steps within (27)",
+                                   g.sigma, g.learning_rate)));
+}
+
+}  // namespace
+
 void Trainer::WriteLearningCurve() {
   if (updates_done() == 0) return;  // No rows to plot yet.
   const std::vector<std::string> columns = ProgressColumns();
@@ -1006,6 +1025,7 @@ void Trainer::WriteLearningCurve() {
       "set ylabel 'return (sum of the weighted reward (13) over an episode)'\n"
       "set grid\n"
       "set key outside top center horizontal maxrows 1\n"
+      "{}"
       "plot 'progress.csv' skip 1 using {}:{}:{} with filledcurves lc rgb '#c6dbef' title 'candidates: min to max', \\\n"
       "     '' skip 1 using {}:{} with lines lw 2 lc rgb '#2171b5' title 'candidates: mean', \\\n"
       "     '' skip 1 using {}:{} with linespoints pt 7 ps 0.6 lw 2 lc rgb '#d94801' title 'theta: evaluation "
@@ -1013,7 +1033,7 @@ void Trainer::WriteLearningCurve() {
       io::GnuplotQuote(fmt::format("{}: seed {}, population {}, sigma {}, learning rate {}, {} steps per episode",
                                asset_.description.name, config_.seed, config_.es.population, config_.es.sigma,
                                config_.es.learning_rate, config_.episode.steps)),
-      column("update"), column("return_min"), column("return_max"), column("update"), column("return_mean"),
+      GaitSearchMarks(config_.gait_search), column("update"), column("return_min"), column("return_max"), column("update"), column("return_mean"),
       column("update"), column("eval_return"), config_.eval_episodes);
   std::string error;
   if (!io::WriteFileAtomically(Path(kPlotScriptFile), script, &error)) {
