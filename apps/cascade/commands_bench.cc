@@ -341,29 +341,31 @@ void RegisterBench(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0, 256));
   cmd->callback([a, exit_code] {
     std::string error;
+    // The config is read once before the robot, for its robot_set (the robot as the run would
+    // train it), and again on top of that robot's defaults, as `cascade train` does.
+    const bool with_config = a->training && !a->config.empty();
+    std::string text;
+    train::TrainConfig probe;
+    if (with_config &&
+        (!io::ReadFile(a->config, &text, &error) || !train::ParseConfig(text, a->config, &probe, &error))) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
+    }
     robot::RobotAsset asset;
     std::unique_ptr<sim::World> world;
-    if (!train::LoadCheckedRobot(a->robot, &asset, &error) || !(world = sim::World::Create(asset, {}, &error))) {
+    if (!train::LoadCheckedRobot(a->robot, probe.robot_set, &asset, &error) ||
+        !(world = sim::World::Create(asset, {}, &error))) {
       PrintError(error);
       *exit_code = kError;
       return;
     }
     // The training run is checked before anything is measured.
     train::TrainConfig config = train::RobotTrainDefaults(asset.description);
-    if (a->training && !a->config.empty()) {
-      std::string text;
-      if (!io::ReadFile(a->config, &text, &error) || !train::ParseConfig(text, a->config, &config, &error)) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
-      // The robot as the run would train it.
-      if (!config.robot_set.empty() && (!train::LoadCheckedRobot(a->robot, config.robot_set, &asset, &error) ||
-                                        !(world = sim::World::Create(asset, {}, &error)))) {
-        PrintError(error);
-        *exit_code = kError;
-        return;
-      }
+    if (with_config && !train::ParseConfig(text, a->config, &config, &error)) {
+      PrintError(error);
+      *exit_code = kError;
+      return;
     }
     config.robot = a->robot;
     config.updates = a->updates;

@@ -131,6 +131,11 @@ case "$case_name" in
     run bench --robot rabbit --training --config "$scratch/missing.toml"
     expect_code 1
     expect_output 'missing.toml'
+    # The config's robot_set reaches the robot bench measures.
+    printf '[robot_set]\ngait.min_phse = 0.3\n' >"$scratch/set.toml"
+    run bench --robot rabbit --training --config "$scratch/set.toml"
+    expect_code 1
+    expect_output "^cascade: error: .*/rabbit/robot.toml: gait.min_phse: unknown key \(with the config's robot_set applied\)$"
     ;;
   outputs_protected)
     run policy init --robot cassie --out "$scratch/p.json"

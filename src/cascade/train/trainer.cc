@@ -1033,8 +1033,8 @@ void Trainer::WriteLearningCurve() {
       io::GnuplotQuote(fmt::format("{}: seed {}, population {}, sigma {}, learning rate {}, {} steps per episode",
                                asset_.description.name, config_.seed, config_.es.population, config_.es.sigma,
                                config_.es.learning_rate, config_.episode.steps)),
-      GaitSearchMarks(config_.gait_search), column("update"), column("return_min"), column("return_max"), column("update"), column("return_mean"),
-      column("update"), column("eval_return"), config_.eval_episodes);
+      GaitSearchMarks(config_.gait_search), column("update"), column("return_min"), column("return_max"),
+      column("update"), column("return_mean"), column("update"), column("eval_return"), config_.eval_episodes);
   std::string error;
   if (!io::WriteFileAtomically(Path(kPlotScriptFile), script, &error)) {
     Log("warning: " + error);
