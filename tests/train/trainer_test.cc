@@ -1047,6 +1047,28 @@ TEST(GaitSearchTest, ZeroCommandsStepInPlaceWhateverTheTrainingRanges) {
   EXPECT_NE(FirstUpdateTerms(c)[kRewardVx], FirstUpdateTerms(wider)[kRewardVx]);
 }
 
+TEST(GaitSearchTest, StratifiedCommandsSpreadEachCandidatesEpisodesOverTheRanges) {
+  TrainConfig c = GaitSearchConfig();
+  c.episode.vx_min = -0.4;
+  c.episode.vx_max = 0.4;
+  c.episode.vy_min = -0.2;
+  c.episode.vy_max = 0.2;
+  TrainConfig zero = c;
+  c.gait_search.commands = "stratified";
+  // One episode per candidate: the centre of the ranges, here standing still.
+  EXPECT_EQ(FirstUpdateTerms(c), FirstUpdateTerms(zero));
+  TrainConfig forward = c;
+  forward.episode.vx_min = 0.2;
+  forward.episode.vx_max = 0.9;
+  EXPECT_NE(FirstUpdateTerms(c)[kRewardVx], FirstUpdateTerms(forward)[kRewardVx]);
+  // Two episodes: v_x -0.2 and 0.2, not the one command twice.
+  TrainConfig two = c;
+  two.gait_search.episodes = 2;
+  TrainConfig two_zero = zero;
+  two_zero.gait_search.episodes = 2;
+  EXPECT_NE(FirstUpdateTerms(two)[kRewardVx], FirstUpdateTerms(two_zero)[kRewardVx]);
+}
+
 TEST(GaitSearchTest, ZeroStepsMeansAsLongAsATrainingEpisode) {
   TrainConfig c = GaitSearchConfig();
   c.gait_search.steps = 0;
@@ -1079,7 +1101,7 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   c = SmallConfig();
   c.gait_search.commands = "still";
   EXPECT_FALSE(ValidateConfig(c, &error));
-  EXPECT_EQ(error, "gait_search.commands must be \"zero\" or \"random\" (got \"still\")");
+  EXPECT_EQ(error, "gait_search.commands must be \"zero\", \"random\" or \"stratified\" (got \"still\")");
   c = SmallConfig();
   ASSERT_TRUE(ApplyOverride("gait_search.updates=3", &c, &error)) << error;
   EXPECT_EQ(c.gait_search.updates, 3);

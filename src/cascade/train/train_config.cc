@@ -321,8 +321,8 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (!(Finite(g.learning_rate) && g.learning_rate > 0 && g.learning_rate <= kMaxStepSize)) {
     return Bad(error, "gait_search.learning_rate", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.learning_rate);
   }
-  if (g.commands != "zero" && g.commands != "random") {
-    *error = "gait_search.commands must be \"zero\" or \"random\" (got \"" + g.commands + "\")";
+  if (g.commands != "zero" && g.commands != "random" && g.commands != "stratified") {
+    *error = "gait_search.commands must be \"zero\", \"random\" or \"stratified\" (got \"" + g.commands + "\")";
     return false;
   }
   return true;

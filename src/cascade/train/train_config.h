@@ -15,7 +15,7 @@
 //   [episode]  steps (0: the robot's default) vx_min vx_max vy_min vy_max randomize tracking_after
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
 //   [gait_search] updates steps (0: as long as [episode]) episodes sigma learning_rate
-//              commands ("zero" | "random")
+//              commands ("zero" | "random" | "stratified")
 //   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
@@ -46,7 +46,9 @@ struct GaitSearchConfig {
   double sigma = 1.0;     ///< Perturbation scale, in logit units of the sigmoid outputs.
   double learning_rate = 0.2;  ///< Adam step size on the biases.
   /// The gait-search episodes' command: "zero" (stepping in place, what a hand-found gait
-  /// does) or "random" (drawn like a training episode's).
+  /// does), "random" (drawn like a training episode's) or "stratified" (episode e of a
+  /// candidate's `episodes` has StratifiedCommand(e, episodes): every candidate is scored on
+  /// the same spread of commands, so a gait must also stay inside (27) while it follows them).
   std::string commands = "zero";
 };
 

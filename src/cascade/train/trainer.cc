@@ -720,12 +720,14 @@ void Trainer::StartFullSearch() {
 }
 
 void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int per, int steps,
-                               bool fall_only, std::optional<CommandOverride> command) {
+                               bool fall_only, std::span<const CommandOverride> commands) {
   const uint64_t u = updates_done();
   std::vector<RolloutJob>& jobs = workers_->jobs();
   for (int i = 0; i < config_.es.population; ++i) {
     const int pair = CandidatePair(config_.es, i);
     for (int e = 0; e < per; ++e) {
+      std::optional<CommandOverride> command;
+      if (!commands.empty()) command = commands[commands.size() == 1 ? 0 : static_cast<size_t>(e)];
       jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), command,
                       steps, fall_only});
     }
@@ -829,11 +831,15 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
   const size_t first = pending_row_ ? AddEvaluationJobs() : 0;
   if (row->gait_search) {
     FillGaitCandidates(asked);
-    std::optional<CommandOverride> in_place;
-    if (config_.gait_search.commands == "zero") in_place = CommandOverride{0, 0};
-    AddCandidateJobs(gait_candidates_, config_.gait_search.episodes, config_.gait_search.steps, true, in_place);
+    const GaitSearchConfig& g = config_.gait_search;
+    std::vector<CommandOverride> commands;  // Empty: each episode's drawn.
+    if (g.commands == "zero") commands.push_back({0, 0});
+    if (g.commands == "stratified") {
+      for (int e = 0; e < g.episodes; ++e) commands.push_back(StratifiedCommand(config_.episode, e, g.episodes));
+    }
+    AddCandidateJobs(gait_candidates_, g.episodes, g.steps, true, commands);
   } else {
-    AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false, std::nullopt);
+    AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false, {});
   }
   workers_->Run();
   io::CrashPoint("rollouts-done");

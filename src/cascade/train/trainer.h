@@ -41,6 +41,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -281,9 +282,10 @@ class Trainer {
   // `finished`) and the candidates' training episodes; fills `row` but its evaluation.
   bool RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, std::string* error);
   // Appends the candidates' training episodes to the workers' jobs.
-  // `steps` 0: the training episode's length; `command`: every episode's (none: each drawn).
+  // `steps` 0: the training episode's length. `commands`: none (each episode's drawn), one
+  // (every episode's), or one per episode index (each candidate's e-th episode has the e-th).
   void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only,
-                        std::optional<CommandOverride> command);
+                        std::span<const CommandOverride> commands);
   // Fills the row's statistics and fitness_ from the results from index `first` on.
   void ScoreCandidates(size_t first, int episodes, bool fall_only, UpdateRow* row);
   // Appends the evaluation episodes of eval_theta_ to the workers' jobs; returns how many.
