@@ -1022,6 +1022,49 @@ TEST(GaitSearchTest, ResumeInsideAndAfterTheSearchIsBitIdentical) {
   }
 }
 
+TEST(GaitSearchTest, KeepBestStartsTheWholeNetworkFromTheBestEvaluatedGait) {
+  TrainConfig c = GaitSearchConfig();
+  c.updates = 6;
+  c.gait_search.updates = 4;
+  c.eval_every = 1;
+  c.gait_search.keep = "best";
+  TrainConfig last = c;
+  last.gait_search.keep = "last";
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> best_run = CreateRun(dir / "best", c);
+  std::unique_ptr<Trainer> last_run = CreateRun(dir / "last", last);
+  ASSERT_TRUE(best_run && last_run);
+  ASSERT_TRUE(best_run->RunUpdates(4, nullptr, nullptr, &error)) << error;
+  ASSERT_TRUE(last_run->RunUpdates(4, nullptr, nullptr, &error)) << error;
+  // The same search; in this run its best evaluation is not its last.
+  EXPECT_EQ(RowsWithoutWallTime(dir / "best"), RowsWithoutWallTime(dir / "last"));
+  const uint64_t best_gait = best_run->best_eval_update();
+  ASSERT_GE(best_gait, 1u);
+  ASSERT_LT(best_gait, 4u);
+  EXPECT_TRUE(BitEqual(best_run->theta(), best_run->best_theta()));
+  EXPECT_FALSE(BitEqual(last_run->theta(), last_run->best_theta()));
+  // A stop inside the search resumes to the same start.
+  const std::string folder = dir / "stopped";
+  {
+    std::unique_ptr<Trainer> t = CreateRun(folder, c);
+    ASSERT_TRUE(t);
+    std::atomic<bool> stop{false};
+    ASSERT_TRUE(t->RunUpdates(6, [&](const UpdateRow& r) { stop = r.update == 3; }, &stop, &error)) << error;
+  }
+  std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, ResumeOptions{}, &error);
+  ASSERT_NE(resumed, nullptr) << error;
+  ASSERT_TRUE(resumed->RunUpdates(resumed->remaining_updates(), nullptr, nullptr, &error)) << error;
+  ASSERT_TRUE(best_run->RunUpdates(2, nullptr, nullptr, &error)) << error;
+  EXPECT_TRUE(BitEqual(resumed->theta(), best_run->theta()));
+  EXPECT_EQ(RowsWithoutWallTime(folder), RowsWithoutWallTime(dir / "best"));
+  const std::string log = test::ReadText(dir / "best" + "/" + kLogFile);
+  EXPECT_NE(log.find("gait search done after update 4: the whole network's ES starts from the biases of update " +
+                     std::to_string(best_gait)),
+            std::string::npos)
+      << log;
+}
+
 // The reward terms of a run's first (gait-search) update.
 RewardVector FirstUpdateTerms(const TrainConfig& c) {
   test::TempDir dir;
@@ -1094,6 +1137,16 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   c.gait_search.sigma = 0;
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_NE(error.find("gait_search.sigma"), std::string::npos) << error;
+  c = SmallConfig();
+  c.gait_search.keep = "first";
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_EQ(error, "gait_search.keep must be \"last\" or \"best\" (got \"first\")");
+  c = SmallConfig();
+  c.gait_search.updates = 1;
+  c.eval_every = 2;
+  c.gait_search.keep = "best";
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("needs an evaluation within the search"), std::string::npos) << error;
   c = SmallConfig();
   c.gait_search.steps = -1;
   EXPECT_FALSE(ValidateConfig(c, &error));

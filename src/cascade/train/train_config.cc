@@ -77,6 +77,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("gait_search.sigma", g.sigma);
   v("gait_search.learning_rate", g.learning_rate);
   v("gait_search.commands", g.commands);
+  v("gait_search.keep", g.keep);
   v("robot_set", c.robot_set);
 }
 
@@ -323,6 +324,16 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   }
   if (g.commands != "zero" && g.commands != "random" && g.commands != "stratified") {
     *error = "gait_search.commands must be \"zero\", \"random\" or \"stratified\" (got \"" + g.commands + "\")";
+    return false;
+  }
+  if (g.keep != "last" && g.keep != "best") {
+    *error = "gait_search.keep must be \"last\" or \"best\" (got \"" + g.keep + "\")";
+    return false;
+  }
+  if (g.keep == "best" && g.updates > 0 && g.updates < c.eval_every) {
+    *error = fmt::format("gait_search.keep = \"best\" needs an evaluation within the search: gait_search.updates "
+                         "({}) must be >= eval_every ({})",
+                         g.updates, c.eval_every);
     return false;
   }
   return true;

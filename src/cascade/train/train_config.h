@@ -15,7 +15,7 @@
 //   [episode]  steps (0: the robot's default) vx_min vx_max vy_min vy_max randomize tracking_after
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
 //   [gait_search] updates steps (0: as long as [episode]) episodes sigma learning_rate
-//              commands ("zero" | "random" | "stratified")
+//              commands ("zero" | "random" | "stratified") keep ("last" | "best")
 //   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
@@ -50,6 +50,11 @@ struct GaitSearchConfig {
   /// candidate's `episodes` has StratifiedCommand(e, episodes): every candidate is scored on
   /// the same spread of commands, so a gait must also stay inside (27) while it follows them).
   std::string commands = "zero";
+  /// Which gait the whole network's ES starts from: "last" (the search's mean after its
+  /// last update) or "best" (the search's mean with the best evaluation return, the same
+  /// evaluation that chooses best.json: the search scores steps at its own commands, and
+  /// past some update its gait steps in place better but follows commands worse).
+  std::string keep = "last";
 };
 
 /// Everything that defines a training run. Two runs with equal configs (and the same robot

@@ -707,6 +707,15 @@ void Trainer::FillGaitCandidates(const std::vector<std::vector<double>>& biases)
 void Trainer::StartFullSearch() {
   std::vector<double> start = theta0_;
   std::copy(gait_es_->theta().begin(), gait_es_->theta().end(), start.begin() + static_cast<std::ptrdiff_t>(bias_offset_));
+  // Every evaluation so far was of a gait-search mean (theta0_ with its biases), and the
+  // last one has been scored (RunUpdates flushes it first).
+  const bool best = config_.gait_search.keep == "best" && !best_theta_.empty();
+  if (best) start = best_theta_;
+  Log(best ? fmt::format("gait search done after update {}: the whole network's ES starts from the biases of update "
+                         "{} (best evaluation return {:.2f})",
+                         updates_done(), best_eval_update_, best_eval_return_)
+           : fmt::format("gait search done after update {}: the whole network's ES starts from its biases",
+                         updates_done()));
   es::EsOptions options = config_.es;
   options.seed = config_.seed;
   std::string error;
@@ -864,11 +873,6 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
   row->return_min = stats.min_fitness;
   row->sigma = stats.sigma;
   row->learning_rate = stats.learning_rate;
-  if (row->gait_search && !in_gait_search()) {
-    StartFullSearch();
-    Log(fmt::format("gait search done after update {}: the whole network's ES starts from its biases",
-                    updates_done()));
-  }
   row->update = updates_done();
   row->episodes = episodes_;
   row->sim_steps = sim_steps_;
@@ -938,11 +942,18 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
     if (!RunOneUpdate(&row, &finished, error)) return false;
     clock();
     if (finished && !EmitRow(*finished, progress, error)) return false;
+    const bool search_ended = row.gait_search && !in_gait_search();
     if (updates_done() % static_cast<uint64_t>(config_.eval_every) == 0) {
       std::copy(theta().begin(), theta().end(), eval_theta_.begin());
       pending_row_ = std::move(row);
     } else if (!EmitRow(row, progress, error)) {
       return false;
+    }
+    if (search_ended) {
+      // Choosing the best gait needs the last gait's evaluation first. The flush moves
+      // only when that evaluation runs, not its numbers.
+      if (config_.gait_search.keep == "best" && !flush()) return false;
+      StartFullSearch();
     }
     if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0) {
       if (!flush() || !WriteCheckpoint(error)) return false;
