@@ -1065,6 +1065,32 @@ TEST(GaitSearchTest, KeepBestStartsTheWholeNetworkFromTheBestEvaluatedGait) {
       << log;
 }
 
+TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
+  // A pitch-rate bound Rabbit's falls cross well before the fall itself.
+  TrainConfig both = GaitSearchConfig();
+  both.robot_set = {{"termination.max_pitch_rate", 0.5}};
+  TrainConfig termination = both;
+  termination.gait_search.score = "termination";
+  const auto first_row = [](const TrainConfig& c) {
+    test::TempDir dir;
+    robot::RobotAsset asset;
+    std::string error;
+    EXPECT_TRUE(LoadCheckedRobot(c.robot, c.robot_set, &asset, &error)) << error;
+    std::unique_ptr<Trainer> t = Trainer::Create(dir / "run", c, asset, "cascade train (test)", &error);
+    UpdateRow row;
+    EXPECT_TRUE(t && t->RunUpdates(1, [&](const UpdateRow& r) { row = r; }, nullptr, &error)) << error;
+    return row;
+  };
+  const UpdateRow b = first_row(both);
+  const UpdateRow t = first_row(termination);
+  // The episodes end where (27) does, and each scores its steps once: its length.
+  EXPECT_LT(t.sim_steps, b.sim_steps);
+  EXPECT_EQ(t.return_mean * both.es.population, static_cast<double>(t.sim_steps));
+  EXPECT_LE(t.return_max, termination.gait_search.steps);
+  EXPECT_GT(b.return_max, t.return_max);
+  EXPECT_EQ(t.endings[static_cast<size_t>(Termination::kPitchRate)], both.es.population);
+}
+
 // The reward terms of a run's first (gait-search) update.
 RewardVector FirstUpdateTerms(const TrainConfig& c) {
   test::TempDir dir;
@@ -1137,6 +1163,10 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   c.gait_search.sigma = 0;
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_NE(error.find("gait_search.sigma"), std::string::npos) << error;
+  c = SmallConfig();
+  c.gait_search.score = "return";
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_EQ(error, "gait_search.score must be \"fall_and_termination\" or \"termination\" (got \"return\")");
   c = SmallConfig();
   c.gait_search.keep = "first";
   EXPECT_FALSE(ValidateConfig(c, &error));

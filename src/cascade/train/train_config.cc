@@ -78,6 +78,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("gait_search.learning_rate", g.learning_rate);
   v("gait_search.commands", g.commands);
   v("gait_search.keep", g.keep);
+  v("gait_search.score", g.score);
   v("robot_set", c.robot_set);
 }
 
@@ -324,6 +325,10 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   }
   if (g.commands != "zero" && g.commands != "random" && g.commands != "stratified") {
     *error = "gait_search.commands must be \"zero\", \"random\" or \"stratified\" (got \"" + g.commands + "\")";
+    return false;
+  }
+  if (g.score != "fall_and_termination" && g.score != "termination") {
+    *error = "gait_search.score must be \"fall_and_termination\" or \"termination\" (got \"" + g.score + "\")";
     return false;
   }
   if (g.keep != "last" && g.keep != "best") {

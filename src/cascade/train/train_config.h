@@ -16,6 +16,7 @@
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
 //   [gait_search] updates steps (0: as long as [episode]) episodes sigma learning_rate
 //              commands ("zero" | "random" | "stratified") keep ("last" | "best")
+//              score ("fall_and_termination" | "termination")
 //   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
@@ -55,6 +56,11 @@ struct GaitSearchConfig {
   /// evaluation that chooses best.json: the search scores steps at its own commands, and
   /// past some update its gait steps in place better but follows commands worse).
   std::string keep = "last";
+  /// A candidate's score: "fall_and_termination" (the steps until the robot falls plus the
+  /// steps until (27) would have ended the episode; the episode runs until a fall) or
+  /// "termination" (only the steps until (27), where the episode then ends, as the
+  /// whole network's training episodes do).
+  std::string score = "fall_and_termination";
 };
 
 /// Everything that defines a training run. Two runs with equal configs (and the same robot

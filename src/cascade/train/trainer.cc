@@ -743,7 +743,7 @@ void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidate
   }
 }
 
-void Trainer::ScoreCandidates(size_t first, int per, bool fall_only, UpdateRow* row) {
+void Trainer::ScoreCandidates(size_t first, int per, Score score, UpdateRow* row) {
   // Reduced in job order: the sums do not depend on the thread that ran each episode.
   const std::vector<EpisodeResult>& results = workers_->results();
   const int population = config_.es.population;
@@ -754,9 +754,15 @@ void Trainer::ScoreCandidates(size_t first, int per, bool fall_only, UpdateRow* 
     double sum = 0;
     for (int e = 0; e < per; ++e) {
       const EpisodeResult& r = results[first + static_cast<size_t>(i * per + e)];
-      // The gait search scores how long a gait stays up, and how long it keeps within (27);
-      // the reward is for later.
-      sum += fall_only ? static_cast<double>(r.sim_steps + r.steps_within_termination) : r.total;
+      // The gait search scores how long a gait stays up and keeps within (27), or only the
+      // latter; the reward is for later.
+      switch (score) {
+        case Score::kReturn: sum += r.total; break;
+        case Score::kStepsToFallAndTermination:
+          sum += static_cast<double>(r.sim_steps + r.steps_within_termination);
+          break;
+        case Score::kStepsToTermination: sum += static_cast<double>(r.steps_within_termination); break;
+      }
       for (int k = 0; k < kRewardTerms; ++k) terms[k] += r.terms[k];
       if (!std::isnan(r.mean_velocity_error)) {
         error_sum += r.mean_velocity_error;
@@ -846,16 +852,18 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
     if (g.commands == "stratified") {
       for (int e = 0; e < g.episodes; ++e) commands.push_back(StratifiedCommand(config_.episode, e, g.episodes));
     }
-    AddCandidateJobs(gait_candidates_, g.episodes, g.steps, true, commands);
+    // Scored by the steps until (27), an episode may end there; else it runs to a fall.
+    AddCandidateJobs(gait_candidates_, g.episodes, g.steps, g.score != "termination", commands);
   } else {
     AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false, {});
   }
   workers_->Run();
   io::CrashPoint("rollouts-done");
   if (row->gait_search) {
-    ScoreCandidates(first, config_.gait_search.episodes, true, row);
+    ScoreCandidates(first, config_.gait_search.episodes,
+                    config_.gait_search.score == "termination" ? Score::kStepsToTermination : Score::kStepsToFallAndTermination, row);
   } else {
-    ScoreCandidates(first, config_.episodes_per_candidate, false, row);
+    ScoreCandidates(first, config_.episodes_per_candidate, Score::kReturn, row);
   }
   if (pending_row_) {
     if (!ScoreEvaluation(0, &*pending_row_, error)) return false;

@@ -287,7 +287,9 @@ class Trainer {
   void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only,
                         std::span<const CommandOverride> commands);
   // Fills the row's statistics and fitness_ from the results from index `first` on.
-  void ScoreCandidates(size_t first, int episodes, bool fall_only, UpdateRow* row);
+  // How a candidate's episode scores: its return (13), or (gait search) steps.
+  enum class Score { kReturn, kStepsToFallAndTermination, kStepsToTermination };
+  void ScoreCandidates(size_t first, int episodes, Score score, UpdateRow* row);
   // Appends the evaluation episodes of eval_theta_ to the workers' jobs; returns how many.
   size_t AddEvaluationJobs();
   // Fills row->eval_return from the results from index `first` on; saves best.json.
