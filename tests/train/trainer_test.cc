@@ -987,6 +987,14 @@ TEST(GaitSearchTest, TheLearningCurveMarksWhereTheSearchEnds) {
   EXPECT_NE(script.find("left of the dashed line: gait search (sigma 1, learning rate 0.2), candidates scored in steps survived"),
             std::string::npos)
       << script;
+  TrainConfig termination = GaitSearchConfig();
+  termination.gait_search.score = "termination";
+  std::unique_ptr<Trainer> scored = CreateRun(dir / "termination", termination);
+  ASSERT_TRUE(scored && scored->RunUpdates(1, nullptr, nullptr, &error)) << error;
+  const std::string termination_script = test::ReadText(dir / "termination" + "/" + kPlotScriptFile);
+  EXPECT_NE(termination_script.find("candidates scored in steps within (27)"), std::string::npos)
+      << termination_script;
+  EXPECT_EQ(termination_script.find("steps survived"), std::string::npos) << termination_script;
   TrainConfig plain = GaitSearchConfig();
   plain.gait_search.updates = 0;
   std::unique_ptr<Trainer> without = CreateRun(dir / "without", plain);

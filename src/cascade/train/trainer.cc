@@ -1021,8 +1021,10 @@ std::string GaitSearchMarks(const GaitSearchConfig& g) {
       "set label {1} at graph 0.01, graph 0.96 left front boxed tc rgb '#636363' noenhanced\n",
       end,
       io::GnuplotQuote(fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
-                                   "scored in steps survived + steps within (27)",
-                                   g.sigma, g.learning_rate)));
+                                   "scored in {}",
+                                   g.sigma, g.learning_rate,
+                                   g.score == "termination" ? "steps within (27)"
+                                                            : "steps survived + steps within (27)")));
 }
 
 }  // namespace
