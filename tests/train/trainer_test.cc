@@ -984,7 +984,7 @@ TEST(GaitSearchTest, TheLearningCurveMarksWhereTheSearchEnds) {
   ASSERT_TRUE(with && with->RunUpdates(1, nullptr, nullptr, &error)) << error;
   const std::string script = test::ReadText(dir / "with" + "/" + kPlotScriptFile);
   EXPECT_NE(script.find("set arrow from first 2.5, graph 0 to first 2.5, graph 1 nohead"), std::string::npos) << script;
-  EXPECT_NE(script.find("left of the dashed line: gait search (sigma 1, learning rate 0.2), candidates scored in steps survived"),
+  EXPECT_NE(script.find("left of the dashed line: gait search (sigma 0.3, learning rate 0.2), candidates scored in steps survived"),
             std::string::npos)
       << script;
   TrainConfig termination = GaitSearchConfig();

@@ -44,18 +44,22 @@ struct GaitSearchConfig {
   /// episodes (2 s) reward gaits that topple slowly as much as gaits that step.
   int steps = 0;
   int episodes = 1;       ///< Episodes per candidate (both members of a pair share them).
-  double sigma = 1.0;     ///< Perturbation scale, in logit units of the sigmoid outputs.
+  /// Perturbation scale, in logit units of the sigmoid outputs. 0.3: at 1.0 the searched
+  /// plans ended as kicks at the ranges' edges that fall once a command is followed
+  /// (docs/training.md).
+  double sigma = 0.3;
   double learning_rate = 0.2;  ///< Adam step size on the biases.
   /// The gait-search episodes' command: "zero" (stepping in place, what a hand-found gait
   /// does), "random" (drawn like a training episode's) or "stratified" (episode e of a
   /// candidate's `episodes` has StratifiedCommand(e, episodes): every candidate is scored on
   /// the same spread of commands, so a gait must also stay inside (27) while it follows them).
   std::string commands = "zero";
-  /// Which gait the whole network's ES starts from: "last" (the search's mean after its
-  /// last update) or "best" (the search's mean with the best evaluation return, the same
-  /// evaluation that chooses best.json: the search scores steps at its own commands, and
-  /// past some update its gait steps in place better but follows commands worse).
-  std::string keep = "last";
+  /// Which gait the whole network's ES starts from: "best" (the search's mean with the best
+  /// evaluation return, on the evaluation that chooses best.json) or "last" (its mean after
+  /// its last update). The search scores steps at its own commands, and past some update
+  /// its gait steps in place better but follows commands worse: on Cassie, seed 1, the
+  /// evaluation was 5,360 after update 38 and 878 after update 40.
+  std::string keep = "best";
   /// A candidate's score: "fall_and_termination" (the steps until the robot falls plus the
   /// steps until (27) would have ended the episode; the episode runs until a fall) or
   /// "termination" (only the steps until (27), where the episode then ends, as the
