@@ -860,8 +860,9 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
   workers_->Run();
   io::CrashPoint("rollouts-done");
   if (row->gait_search) {
-    ScoreCandidates(first, config_.gait_search.episodes,
-                    config_.gait_search.score == "termination" ? Score::kStepsToTermination : Score::kStepsToFallAndTermination, row);
+    const Score score = config_.gait_search.score == "termination" ? Score::kStepsToTermination
+                                                                    : Score::kStepsToFallAndTermination;
+    ScoreCandidates(first, config_.gait_search.episodes, score, row);
   } else {
     ScoreCandidates(first, config_.episodes_per_candidate, Score::kReturn, row);
   }

@@ -286,9 +286,9 @@ class Trainer {
   // (every episode's), or one per episode index (each candidate's e-th episode has the e-th).
   void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only,
                         std::span<const CommandOverride> commands);
-  // Fills the row's statistics and fitness_ from the results from index `first` on.
   // How a candidate's episode scores: its return (13), or (gait search) steps.
   enum class Score { kReturn, kStepsToFallAndTermination, kStepsToTermination };
+  // Fills the row's statistics and fitness_ from the results from index `first` on.
   void ScoreCandidates(size_t first, int episodes, Score score, UpdateRow* row);
   // Appends the evaluation episodes of eval_theta_ to the workers' jobs; returns how many.
   size_t AddEvaluationJobs();
