@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <set>
@@ -185,6 +186,24 @@ class Writer {
   std::string table_;
 };
 
+// A text setting that must be one of `choices`: false with "<key> must be "a", "b" or "c"
+// (got "x")" when it is not.
+bool OneOf(std::string* error, const std::string& key, const std::string& value,
+           std::initializer_list<const char*> choices) {
+  for (const char* choice : choices) {
+    if (value == choice) return true;
+  }
+  std::string list;
+  size_t i = 0;
+  for (const char* choice : choices) {
+    if (i > 0) list += i + 1 == choices.size() ? " or " : ", ";
+    list += fmt::format("\"{}\"", choice);
+    ++i;
+  }
+  *error = fmt::format("{} must be {} (got \"{}\")", key, list, value);
+  return false;
+}
+
 template <class T>
 bool Bad(std::string* error, const std::string& key, const std::string& requirement, T value) {
   std::string text;
@@ -250,14 +269,8 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (c.checkpoint_every < 1) return Bad(error, "checkpoint_every", "must be >= 1", c.checkpoint_every);
   if (c.eval_every < 1) return Bad(error, "eval_every", "must be >= 1", c.eval_every);
   if (c.eval_episodes < 1) return Bad(error, "eval_episodes", "must be >= 1", c.eval_episodes);
-  if (c.eval_commands != "random" && c.eval_commands != "stratified") {
-    *error = "eval_commands must be \"random\" or \"stratified\" (got \"" + c.eval_commands + "\")";
-    return false;
-  }
-  if (c.init != "random" && c.init != "zeros") {
-    *error = "init must be \"random\" or \"zeros\" (got \"" + c.init + "\")";
-    return false;
-  }
+  if (!OneOf(error, "eval_commands", c.eval_commands, {"random", "stratified"})) return false;
+  if (!OneOf(error, "init", c.init, {"random", "zeros"})) return false;
   if (!c.init_policy.empty() && !c.init_gait.empty()) {
     *error = "init_policy and init_gait: set one of them (init_policy starts from all of a policy's weights, "
              "init_gait from its plan at zero features)";
@@ -323,18 +336,9 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (!(Finite(g.learning_rate) && g.learning_rate > 0 && g.learning_rate <= kMaxStepSize)) {
     return Bad(error, "gait_search.learning_rate", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.learning_rate);
   }
-  if (g.commands != "zero" && g.commands != "random" && g.commands != "stratified") {
-    *error = "gait_search.commands must be \"zero\", \"random\" or \"stratified\" (got \"" + g.commands + "\")";
-    return false;
-  }
-  if (g.score != "fall_and_termination" && g.score != "termination") {
-    *error = "gait_search.score must be \"fall_and_termination\" or \"termination\" (got \"" + g.score + "\")";
-    return false;
-  }
-  if (g.keep != "last" && g.keep != "best") {
-    *error = "gait_search.keep must be \"last\" or \"best\" (got \"" + g.keep + "\")";
-    return false;
-  }
+  if (!OneOf(error, "gait_search.commands", g.commands, {"zero", "random", "stratified"})) return false;
+  if (!OneOf(error, "gait_search.score", g.score, {"fall_and_termination", "termination"})) return false;
+  if (!OneOf(error, "gait_search.keep", g.keep, {"last", "best"})) return false;
   if (g.keep == "best" && g.updates > 0 && g.updates < c.eval_every) {
     *error = fmt::format("gait_search.keep = \"best\" needs an evaluation within the search: gait_search.updates "
                          "({}) must be >= eval_every ({})",
