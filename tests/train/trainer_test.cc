@@ -787,6 +787,35 @@ TEST_F(DamagedCheckpointTest, AHandEditIsDetectedAndCanBeAccepted) {
   EXPECT_TRUE(Trainer::Resume(folder_, accept, &ignored)) << ignored;
 }
 
+TEST_F(DamagedCheckpointTest, AConfigOtherThanTheCheckpointsIsDetected) {
+  const std::string path = folder_ + "/" + kConfigFile;
+  const std::string good = test::ReadText(path);
+  // A changed number, and the file's first half (valid TOML: the rest would be defaults).
+  const size_t at = good.find("sigma = 0.1");
+  ASSERT_NE(at, std::string::npos) << good;
+  std::string edited = good;
+  edited.replace(at, 11, "sigma = 0.2");
+  test::WriteText(path, edited);
+  std::string error = ResumeError();
+  EXPECT_NE(error.find(path + ": has `es.sigma = 0.2` where checkpoint.json recorded `es.sigma = 0.1`"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("--accept-edited"), std::string::npos) << error;
+  ResumeOptions accept;
+  accept.accept_edited = true;
+  std::string ignored;
+  EXPECT_TRUE(Trainer::Resume(folder_, accept, &ignored)) << ignored;
+  test::WriteText(path, good.substr(0, good.find("[pool]")));
+  error = ResumeError();
+  EXPECT_NE(error.find(path + ": has `pool."), std::string::npos) << error;
+  // What a resume may change is not a difference.
+  test::WriteText(path, good);
+  ResumeOptions more;
+  more.updates = 40;
+  more.threads = 2;
+  EXPECT_TRUE(Trainer::Resume(folder_, more, &ignored)) << ignored;
+}
+
 TEST_F(DamagedCheckpointTest, ProgressRowsFromElsewhereAreDetected) {
   const std::string path = folder_ + "/" + kProgressFile;
   std::string rows = test::ReadText(path);
@@ -1073,6 +1102,134 @@ TEST(GaitSearchTest, KeepBestStartsTheWholeNetworkFromTheBestEvaluatedGait) {
       << log;
 }
 
+// The eval_return column of progress.csv's data rows.
+std::vector<std::string> EvalReturns(const std::string& folder) {
+  std::istringstream in(test::ReadText(folder + "/" + kProgressFile));
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> columns = ProgressColumns();
+  const size_t at = static_cast<size_t>(std::find(columns.begin(), columns.end(), "eval_return") - columns.begin());
+  std::vector<std::string> values;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::string field;
+    for (size_t k = 0; k <= at && std::getline(fields, field, ','); ++k) {
+    }
+    values.push_back(field);
+  }
+  return values;
+}
+
+TEST(GaitSearchTest, TheSearchsLastEvaluationScoresItsLastGait) {
+  // The same search, 2 or 3 updates long: its first 2 updates are the same, so the gait
+  // after update 2 is too, and so is its evaluation, whether or not the search ends there.
+  TrainConfig two = GaitSearchConfig();
+  two.updates = 3;
+  TrainConfig three = two;
+  three.gait_search.updates = 3;
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> a = CreateRun(dir / "two", two);
+  std::unique_ptr<Trainer> b = CreateRun(dir / "three", three);
+  ASSERT_TRUE(a && b);
+  ASSERT_TRUE(a->RunUpdates(2, nullptr, nullptr, &error)) << error;
+  ASSERT_TRUE(b->RunUpdates(2, nullptr, nullptr, &error)) << error;
+  ASSERT_TRUE(a->RunUpdates(1, nullptr, nullptr, &error)) << error;  // Flushes update 2's evaluation.
+  ASSERT_TRUE(b->RunUpdates(1, nullptr, nullptr, &error)) << error;
+  const std::vector<std::string> ea = EvalReturns(dir / "two");
+  const std::vector<std::string> eb = EvalReturns(dir / "three");
+  ASSERT_EQ(ea.size(), 3u);
+  ASSERT_EQ(eb.size(), 3u);
+  EXPECT_EQ(ea[1], eb[1]) << "the evaluation after the search's last update scored another theta";
+}
+
+TrainConfig TriesConfig() {
+  TrainConfig c = GaitSearchConfig();
+  c.updates = 6;
+  c.gait_search.updates = 2;
+  c.gait_search.tries = 2;
+  c.gait_search.keep = "best";
+  // A pitch-rate bound that ends every evaluation episode early: no try is accepted at any
+  // accept > 0, and every one is at 0.
+  c.robot_set = {{"termination.max_pitch_rate", 0.2}};
+  c.gait_search.accept = 0.25;
+  return c;
+}
+
+// CreateRun for a config with a robot_set.
+std::unique_ptr<Trainer> CreateVariantRun(const std::string& folder, const TrainConfig& config) {
+  robot::RobotAsset asset;
+  std::string error;
+  EXPECT_TRUE(LoadCheckedRobot(config.robot, config.robot_set, &asset, &error)) << error;
+  std::unique_ptr<Trainer> t = Trainer::Create(folder, config, asset, "cascade train (test)", &error);
+  EXPECT_NE(t, nullptr) << error;
+  return t;
+}
+
+TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> t = CreateVariantRun(dir / "tries", TriesConfig());
+  ASSERT_TRUE(t);
+  const std::vector<double> theta0 = t->theta();
+  std::vector<UpdateRow> rows;
+  ASSERT_TRUE(t->RunUpdates(6, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+  EXPECT_EQ(Stages(dir / "tries"), (std::vector<std::string>{"gait", "gait", "gait", "gait", "es", "es"}));
+  ASSERT_EQ(rows.size(), 6u);
+  EXPECT_EQ(rows[1].gait_try, 0);
+  EXPECT_EQ(rows[2].gait_try, 1);
+  // The second try starts again from the initial biases, at the search's first sigma, with
+  // other noise: its first update is not the first try's.
+  EXPECT_EQ(rows[2].sigma, rows[0].sigma);
+  EXPECT_NE(rows[2].return_mean, rows[0].return_mean);
+  const std::string log = test::ReadText(dir / "tries" + "/" + kLogFile);
+  EXPECT_NE(log.find("gait search try 1 of 2 ended after update 2: its best gait (update "), std::string::npos) << log;
+  EXPECT_NE(log.find("searching again from the initial biases with new noise"), std::string::npos) << log;
+  EXPECT_NE(log.find("no gait search try of 2 ran 1 of 4 evaluation episodes to their end"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("gait search try 2 update 3:"), std::string::npos) << log;
+  // Neither try was accepted: the ES starts from the better of their gaits (here the first
+  // try's last: equal survival, a higher evaluation return than any of the second's).
+  EXPECT_NE(log.find("the whole network's ES starts from the biases of update 2 "), std::string::npos) << log;
+  const std::string script = test::ReadText(dir / "tries" + "/" + kPlotScriptFile);
+  EXPECT_NE(script.find("set arrow from first 2.5,"), std::string::npos) << script;
+  EXPECT_NE(script.find("set arrow from first 4.5,"), std::string::npos) << script;
+  EXPECT_NE(script.find("left of the last dashed line: gait search, 2 tries"), std::string::npos) << script;
+
+  // accept 0 takes the first try's gait: one try, whatever `tries` says.
+  TrainConfig once = TriesConfig();
+  once.gait_search.accept = 0;
+  std::unique_ptr<Trainer> o = CreateVariantRun(dir / "once", once);
+  ASSERT_TRUE(o && o->RunUpdates(4, nullptr, nullptr, &error)) << error;
+  EXPECT_EQ(Stages(dir / "once"), (std::vector<std::string>{"gait", "gait", "es", "es"}));
+  const std::string once_log = test::ReadText(dir / "once" + "/" + kLogFile);
+  EXPECT_NE(once_log.find("gait search try 1 of 2 accepted"), std::string::npos) << once_log;
+}
+
+TEST(GaitSearchTest, ResumeInsideALaterTryIsBitIdentical) {
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> whole = CreateVariantRun(dir / "whole", TriesConfig());
+  ASSERT_TRUE(whole && whole->RunUpdates(6, nullptr, nullptr, &error)) << error;
+  for (const uint64_t stop_at : {2u, 3u, 4u}) {
+    const std::string folder = dir / ("stopped" + std::to_string(stop_at));
+    {
+      std::unique_ptr<Trainer> t = CreateVariantRun(folder, TriesConfig());
+      ASSERT_TRUE(t);
+      std::atomic<bool> stop{false};
+      ASSERT_TRUE(t->RunUpdates(6, [&](const UpdateRow& r) { stop = r.update == stop_at; }, &stop, &error)) << error;
+      ASSERT_EQ(t->updates_done(), stop_at);
+    }
+    std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, ResumeOptions{}, &error);
+    ASSERT_NE(resumed, nullptr) << error;
+    EXPECT_EQ(resumed->gait_try(), stop_at < 2 ? 0 : 1) << stop_at;
+    EXPECT_EQ(resumed->in_gait_search(), stop_at < 4) << stop_at;
+    ASSERT_TRUE(resumed->RunUpdates(resumed->remaining_updates(), nullptr, nullptr, &error)) << error;
+    EXPECT_TRUE(BitEqual(resumed->theta(), whole->theta())) << "stopped at " << stop_at;
+    EXPECT_EQ(RowsWithoutWallTime(folder), RowsWithoutWallTime(dir / "whole")) << "stopped at " << stop_at;
+  }
+}
+
 TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
   // A pitch-rate bound Rabbit's falls cross well before the fall itself.
   TrainConfig both = GaitSearchConfig();
@@ -1185,6 +1342,24 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   c.gait_search.keep = "best";
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_NE(error.find("needs an evaluation within the search"), std::string::npos) << error;
+  c = SmallConfig();
+  c.gait_search.updates = 3;
+  c.gait_search.tries = 2;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_EQ(error, "gait_search.updates times gait_search.tries (2) must be <= updates (4) (got 3)");
+  c.gait_search.updates = 2;
+  c.gait_search.keep = "last";
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("gait_search.tries = 2 needs gait_search.keep = \"best\""), std::string::npos) << error;
+  c.gait_search.keep = "best";
+  c.gait_search.accept = 1.5;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("gait_search.accept must be in [0, 1]"), std::string::npos) << error;
+  c.gait_search.accept = 0.5;
+  EXPECT_TRUE(ValidateConfig(c, &error)) << error;
+  c.gait_search.tries = 0;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("gait_search.tries must be >= 1"), std::string::npos) << error;
   c = SmallConfig();
   c.gait_search.steps = -1;
   EXPECT_FALSE(ValidateConfig(c, &error));

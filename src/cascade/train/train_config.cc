@@ -80,6 +80,8 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("gait_search.commands", g.commands);
   v("gait_search.keep", g.keep);
   v("gait_search.score", g.score);
+  v("gait_search.tries", g.tries);
+  v("gait_search.accept", g.accept);
   v("robot_set", c.robot_set);
 }
 
@@ -251,6 +253,7 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
       {"pool.count", {c.pool.count, 10000}},
       {"gait_search.steps", {c.gait_search.steps, 10000000}},
       {"gait_search.episodes", {c.gait_search.episodes, 1000}},
+      {"gait_search.tries", {c.gait_search.tries, 1000}},
   };
   for (const auto& [key, value_and_bound] : bounded) {
     if (value_and_bound.first > value_and_bound.second) {
@@ -325,8 +328,15 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   }
   const GaitSearchConfig& g = c.gait_search;
   if (g.updates < 0) return Bad(error, "gait_search.updates", "must be >= 0 (0: no gait search)", g.updates);
-  if (g.updates > c.updates) {
-    return Bad(error, "gait_search.updates", "must be <= updates (" + std::to_string(c.updates) + ")", g.updates);
+  if (g.tries < 1) return Bad(error, "gait_search.tries", "must be >= 1", g.tries);
+  if (static_cast<long>(g.updates) * g.tries > c.updates) {
+    return g.tries == 1
+               ? Bad(error, "gait_search.updates", "must be <= updates (" + std::to_string(c.updates) + ")", g.updates)
+               : Bad(error, "gait_search.updates",
+                     fmt::format("times gait_search.tries ({}) must be <= updates ({})", g.tries, c.updates), g.updates);
+  }
+  if (!(Finite(g.accept) && g.accept >= 0 && g.accept <= 1)) {
+    return Bad(error, "gait_search.accept", "must be in [0, 1] (a fraction of the evaluation episodes)", g.accept);
   }
   if (g.steps < 0) return Bad(error, "gait_search.steps", "must be >= 0 (0: as long as a training episode)", g.steps);
   if (g.episodes < 1) return Bad(error, "gait_search.episodes", "must be >= 1", g.episodes);
@@ -339,6 +349,10 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (!OneOf(error, "gait_search.commands", g.commands, {"zero", "random", "stratified"})) return false;
   if (!OneOf(error, "gait_search.score", g.score, {"fall_and_termination", "termination"})) return false;
   if (!OneOf(error, "gait_search.keep", g.keep, {"last", "best"})) return false;
+  if (g.tries > 1 && g.keep != "best") {
+    *error = fmt::format("gait_search.tries = {} needs gait_search.keep = \"best\": a try is judged by its evaluated gait", g.tries);
+    return false;
+  }
   if (g.keep == "best" && g.updates > 0 && g.updates < c.eval_every) {
     *error = fmt::format("gait_search.keep = \"best\" needs an evaluation within the search: gait_search.updates "
                          "({}) must be >= eval_every ({})",

@@ -16,7 +16,7 @@
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
 //   [gait_search] updates steps (0: as long as [episode]) episodes sigma learning_rate
 //              commands ("zero" | "random" | "stratified") keep ("last" | "best")
-//              score ("fall_and_termination" | "termination")
+//              score ("fall_and_termination" | "termination") tries accept
 //   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
@@ -56,15 +56,24 @@ struct GaitSearchConfig {
   std::string commands = "zero";
   /// Which gait the whole network's ES starts from: "best" (the search's mean with the best
   /// evaluation return, on the evaluation that chooses best.json) or "last" (its mean after
-  /// its last update). The search scores steps at its own commands, and past some update
-  /// its gait steps in place better but follows commands worse: on Cassie, seed 1, the
-  /// evaluation was 5,360 after update 38 and 878 after update 40.
+  /// its last update). The search scores steps at its own commands, and its gait's
+  /// evaluation at the evaluation's commands goes up and down: on Cassie, seed 1, 4,048
+  /// after update 26, 3,166 after 34, 5,360 after 38.
   std::string keep = "best";
   /// A candidate's score: "fall_and_termination" (the steps until the robot falls plus the
   /// steps until (27) would have ended the episode; the episode runs until a fall) or
   /// "termination" (only the steps until (27), where the episode then ends, as the
   /// whole network's training episodes do).
   std::string score = "fall_and_termination";
+  /// Searches of `updates` updates each, at most. A try ends with the gait `keep` chose;
+  /// when fewer than `accept` of the evaluation episodes of that gait ran to their end
+  /// (no (27), no fall), the next try searches again from the initial biases with new
+  /// noise. The whole network's ES then starts from the first accepted gait, or, when no
+  /// try's was, from the one that ran the most evaluation episodes to their end (then the
+  /// best evaluation return). On Cassie, the gaits that walked the report's grid had run
+  /// 3 to 6 of 8 to their end, those that did not 0 to 2 (docs/training.md). 1: one try.
+  int tries = 1;
+  double accept = 0.3;
 };
 
 /// Everything that defines a training run. Two runs with equal configs (and the same robot

@@ -69,6 +69,49 @@ nlohmann::json EsStateJson(const es::EsState& s) {
           {"best_fitness", FiniteOrNull(s.best_fitness)}};
 }
 
+// The config as it fixes the run's numbers: all but `updates` and `threads`, which a
+// resume may change.
+std::string ResultDefiningConfig(TrainConfig c) {
+  c.updates = 0;
+  c.threads = 0;
+  return WriteConfig(c);
+}
+
+// The first line where two WriteConfig texts differ, as "key = value" of each (with the
+// key's section), or "" when they are equal.
+std::pair<std::string, std::string> FirstDifference(const std::string& a, const std::string& b) {
+  std::istringstream ia(a), ib(b);
+  std::string la, lb, section;
+  while (true) {
+    const bool more_a = static_cast<bool>(std::getline(ia, la));
+    const bool more_b = static_cast<bool>(std::getline(ib, lb));
+    if (!more_a && !more_b) return {};
+    if (!more_a) la = "(nothing)";
+    if (!more_b) lb = "(nothing)";
+    if (la != lb) {
+      const std::string prefix = section.empty() ? "" : section + ".";
+      return {prefix + la, prefix + lb};
+    }
+    if (la.size() > 2 && la.front() == '[' && la.back() == ']') section = la.substr(1, la.size() - 2);
+  }
+}
+
+// A gait an evaluation scored, for the checkpoint.
+template <typename Gait>
+nlohmann::json GaitJson(const Gait& g) {
+  return {{"update", g.update}, {"eval_return", FiniteOrNull(g.eval_return)}, {"survived", g.survived},
+          {"theta", g.theta}};
+}
+template <typename Gait>
+Gait GaitFromJson(const nlohmann::json& j) {
+  Gait g;
+  g.update = j.at("update").get<uint64_t>();
+  g.eval_return = NullAsMinusInfinity(j.at("eval_return"));
+  g.survived = j.at("survived").get<int>();
+  g.theta = j.at("theta").get<std::vector<double>>();
+  return g;
+}
+
 // The inverse of EsStateJson; throws nlohmann's exceptions on a missing or mistyped key.
 es::EsState EsStateFromJson(const nlohmann::json& e) {
   es::EsState s;
@@ -510,16 +553,9 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
     if (!es_) return false;
     bias_offset_ = theta0_.size() - static_cast<size_t>(structure_.output_count());
     if (config_.gait_search.updates > 0) {
-      es::EsOptions g = options;
-      g.seed = config_.seed ^ kGaitSearchSalt;
-      g.sigma = config_.gait_search.sigma;
-      g.sigma_min = std::min(g.sigma_min, g.sigma);
-      g.learning_rate = config_.gait_search.learning_rate;
-      g.learning_rate_min = std::min(g.learning_rate_min, g.learning_rate);
-      gait_es_ = es::EvolutionStrategy::Create(
-          std::vector<double>(theta0_.begin() + static_cast<std::ptrdiff_t>(bias_offset_), theta0_.end()), g, error);
+      gait_es_ = MakeGaitSearch(0, error);
       if (!gait_es_) return false;
-      gait_candidates_.assign(static_cast<size_t>(g.population), theta0_);
+      gait_candidates_.assign(static_cast<size_t>(config_.es.population), theta0_);
       gait_theta_ = theta0_;
     }
   }
@@ -533,6 +569,18 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   eval_theta_.assign(static_cast<size_t>(es_->dimension()), 0.0);
   workers_ = std::make_unique<RolloutWorkers>(*world_, pool_, structure_, config_.episode, threads_, folder_, config_text_);
   return true;
+}
+
+std::unique_ptr<es::EvolutionStrategy> Trainer::MakeGaitSearch(int k, std::string* error) const {
+  es::EsOptions g = config_.es;
+  // Try 0's noise is the one runs had before tries existed; each later try has its own.
+  g.seed = (config_.seed ^ kGaitSearchSalt) + static_cast<uint64_t>(k) * 0x9e3779b97f4a7c15ULL;
+  g.sigma = config_.gait_search.sigma;
+  g.sigma_min = std::min(g.sigma_min, g.sigma);
+  g.learning_rate = config_.gait_search.learning_rate;
+  g.learning_rate_min = std::min(g.learning_rate_min, g.learning_rate);
+  return es::EvolutionStrategy::Create(
+      std::vector<double>(theta0_.begin() + static_cast<std::ptrdiff_t>(bias_offset_), theta0_.end()), g, error);
 }
 
 bool Trainer::LoadCheckpoint(std::string* error) {
@@ -551,6 +599,25 @@ bool Trainer::LoadCheckpoint(std::string* error) {
     if (Hex(Fnv1a(j.dump())) != recorded && !accept_edited_) {
       *error = path + ": its checksum does not match its content (edited by hand, or damaged); resume with "
                       "--accept-edited to use it anyway";
+      return false;
+    }
+  }
+  // The settings the checkpoint was made under (checkpoints from before this was recorded
+  // have none): a config.toml edited, truncated to a shorter valid file or copied from
+  // another run would otherwise resume silently with other numbers.
+  if (j.is_object() && j.contains("config") && j["config"].is_string() && !accept_edited_) {
+    TrainConfig recorded;
+    std::string parse_error;
+    if (!ParseConfig(j["config"].get<std::string>(), path, &recorded, &parse_error)) {
+      *error = parse_error;
+      return false;
+    }
+    if (recorded.episode.steps == 0) recorded.episode.steps = DefaultEpisodeSteps(asset_.description);
+    const auto [now, then] = FirstDifference(ResultDefiningConfig(config_), ResultDefiningConfig(recorded));
+    if (!now.empty()) {
+      *error = fmt::format("{}: has `{}` where {} recorded `{}` (edited, truncated, or from another run); resume "
+                           "with --accept-edited to use it anyway",
+                           Path(kConfigFile), now, kCheckpointFile, then);
       return false;
     }
   }
@@ -582,15 +649,43 @@ bool Trainer::LoadCheckpoint(std::string* error) {
         return false;
       }
       const es::EsState gs = EsStateFromJson(j.at("gait_search"));
+      const uint64_t per_try = static_cast<uint64_t>(config_.gait_search.updates);
+      // Checkpoints from before tries hold one try, over once it had all its updates.
+      gait_try_ = j.value("gait_try", 0);
+      gait_search_over_ = j.contains("gait_search_over") ? j.at("gait_search_over").get<bool>() : gs.update >= per_try;
+      if (gait_try_ < 0 || gait_try_ >= config_.gait_search.tries || gs.update > per_try) {
+        *error = fmt::format("{}: gait search try {} at its update {} does not fit gait_search.tries {} of {} updates",
+                             path, gait_try_ + 1, gs.update, config_.gait_search.tries, per_try);
+        return false;
+      }
       std::string es_error;
+      if (gait_try_ > 0 && !(gait_es_ = MakeGaitSearch(gait_try_, &es_error))) {
+        *error = path + ": " + es_error;
+        return false;
+      }
       if (!gait_es_->Restore(gs, &es_error)) {
         *error = path + ": " + es_error;
         return false;
       }
-      gait_updates = gs.update;
-      if (gait_updates < static_cast<uint64_t>(config_.gait_search.updates) && s.update != 0) {
+      gait_updates = gait_updates_done();
+      if (!gait_search_over_ && s.update != 0) {
         *error = path + ": the gait search is unfinished, but the whole network's ES has updates";
         return false;
+      }
+      if (j.contains("gait_try_best")) {
+        try_best_ = GaitFromJson<EvaluatedGait>(j.at("gait_try_best"));
+        gait_pick_ = GaitFromJson<EvaluatedGait>(j.at("gait_pick"));
+      } else {
+        // One try, every evaluation so far of its gaits: its best is best.json's.
+        try_best_ = {j.at("best_eval_update").get<uint64_t>(), NullAsMinusInfinity(j.at("best_eval_return")), -1,
+                     j.at("best_theta").get<std::vector<double>>()};
+      }
+      for (const std::vector<double>* theta : {&try_best_.theta, &gait_pick_.theta}) {
+        if (!theta->empty() && theta->size() != theta0_.size()) {
+          *error = fmt::format("{}: a gait of the search has {} values, expected {}", path, theta->size(),
+                               theta0_.size());
+          return false;
+        }
       }
     }
     if (j.at("update").get<uint64_t>() != s.update + gait_updates) {
@@ -707,13 +802,16 @@ void Trainer::FillGaitCandidates(const std::vector<std::vector<double>>& biases)
 void Trainer::StartFullSearch() {
   std::vector<double> start = theta0_;
   std::copy(gait_es_->theta().begin(), gait_es_->theta().end(), start.begin() + static_cast<std::ptrdiff_t>(bias_offset_));
-  // Every evaluation so far was of a gait-search mean (theta0_ with its biases), and the
-  // last one has been scored (RunUpdates flushes it first).
-  const bool best = config_.gait_search.keep == "best" && !best_theta_.empty();
-  if (best) start = best_theta_;
+  // With "best", EndGaitTry chose gait_pick_ once the try's last evaluation was scored.
+  const bool best = config_.gait_search.keep == "best" && !gait_pick_.theta.empty();
+  if (best) start = gait_pick_.theta;
+  gait_search_over_ = true;
   Log(best ? fmt::format("gait search done after update {}: the whole network's ES starts from the biases of update "
-                         "{} (best evaluation return {:.2f})",
-                         updates_done(), best_eval_update_, best_eval_return_)
+                         "{} (evaluation return {:.2f}{})",
+                         updates_done(), gait_pick_.update, gait_pick_.eval_return,
+                         gait_pick_.survived < 0 ? ""
+                                                 : fmt::format(", {} of {} evaluation episodes ran to their end",
+                                                               gait_pick_.survived, config_.eval_episodes))
            : fmt::format("gait search done after update {}: the whole network's ES starts from its biases",
                          updates_done()));
   es::EsOptions options = config_.es;
@@ -724,6 +822,47 @@ void Trainer::StartFullSearch() {
     // The options and the dimension are those Open validated, and the gait search keeps
     // its parameters finite: only a bug gets here.
     std::fprintf(stderr, "cascade: internal error: the whole network's search cannot start: %s\n", error.c_str());
+    std::abort();
+  }
+}
+
+void Trainer::EndGaitTry() {
+  const GaitSearchConfig& g = config_.gait_search;
+  if (g.keep != "best") {
+    StartFullSearch();
+    return;
+  }
+  // The most evaluation episodes run to their end, then the best return.
+  const bool better = gait_pick_.theta.empty() || try_best_.survived > gait_pick_.survived ||
+                      (try_best_.survived == gait_pick_.survived && try_best_.eval_return > gait_pick_.eval_return);
+  if (better && !try_best_.theta.empty()) gait_pick_ = try_best_;
+  const int needed = static_cast<int>(std::ceil(g.accept * config_.eval_episodes - 1e-9));
+  const bool accepted = try_best_.survived >= needed;
+  if (accepted || gait_try_ + 1 >= g.tries) {
+    if (g.tries > 1) {
+      Log(accepted ? fmt::format("gait search try {} of {} accepted: its best gait ran {} of {} evaluation episodes "
+                                 "to their end (gait_search.accept {} asks {})",
+                                 gait_try_ + 1, g.tries, try_best_.survived, config_.eval_episodes, g.accept, needed)
+                   : fmt::format("no gait search try of {} ran {} of {} evaluation episodes to their end "
+                                 "(gait_search.accept {}); the best of them did {}",
+                                 g.tries, needed, config_.eval_episodes, g.accept, gait_pick_.survived));
+    }
+    StartFullSearch();
+    return;
+  }
+  Log(fmt::format("gait search try {} of {} ended after update {}: its best gait (update {}, evaluation return "
+                  "{:.2f}) ran {} of {} evaluation episodes to their end, fewer than the {} gait_search.accept {} asks; "
+                  "searching again from the initial biases with new noise",
+                  gait_try_ + 1, g.tries, updates_done(), try_best_.update, try_best_.eval_return, try_best_.survived,
+                  config_.eval_episodes, needed, g.accept));
+  ++gait_try_;
+  try_best_ = {};
+  std::string error;
+  gait_es_ = MakeGaitSearch(gait_try_, &error);
+  if (!gait_es_) {
+    // The same options and dimension as try 0's, which Open created: only a bug gets here.
+    std::fprintf(stderr, "cascade: internal error: gait search try %d cannot start: %s\n", gait_try_ + 1,
+                 error.c_str());
     std::abort();
   }
 }
@@ -814,6 +953,10 @@ bool Trainer::ScoreEvaluation(size_t first, UpdateRow* row, std::string* error) 
     ++row->eval_endings[static_cast<size_t>(r.termination)];
   }
   row->eval_return = sum / config_.eval_episodes;
+  if (row->gait_search && row->eval_return > try_best_.eval_return) {
+    try_best_ = {row->update, row->eval_return, row->eval_endings[static_cast<size_t>(Termination::kNone)],
+                 eval_theta_};
+  }
   if (row->eval_return > best_eval_return_) {
     best_eval_return_ = row->eval_return;
     best_eval_update_ = row->update;
@@ -837,6 +980,7 @@ bool Trainer::FlushEvaluation(std::optional<UpdateRow>* finished, std::string* e
 bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, std::string* error) {
   const uint64_t u = updates_done();
   row->gait_search = in_gait_search();
+  row->gait_try = gait_try_;
   es::EvolutionStrategy& search = row->gait_search ? *gait_es_ : *es_;
   const std::vector<std::vector<double>>& asked = search.Ask();
   // One batch: the previous theta's evaluation episodes first (they are the longest), then
@@ -906,7 +1050,10 @@ bool Trainer::EmitRow(UpdateRow& row, const ProgressCallback& progress, std::str
   const bool evaluated = !std::isnan(row.eval_return);
   Log(fmt::format("{}update {}: return mean {:.2f} max {:.2f} min {:.2f}, eval {}, sigma {:.6g}, "
                   "learning rate {:.6g}, {} sim steps; training episodes: {}; {}{}",
-                  row.gait_search ? "gait search " : "", row.update, row.return_mean, row.return_max, row.return_min,
+                  !row.gait_search                    ? ""
+                  : config_.gait_search.tries == 1 ? "gait search "
+                                                   : fmt::format("gait search try {} ", row.gait_try + 1),
+                  row.update, row.return_mean, row.return_max, row.return_min,
                   evaluated ? fmt::format("{:.2f}", row.eval_return) : "-", row.sigma, row.learning_rate,
                   row.sim_steps, DescribeEndings(row.endings), DescribeStepEnds(row),
                   evaluated ? "; evaluation: " + DescribeEndings(row.eval_endings) : ""));
@@ -951,18 +1098,19 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
     if (!RunOneUpdate(&row, &finished, error)) return false;
     clock();
     if (finished && !EmitRow(*finished, progress, error)) return false;
-    const bool search_ended = row.gait_search && !in_gait_search();
+    const bool try_ended =
+        row.gait_search && gait_es_->update() == static_cast<uint64_t>(config_.gait_search.updates);
     if (updates_done() % static_cast<uint64_t>(config_.eval_every) == 0) {
       std::copy(theta().begin(), theta().end(), eval_theta_.begin());
       pending_row_ = std::move(row);
     } else if (!EmitRow(row, progress, error)) {
       return false;
     }
-    if (search_ended) {
+    if (try_ended) {
       // Choosing the best gait needs the last gait's evaluation first. The flush moves
       // only when that evaluation runs, not its numbers.
       if (config_.gait_search.keep == "best" && !flush()) return false;
-      StartFullSearch();
+      EndGaitTry();
     }
     if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0) {
       if (!flush() || !WriteCheckpoint(error)) return false;
@@ -993,8 +1141,15 @@ bool Trainer::WriteCheckpoint(std::string* error) {
   j["best_eval_update"] = best_eval_update_;
   j["best_theta"] = best_theta_;
   j["command"] = command_line_;
+  j["config"] = config_text_;
   j["es"] = EsStateJson(s);
-  if (gait_es_) j["gait_search"] = EsStateJson(gait_es_->state());
+  if (gait_es_) {
+    j["gait_search"] = EsStateJson(gait_es_->state());
+    j["gait_try"] = gait_try_;
+    j["gait_search_over"] = gait_search_over_;
+    j["gait_try_best"] = GaitJson(try_best_);
+    j["gait_pick"] = GaitJson(gait_pick_);
+  }
   // progress.csv's header and rows up to this update, and then the checkpoint itself: a
   // resume notices a hand-edited checkpoint or a progress.csv from elsewhere.
   j["progress_checksum"] = Hex(progress_hash_);
@@ -1013,16 +1168,19 @@ namespace {
 
 // The gait search's rows score steps, not returns: the curve marks where they end, so their
 // band is not read as a return that collapsed when the whole network's ES took over.
-std::string GaitSearchMarks(const GaitSearchConfig& g) {
+std::string GaitSearchMarks(const GaitSearchConfig& g, int tries) {
   if (g.updates == 0) return "";
-  const double end = g.updates + 0.5;
-  return fmt::format(
-      "set arrow from first {0}, graph 0 to first {0}, graph 1 nohead dt 2 lc rgb '#636363'\n"
+  std::string marks;
+  for (int k = 1; k <= tries; ++k) {
+    marks += fmt::format("set arrow from first {0}, graph 0 to first {0}, graph 1 nohead dt 2 lc rgb '#636363'\n",
+                         k * g.updates + 0.5);
+  }
+  return marks + fmt::format(
       "set style textbox opaque noborder\n"
-      "set label {1} at graph 0.01, graph 0.96 left front boxed tc rgb '#636363' noenhanced\n",
-      end,
-      io::GnuplotQuote(fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
+      "set label {} at graph 0.01, graph 0.96 left front boxed tc rgb '#636363' noenhanced\n",
+      io::GnuplotQuote(fmt::format("left of the {}dashed line: gait search{} (sigma {}, learning rate {}), candidates "
                                    "scored in {}",
+                                   tries > 1 ? "last " : "", tries > 1 ? fmt::format(", {} tries", tries) : "",
                                    g.sigma, g.learning_rate,
                                    g.score == "termination" ? "steps within (27)"
                                                             : "steps survived + steps within (27)")));
@@ -1061,7 +1219,7 @@ void Trainer::WriteLearningCurve() {
       io::GnuplotQuote(fmt::format("{}: seed {}, population {}, sigma {}, learning rate {}, {} steps per episode",
                                asset_.description.name, config_.seed, config_.es.population, config_.es.sigma,
                                config_.es.learning_rate, config_.episode.steps)),
-      GaitSearchMarks(config_.gait_search), column("update"), column("return_min"), column("return_max"),
+      GaitSearchMarks(config_.gait_search, gait_try_ + 1), column("update"), column("return_min"), column("return_max"),
       column("update"), column("return_mean"), column("update"), column("eval_return"), config_.eval_episodes);
   std::string error;
   if (!io::WriteFileAtomically(Path(kPlotScriptFile), script, &error)) {

@@ -101,6 +101,7 @@ struct UpdateRow {
   /// updates without evaluation (see TrainConfig::eval_every).
   double eval_return = NAN;
   bool gait_search = false;   ///< A gait-search update (stage "gait"), else "es".
+  int gait_try = 0;           ///< Its gait-search try (0-based). Logged, not in the CSV.
   /// This update's training episodes that ended early, by cause (Termination order; the
   /// kNone slot counts the episodes that ran to the end). Logged, not in the CSV.
   std::array<int, kTerminationKinds> endings{};
@@ -222,12 +223,17 @@ class Trainer {
   const robot::RobotDescription& description() const { return asset_.description; }
   /// Updates completed so far, both stages (the next update's 0-based index).
   uint64_t updates_done() const { return gait_updates_done() + es_->update(); }
-  /// Gait-search updates completed so far.
-  uint64_t gait_updates_done() const { return gait_es_ ? gait_es_->update() : 0; }
-  /// True while the run is in its gait-search stage.
-  bool in_gait_search() const {
-    return gait_updates_done() < static_cast<uint64_t>(config_.gait_search.updates);
+  /// Gait-search updates completed so far, every try's.
+  uint64_t gait_updates_done() const {
+    return gait_es_ ? static_cast<uint64_t>(gait_try_) * static_cast<uint64_t>(config_.gait_search.updates) +
+                          gait_es_->update()
+                    : 0;
   }
+  /// True while the run is in its gait-search stage: until the whole network's ES starts
+  /// (so the last gait of the search is the one its last evaluation scores).
+  bool in_gait_search() const { return gait_es_ && !gait_search_over_; }
+  /// The gait search's try in progress or last run (0-based; GaitSearchConfig::tries).
+  int gait_try() const { return gait_try_; }
   /// config().updates minus updates_done(), at least 0.
   int remaining_updates() const;
   /// Current mean parameters theta (in the gait search: the initial weights with the
@@ -302,6 +308,11 @@ class Trainer {
   void FillGaitCandidates(const std::vector<std::vector<double>>& biases);
   // Starts the whole network's ES from theta0_ with the gait search's biases.
   void StartFullSearch();
+  // The gait search's ES of try `k` (its own noise) from theta0_'s biases.
+  std::unique_ptr<es::EvolutionStrategy> MakeGaitSearch(int k, std::string* error) const;
+  // After a try's last update (its evaluation scored): the next try, or the whole
+  // network's ES.
+  void EndGaitTry();
 
   std::string folder_;
   TrainConfig config_;
@@ -318,6 +329,18 @@ class Trainer {
   std::vector<double> theta0_;
   size_t bias_offset_ = 0;
   std::vector<std::vector<double>> gait_candidates_;
+  // A gait an evaluation scored: the whole parameter vector, and how many of the
+  // evaluation episodes ran to their end (-1: not recorded, a checkpoint from before tries).
+  struct EvaluatedGait {
+    uint64_t update = 0;
+    double eval_return = -INFINITY;
+    int survived = -1;
+    std::vector<double> theta;
+  };
+  int gait_try_ = 0;
+  bool gait_search_over_ = false;
+  EvaluatedGait try_best_;   // The best-evaluated gait of the try in progress.
+  EvaluatedGait gait_pick_;  // The gait the finished tries chose so far.
   mutable std::vector<double> gait_theta_;  // theta() during the gait search.
   int threads_ = 1;
 
