@@ -193,7 +193,7 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
   cmd->add_option("--resume", a->resume, "Continue the run in this folder from its last checkpoint");
   cmd->add_flag("--accept-edited", a->accept_edited,
                 "With --resume: continue even though checkpoint.json or progress.csv was edited (their checksums "
-                "disagree)");
+                "disagree) or config.toml's settings are not the ones the checkpoint recorded");
   cmd->add_option("--threads", a->threads, "Rollout threads (default: one per hardware thread); results do not "
                                            "depend on it")->check(CLI::Range(0, train::kMaxTrainThreads));
   cmd->add_option("--seed", a->seed, "Run seed: fixes every perturbation and episode (default 1)");

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -809,6 +810,12 @@ TEST_F(DamagedCheckpointTest, AConfigOtherThanTheCheckpointsIsDetected) {
   error = ResumeError();
   EXPECT_NE(error.find(path + ": has `pool."), std::string::npos) << error;
   // What a resume may change is not a difference.
+  std::string every = good;
+  const size_t e = every.find("checkpoint_every = 10");
+  ASSERT_NE(e, std::string::npos) << every;
+  every.replace(e, 21, "checkpoint_every = 5");
+  test::WriteText(path, every);
+  EXPECT_EQ(ResumeError(), "");
   test::WriteText(path, good);
   ResumeOptions more;
   more.updates = 40;
@@ -1033,30 +1040,45 @@ TEST(GaitSearchTest, TheLearningCurveMarksWhereTheSearchEnds) {
   EXPECT_EQ(plain_script.find("set arrow"), std::string::npos) << plain_script;
 }
 
-TEST(GaitSearchTest, ResumeInsideAndAfterTheSearchIsBitIdentical) {
+using RunFactory = std::function<std::unique_ptr<Trainer>(const std::string&, const TrainConfig&)>;
+
+// Runs `config` to its end once whole, and once stopped after each update of `stops` and
+// resumed (on 2 threads): every resumed run ends with the whole run's numbers. `check` sees
+// each resumed trainer before it goes on.
+void ExpectResumesBitIdentically(const TrainConfig& config, const RunFactory& create,
+                                 std::initializer_list<uint64_t> stops,
+                                 const std::function<void(const Trainer&, uint64_t)>& check) {
   test::TempDir dir;
   std::string error;
-  std::unique_ptr<Trainer> whole = CreateRun(dir / "whole", GaitSearchConfig());
-  ASSERT_TRUE(whole && whole->RunUpdates(4, nullptr, nullptr, &error)) << error;
-  for (const uint64_t stop_at : {1u, 2u, 3u}) {
+  std::unique_ptr<Trainer> whole = create(dir / "whole", config);
+  ASSERT_TRUE(whole && whole->RunUpdates(config.updates, nullptr, nullptr, &error)) << error;
+  for (const uint64_t stop_at : stops) {
     const std::string folder = dir / ("stopped" + std::to_string(stop_at));
     {
-      std::unique_ptr<Trainer> t = CreateRun(folder, GaitSearchConfig());
+      std::unique_ptr<Trainer> t = create(folder, config);
       ASSERT_TRUE(t);
       std::atomic<bool> stop{false};
-      ASSERT_TRUE(t->RunUpdates(4, [&](const UpdateRow& r) { stop = r.update == stop_at; }, &stop, &error)) << error;
+      ASSERT_TRUE(t->RunUpdates(config.updates, [&](const UpdateRow& r) { stop = r.update == stop_at; }, &stop,
+                                &error))
+          << error;
       ASSERT_EQ(t->updates_done(), stop_at);
     }
     ResumeOptions options;
     options.threads = 2;
     std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, options, &error);
     ASSERT_NE(resumed, nullptr) << error;
-    EXPECT_EQ(resumed->in_gait_search(), stop_at < 2) << stop_at;
+    check(*resumed, stop_at);
     ASSERT_TRUE(resumed->RunUpdates(resumed->remaining_updates(), nullptr, nullptr, &error)) << error;
     EXPECT_TRUE(BitEqual(resumed->theta(), whole->theta())) << "stopped at " << stop_at;
     EXPECT_EQ(RowsWithoutWallTime(folder), RowsWithoutWallTime(dir / "whole")) << "stopped at " << stop_at;
     EXPECT_TRUE(BitEqual(resumed->best_theta(), whole->best_theta())) << "stopped at " << stop_at;
   }
+}
+
+TEST(GaitSearchTest, ResumeInsideAndAfterTheSearchIsBitIdentical) {
+  ExpectResumesBitIdentically(GaitSearchConfig(), CreateRun, {1, 2, 3}, [](const Trainer& t, uint64_t stop_at) {
+    EXPECT_EQ(t.in_gait_search(), stop_at < 2) << stop_at;
+  });
 }
 
 TEST(GaitSearchTest, KeepBestStartsTheWholeNetworkFromTheBestEvaluatedGait) {
@@ -1134,7 +1156,7 @@ TEST(GaitSearchTest, TheSearchsLastEvaluationScoresItsLastGait) {
   ASSERT_TRUE(a && b);
   ASSERT_TRUE(a->RunUpdates(2, nullptr, nullptr, &error)) << error;
   ASSERT_TRUE(b->RunUpdates(2, nullptr, nullptr, &error)) << error;
-  ASSERT_TRUE(a->RunUpdates(1, nullptr, nullptr, &error)) << error;  // Flushes update 2's evaluation.
+  ASSERT_TRUE(a->RunUpdates(1, nullptr, nullptr, &error)) << error;
   ASSERT_TRUE(b->RunUpdates(1, nullptr, nullptr, &error)) << error;
   const std::vector<std::string> ea = EvalReturns(dir / "two");
   const std::vector<std::string> eb = EvalReturns(dir / "three");
@@ -1173,7 +1195,11 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
   ASSERT_TRUE(t);
   const std::vector<double> theta0 = t->theta();
   std::vector<UpdateRow> rows;
-  ASSERT_TRUE(t->RunUpdates(6, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+  const auto keep = [&](const UpdateRow& r) { rows.push_back(r); };
+  ASSERT_TRUE(t->RunUpdates(2, keep, nullptr, &error)) << error;
+  EXPECT_EQ(t->gait_try(), 1);
+  EXPECT_TRUE(BitEqual(t->theta(), theta0)) << "the second try does not start from the initial biases";
+  ASSERT_TRUE(t->RunUpdates(4, keep, nullptr, &error)) << error;
   EXPECT_EQ(Stages(dir / "tries"), (std::vector<std::string>{"gait", "gait", "gait", "gait", "es", "es"}));
   ASSERT_EQ(rows.size(), 6u);
   EXPECT_EQ(rows[1].gait_try, 0);
@@ -1207,27 +1233,10 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
 }
 
 TEST(GaitSearchTest, ResumeInsideALaterTryIsBitIdentical) {
-  test::TempDir dir;
-  std::string error;
-  std::unique_ptr<Trainer> whole = CreateVariantRun(dir / "whole", TriesConfig());
-  ASSERT_TRUE(whole && whole->RunUpdates(6, nullptr, nullptr, &error)) << error;
-  for (const uint64_t stop_at : {2u, 3u, 4u}) {
-    const std::string folder = dir / ("stopped" + std::to_string(stop_at));
-    {
-      std::unique_ptr<Trainer> t = CreateVariantRun(folder, TriesConfig());
-      ASSERT_TRUE(t);
-      std::atomic<bool> stop{false};
-      ASSERT_TRUE(t->RunUpdates(6, [&](const UpdateRow& r) { stop = r.update == stop_at; }, &stop, &error)) << error;
-      ASSERT_EQ(t->updates_done(), stop_at);
-    }
-    std::unique_ptr<Trainer> resumed = Trainer::Resume(folder, ResumeOptions{}, &error);
-    ASSERT_NE(resumed, nullptr) << error;
-    EXPECT_EQ(resumed->gait_try(), stop_at < 2 ? 0 : 1) << stop_at;
-    EXPECT_EQ(resumed->in_gait_search(), stop_at < 4) << stop_at;
-    ASSERT_TRUE(resumed->RunUpdates(resumed->remaining_updates(), nullptr, nullptr, &error)) << error;
-    EXPECT_TRUE(BitEqual(resumed->theta(), whole->theta())) << "stopped at " << stop_at;
-    EXPECT_EQ(RowsWithoutWallTime(folder), RowsWithoutWallTime(dir / "whole")) << "stopped at " << stop_at;
-  }
+  ExpectResumesBitIdentically(TriesConfig(), CreateVariantRun, {1, 2, 3, 4, 5}, [](const Trainer& t, uint64_t stop_at) {
+    EXPECT_EQ(t.gait_try(), stop_at < 2 ? 0 : 1) << stop_at;
+    EXPECT_EQ(t.in_gait_search(), stop_at < 4) << stop_at;
+  });
 }
 
 TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
@@ -1357,6 +1366,10 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   EXPECT_NE(error.find("gait_search.accept must be in [0, 1]"), std::string::npos) << error;
   c.gait_search.accept = 0.5;
   EXPECT_TRUE(ValidateConfig(c, &error)) << error;
+  c.eval_every = 3;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("to be a multiple of eval_every (3)"), std::string::npos) << error;
+  c.eval_every = 1;
   c.gait_search.tries = 0;
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_NE(error.find("gait_search.tries must be >= 1"), std::string::npos) << error;

@@ -349,7 +349,13 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (!OneOf(error, "gait_search.commands", g.commands, {"zero", "random", "stratified"})) return false;
   if (!OneOf(error, "gait_search.score", g.score, {"fall_and_termination", "termination"})) return false;
   if (!OneOf(error, "gait_search.keep", g.keep, {"last", "best"})) return false;
-  if (g.tries > 1 && g.keep != "best") {
+  if (g.tries > 1 && g.updates > 0 && g.updates % c.eval_every != 0) {
+    *error = fmt::format("gait_search.tries = {} needs gait_search.updates ({}) to be a multiple of eval_every ({}), "
+                         "so that every try's last gait is evaluated",
+                         g.tries, g.updates, c.eval_every);
+    return false;
+  }
+  if (g.tries > 1 && g.updates > 0 && g.keep != "best") {
     *error = fmt::format("gait_search.tries = {} needs gait_search.keep = \"best\": a try is judged by its evaluated gait", g.tries);
     return false;
   }
@@ -362,7 +368,10 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   return true;
 }
 
-bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* config, std::string* error) {
+namespace {
+
+bool ParseConfigText(const std::string& text, const std::string& name, bool skip_unknown, TrainConfig* config,
+                     std::string* error) {
   toml::table parsed;
   try {
     parsed = toml::parse(text, name);
@@ -373,13 +382,24 @@ bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* 
   TrainConfig c = *config;
   Reader reader(parsed, name);
   VisitConfig(reader, c);
-  if (reader.error().empty()) reader.CheckUnknown();
+  if (reader.error().empty() && !skip_unknown) reader.CheckUnknown();
   if (!reader.error().empty()) {
     *error = reader.error();
     return false;
   }
   *config = std::move(c);
   return true;
+}
+
+}  // namespace
+
+bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* config, std::string* error) {
+  return ParseConfigText(text, name, false, config, error);
+}
+
+bool ParseConfigSkippingUnknown(const std::string& text, const std::string& name, TrainConfig* config,
+                                std::string* error) {
+  return ParseConfigText(text, name, true, config, error);
 }
 
 bool ReadConfigFile(const std::string& path, TrainConfig* config, std::string* error) {

@@ -54,8 +54,9 @@ struct GaitSearchConfig {
   /// candidate's `episodes` has StratifiedCommand(e, episodes): every candidate is scored on
   /// the same spread of commands, so a gait must also stay inside (27) while it follows them).
   std::string commands = "zero";
-  /// Which gait the whole network's ES starts from: "best" (the search's mean with the best
-  /// evaluation return, on the evaluation that chooses best.json) or "last" (its mean after
+  /// Which gait the whole network's ES starts from: "best" (of the search's evaluated
+  /// means, on the evaluation that chooses best.json, the one that ran the most evaluation
+  /// episodes to their end, then the best evaluation return) or "last" (its mean after
   /// its last update). The search scores steps at its own commands, and its gait's
   /// evaluation at the evaluation's commands goes up and down: on Cassie, seed 1, 4,048
   /// after update 26, 3,166 after 34, 5,360 after 38.
@@ -70,9 +71,11 @@ struct GaitSearchConfig {
   /// (no (27), no fall), the next try searches again from the initial biases with new
   /// noise. The whole network's ES then starts from the first accepted gait, or, when no
   /// try's was, from the one that ran the most evaluation episodes to their end (then the
-  /// best evaluation return). On Cassie, the gaits that walked the report's grid had run
-  /// 3 to 6 of 8 to their end, those that did not 0 to 2 (docs/training.md). 1: one try.
+  /// best evaluation return). 1: one try.
   int tries = 1;
+  /// The fraction of the evaluation episodes a try's gait must run to their end to be
+  /// accepted (0: any gait). On Cassie, the kept gaits that walked the report's grid had run
+  /// 3, 4 and 6 of 8 to their end, those that did not 0, 0 and 1 (docs/training.md).
   double accept = 0.3;
 };
 
@@ -156,6 +159,11 @@ bool ValidateConfig(const TrainConfig& config, std::string* error);
 /// keep their current values). `name` names the text in messages. Unknown keys and values
 /// of the wrong type are errors: "<name>: <key>: <problem>". Does not run ValidateConfig.
 bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* config, std::string* error);
+
+/// ParseConfig for a config another version of cascade may have written (a checkpoint's
+/// record): keys this version does not know are skipped instead of refused.
+bool ParseConfigSkippingUnknown(const std::string& text, const std::string& name, TrainConfig* config,
+                                std::string* error);
 
 /// Reads a config file on top of the defaults and validates it. Errors name the file.
 bool ReadConfigFile(const std::string& path, TrainConfig* config, std::string* error);

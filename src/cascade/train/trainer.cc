@@ -69,29 +69,31 @@ nlohmann::json EsStateJson(const es::EsState& s) {
           {"best_fitness", FiniteOrNull(s.best_fitness)}};
 }
 
-// The config as it fixes the run's numbers: all but `updates` and `threads`, which a
-// resume may change.
+// The config as it fixes the run's numbers: all but `updates`, `threads` and
+// `checkpoint_every`, which a resume may change.
 std::string ResultDefiningConfig(TrainConfig c) {
   c.updates = 0;
   c.threads = 0;
+  c.checkpoint_every = 1;
   return WriteConfig(c);
 }
 
-// The first line where two WriteConfig texts differ, as "key = value" of each (with the
-// key's section), or "" when they are equal.
+// The first line where two WriteConfig texts of this version differ, a "key = value" line
+// with its section's name in front; empty strings when they are equal.
 std::pair<std::string, std::string> FirstDifference(const std::string& a, const std::string& b) {
   std::istringstream ia(a), ib(b);
   std::string la, lb, section;
+  const auto named = [&](const std::string& line) {
+    if (line.empty()) return std::string("(nothing)");
+    return section.empty() || line.find(" = ") == std::string::npos ? line : section + "." + line;
+  };
   while (true) {
     const bool more_a = static_cast<bool>(std::getline(ia, la));
     const bool more_b = static_cast<bool>(std::getline(ib, lb));
     if (!more_a && !more_b) return {};
-    if (!more_a) la = "(nothing)";
-    if (!more_b) lb = "(nothing)";
-    if (la != lb) {
-      const std::string prefix = section.empty() ? "" : section + ".";
-      return {prefix + la, prefix + lb};
-    }
+    if (!more_a) la.clear();
+    if (!more_b) lb.clear();
+    if (la != lb) return {named(la), named(lb)};
     if (la.size() > 2 && la.front() == '[' && la.back() == ']') section = la.substr(1, la.size() - 2);
   }
 }
@@ -608,7 +610,8 @@ bool Trainer::LoadCheckpoint(std::string* error) {
   if (j.is_object() && j.contains("config") && j["config"].is_string() && !accept_edited_) {
     TrainConfig recorded;
     std::string parse_error;
-    if (!ParseConfig(j["config"].get<std::string>(), path, &recorded, &parse_error)) {
+    if (!ParseConfigSkippingUnknown(j["config"].get<std::string>(), path + " (its config)", &recorded,
+                                    &parse_error)) {
       *error = parse_error;
       return false;
     }
@@ -653,7 +656,10 @@ bool Trainer::LoadCheckpoint(std::string* error) {
       // Checkpoints from before tries hold one try, over once it had all its updates.
       gait_try_ = j.value("gait_try", 0);
       gait_search_over_ = j.contains("gait_search_over") ? j.at("gait_search_over").get<bool>() : gs.update >= per_try;
-      if (gait_try_ < 0 || gait_try_ >= config_.gait_search.tries || gs.update > per_try) {
+      // A try ends (and the next starts, or the search is over) right after its last
+      // update, before any checkpoint.
+      if (gait_try_ < 0 || gait_try_ >= config_.gait_search.tries || gs.update > per_try ||
+          gait_search_over_ != (gs.update == per_try)) {
         *error = fmt::format("{}: gait search try {} at its update {} does not fit gait_search.tries {} of {} updates",
                              path, gait_try_ + 1, gs.update, config_.gait_search.tries, per_try);
         return false;
@@ -832,12 +838,9 @@ void Trainer::EndGaitTry() {
     StartFullSearch();
     return;
   }
-  // The most evaluation episodes run to their end, then the best return.
-  const bool better = gait_pick_.theta.empty() || try_best_.survived > gait_pick_.survived ||
-                      (try_best_.survived == gait_pick_.survived && try_best_.eval_return > gait_pick_.eval_return);
-  if (better && !try_best_.theta.empty()) gait_pick_ = try_best_;
+  if (try_best_.RanksAbove(gait_pick_)) gait_pick_ = try_best_;
   const int needed = static_cast<int>(std::ceil(g.accept * config_.eval_episodes - 1e-9));
-  const bool accepted = try_best_.survived >= needed;
+  const bool accepted = needed == 0 || try_best_.survived >= needed;
   if (accepted || gait_try_ + 1 >= g.tries) {
     if (g.tries > 1) {
       Log(accepted ? fmt::format("gait search try {} of {} accepted: its best gait ran {} of {} evaluation episodes "
@@ -953,9 +956,10 @@ bool Trainer::ScoreEvaluation(size_t first, UpdateRow* row, std::string* error) 
     ++row->eval_endings[static_cast<size_t>(r.termination)];
   }
   row->eval_return = sum / config_.eval_episodes;
-  if (row->gait_search && row->eval_return > try_best_.eval_return) {
-    try_best_ = {row->update, row->eval_return, row->eval_endings[static_cast<size_t>(Termination::kNone)],
-                 eval_theta_};
+  if (row->gait_search) {
+    EvaluatedGait gait{row->update, row->eval_return, row->eval_endings[static_cast<size_t>(Termination::kNone)],
+                       eval_theta_};
+    if (gait.RanksAbove(try_best_)) try_best_ = std::move(gait);
   }
   if (row->eval_return > best_eval_return_) {
     best_eval_return_ = row->eval_return;

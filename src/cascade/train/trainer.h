@@ -156,8 +156,9 @@ struct ResumeOptions {
   /// New total number of updates (to extend a finished run); rewrites config.toml.
   std::optional<int> updates;
   std::string command_line;    ///< Logged in train.log.
-  /// Resume even when checkpoint.json's checksum does not match its content or
-  /// progress.csv's rows are not the ones the checkpoint recorded (a deliberate edit).
+  /// Resume even when checkpoint.json's checksum does not match its content, or
+  /// progress.csv's rows or config.toml's settings are not the ones the checkpoint
+  /// recorded (a deliberate edit).
   bool accept_edited = false;
 };
 
@@ -336,6 +337,14 @@ class Trainer {
     double eval_return = -INFINITY;
     int survived = -1;
     std::vector<double> theta;
+    // The gait search's order (keep = "best"): the most evaluation episodes run to their
+    // end, then the highest evaluation return; the one that the gaits that walked had in
+    // common, and what a try is accepted on. Any gait ranks above none.
+    bool RanksAbove(const EvaluatedGait& other) const {
+      if (theta.empty()) return false;
+      if (other.theta.empty() || survived != other.survived) return other.theta.empty() || survived > other.survived;
+      return eval_return > other.eval_return;
+    }
   };
   int gait_try_ = 0;
   bool gait_search_over_ = false;
