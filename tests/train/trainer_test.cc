@@ -1220,7 +1220,10 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
   const std::string script = test::ReadText(dir / "tries" + "/" + kPlotScriptFile);
   EXPECT_NE(script.find("set arrow from first 2.5,"), std::string::npos) << script;
   EXPECT_NE(script.find("set arrow from first 4.5,"), std::string::npos) << script;
-  EXPECT_NE(script.find("left of the last dashed line: gait search, 2 tries"), std::string::npos) << script;
+  EXPECT_NE(script.find("gait search left of the last dashed line, 2 tries (sigma 0.3, learning rate 0.2): steps "
+                        "survived + within (27)"),
+            std::string::npos)
+      << script;
 
   // accept 0 takes the first try's gait: one try, whatever `tries` says.
   TrainConfig once = TriesConfig();

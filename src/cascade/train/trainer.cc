@@ -1182,12 +1182,16 @@ std::string GaitSearchMarks(const GaitSearchConfig& g, int tries) {
   return marks + fmt::format(
       "set style textbox opaque noborder\n"
       "set label {} at graph 0.01, graph 0.96 left front boxed tc rgb '#636363' noenhanced\n",
-      io::GnuplotQuote(fmt::format("left of the {}dashed line: gait search{} (sigma {}, learning rate {}), candidates "
+      io::GnuplotQuote(
+          tries == 1 ? fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
                                    "scored in {}",
-                                   tries > 1 ? "last " : "", tries > 1 ? fmt::format(", {} tries", tries) : "",
                                    g.sigma, g.learning_rate,
-                                   g.score == "termination" ? "steps within (27)"
-                                                            : "steps survived + steps within (27)")));
+                                   g.score == "termination" ? "steps within (27)" : "steps survived + steps within (27)")
+                     // Shorter: the plot is no wider with more tries.
+                     : fmt::format("gait search left of the last dashed line, {} tries (sigma {}, learning rate {}): "
+                                   "steps {}",
+                                   tries, g.sigma, g.learning_rate,
+                                   g.score == "termination" ? "within (27)" : "survived + within (27)")));
 }
 
 }  // namespace
