@@ -1242,6 +1242,29 @@ TEST(GaitSearchTest, ResumeInsideALaterTryIsBitIdentical) {
   });
 }
 
+TEST(GaitSearchTest, ARunMayEndInsideALaterTryAndBeExtended) {
+  // The first 3 updates of a 6-update run (what --updates 3 remakes), then extended to 6.
+  TrainConfig short_run = TriesConfig();
+  short_run.updates = 3;
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> whole = CreateVariantRun(dir / "whole", TriesConfig());
+  ASSERT_TRUE(whole && whole->RunUpdates(6, nullptr, nullptr, &error)) << error;
+  {
+    std::unique_ptr<Trainer> t = CreateVariantRun(dir / "short", short_run);
+    ASSERT_TRUE(t && t->RunUpdates(t->remaining_updates(), nullptr, nullptr, &error)) << error;
+    EXPECT_EQ(t->gait_try(), 1);
+    EXPECT_TRUE(t->in_gait_search());
+  }
+  ResumeOptions more;
+  more.updates = 6;
+  std::unique_ptr<Trainer> extended = Trainer::Resume(dir / "short", more, &error);
+  ASSERT_NE(extended, nullptr) << error;
+  ASSERT_TRUE(extended->RunUpdates(extended->remaining_updates(), nullptr, nullptr, &error)) << error;
+  EXPECT_EQ(RowsWithoutWallTime(dir / "short"), RowsWithoutWallTime(dir / "whole"));
+  EXPECT_TRUE(BitEqual(extended->theta(), whole->theta()));
+}
+
 TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
   // A pitch-rate bound Rabbit's falls cross well before the fall itself.
   TrainConfig both = GaitSearchConfig();
@@ -1357,8 +1380,7 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   c = SmallConfig();
   c.gait_search.updates = 3;
   c.gait_search.tries = 2;
-  EXPECT_FALSE(ValidateConfig(c, &error));
-  EXPECT_EQ(error, "gait_search.updates times gait_search.tries (2) must be <= updates (4) (got 3)");
+  EXPECT_TRUE(ValidateConfig(c, &error)) << error;  // A run may end inside its second try.
   c.gait_search.updates = 2;
   c.gait_search.keep = "last";
   EXPECT_FALSE(ValidateConfig(c, &error));

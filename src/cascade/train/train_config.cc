@@ -329,11 +329,10 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   const GaitSearchConfig& g = c.gait_search;
   if (g.updates < 0) return Bad(error, "gait_search.updates", "must be >= 0 (0: no gait search)", g.updates);
   if (g.tries < 1) return Bad(error, "gait_search.tries", "must be >= 1", g.tries);
-  if (static_cast<long>(g.updates) * g.tries > c.updates) {
-    return g.tries == 1
-               ? Bad(error, "gait_search.updates", "must be <= updates (" + std::to_string(c.updates) + ")", g.updates)
-               : Bad(error, "gait_search.updates",
-                     fmt::format("times gait_search.tries ({}) must be <= updates ({})", g.tries, c.updates), g.updates);
+  // Only one try must fit: a run may end inside a later one (--updates N to remake its
+  // first N updates).
+  if (g.updates > c.updates) {
+    return Bad(error, "gait_search.updates", "must be <= updates (" + std::to_string(c.updates) + ")", g.updates);
   }
   if (!(Finite(g.accept) && g.accept >= 0 && g.accept <= 1)) {
     return Bad(error, "gait_search.accept", "must be in [0, 1] (a fraction of the evaluation episodes)", g.accept);
