@@ -970,15 +970,25 @@ TrainConfig GaitSearchConfig() {
   return c;
 }
 
-// The stage column of progress.csv's data rows.
-std::vector<std::string> Stages(const std::string& folder) {
+// One column of progress.csv's data rows, by name.
+std::vector<std::string> ProgressColumn(const std::string& folder, const std::string& name) {
   std::istringstream in(test::ReadText(folder + "/" + kProgressFile));
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> stages;
-  while (std::getline(in, line)) stages.push_back(line.substr(line.rfind(',') + 1));
-  return stages;
+  const std::vector<std::string> columns = ProgressColumns();
+  const size_t at = static_cast<size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  std::vector<std::string> values;
+  while (std::getline(in, line)) {
+    std::istringstream fields(line);
+    std::string field;
+    for (size_t k = 0; k <= at && std::getline(fields, field, ','); ++k) {
+    }
+    values.push_back(field);
+  }
+  return values;
 }
+
+std::vector<std::string> Stages(const std::string& folder) { return ProgressColumn(folder, "stage"); }
 
 TEST(GaitSearchTest, TheFirstUpdatesMoveOnlyTheOutputBiases) {
   test::TempDir dir;
@@ -1124,24 +1134,6 @@ TEST(GaitSearchTest, KeepBestStartsTheWholeNetworkFromTheBestEvaluatedGait) {
       << log;
 }
 
-// The eval_return column of progress.csv's data rows.
-std::vector<std::string> EvalReturns(const std::string& folder) {
-  std::istringstream in(test::ReadText(folder + "/" + kProgressFile));
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> columns = ProgressColumns();
-  const size_t at = static_cast<size_t>(std::find(columns.begin(), columns.end(), "eval_return") - columns.begin());
-  std::vector<std::string> values;
-  while (std::getline(in, line)) {
-    std::istringstream fields(line);
-    std::string field;
-    for (size_t k = 0; k <= at && std::getline(fields, field, ','); ++k) {
-    }
-    values.push_back(field);
-  }
-  return values;
-}
-
 TEST(GaitSearchTest, TheSearchsLastEvaluationScoresItsLastGait) {
   // The same search, 2 or 3 updates long: its first 2 updates are the same, so the gait
   // after update 2 is too, and so is its evaluation, whether or not the search ends there.
@@ -1158,8 +1150,8 @@ TEST(GaitSearchTest, TheSearchsLastEvaluationScoresItsLastGait) {
   ASSERT_TRUE(b->RunUpdates(2, nullptr, nullptr, &error)) << error;
   ASSERT_TRUE(a->RunUpdates(1, nullptr, nullptr, &error)) << error;
   ASSERT_TRUE(b->RunUpdates(1, nullptr, nullptr, &error)) << error;
-  const std::vector<std::string> ea = EvalReturns(dir / "two");
-  const std::vector<std::string> eb = EvalReturns(dir / "three");
+  const std::vector<std::string> ea = ProgressColumn(dir / "two", "eval_return");
+  const std::vector<std::string> eb = ProgressColumn(dir / "three", "eval_return");
   ASSERT_EQ(ea.size(), 3u);
   ASSERT_EQ(eb.size(), 3u);
   EXPECT_EQ(ea[1], eb[1]) << "the evaluation after the search's last update scored another theta";
