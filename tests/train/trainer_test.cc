@@ -1097,6 +1097,7 @@ TEST(GaitSearchTest, KeepBestStartsTheWholeNetworkFromTheBestEvaluatedGait) {
   c.gait_search.updates = 4;
   c.eval_every = 1;
   c.gait_search.keep = "best";
+  c.gait_search.accept = 0;  // Whichever gait is best, it is the start.
   TrainConfig last = c;
   last.gait_search.keep = "last";
   test::TempDir dir;
@@ -1128,10 +1129,11 @@ TEST(GaitSearchTest, KeepBestStartsTheWholeNetworkFromTheBestEvaluatedGait) {
   EXPECT_TRUE(BitEqual(resumed->theta(), best_run->theta()));
   EXPECT_EQ(RowsWithoutWallTime(folder), RowsWithoutWallTime(dir / "best"));
   const std::string log = test::ReadText(dir / "best" + "/" + kLogFile);
-  EXPECT_NE(log.find("gait search done after update 4: the whole network's ES starts from the biases of update " +
-                     std::to_string(best_gait)),
+  EXPECT_NE(log.find("gait search try 1 of 1 accepted its best gait (update " + std::to_string(best_gait) + ","),
             std::string::npos)
       << log;
+  EXPECT_NE(log.find("the whole network's ES starts from it after update 4"), std::string::npos) << log;
+  EXPECT_EQ(log.find("the initial network's evaluation"), std::string::npos) << "accept 0 needs no floor";
 }
 
 TEST(GaitSearchTest, TheSearchsLastEvaluationScoresItsLastGait) {
@@ -1191,7 +1193,10 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
   ASSERT_TRUE(t->RunUpdates(2, keep, nullptr, &error)) << error;
   EXPECT_EQ(t->gait_try(), 1);
   EXPECT_TRUE(BitEqual(t->theta(), theta0)) << "the second try does not start from the initial biases";
-  ASSERT_TRUE(t->RunUpdates(4, keep, nullptr, &error)) << error;
+  ASSERT_TRUE(t->RunUpdates(2, keep, nullptr, &error)) << error;
+  EXPECT_FALSE(t->in_gait_search());
+  EXPECT_TRUE(BitEqual(t->theta(), theta0)) << "with no try accepted, the ES does not start from the initial network";
+  ASSERT_TRUE(t->RunUpdates(2, keep, nullptr, &error)) << error;
   EXPECT_EQ(Stages(dir / "tries"), (std::vector<std::string>{"gait", "gait", "gait", "gait", "es", "es"}));
   ASSERT_EQ(rows.size(), 6u);
   EXPECT_EQ(rows[1].gait_try, 0);
@@ -1203,12 +1208,18 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
   const std::string log = test::ReadText(dir / "tries" + "/" + kLogFile);
   EXPECT_NE(log.find("gait search try 1 of 2 ended after update 2: its best gait (update "), std::string::npos) << log;
   EXPECT_NE(log.find("searching again from the initial biases with new noise"), std::string::npos) << log;
-  EXPECT_NE(log.find("no gait search try of 2 ran 1 of 4 evaluation episodes to their end"), std::string::npos)
-      << log;
   EXPECT_NE(log.find("gait search try 2 update 3:"), std::string::npos) << log;
-  // Neither try was accepted: the ES starts from the better of their gaits (here the first
-  // try's last: equal survival, a higher evaluation return than any of the second's).
-  EXPECT_NE(log.find("the whole network's ES starts from the biases of update 2 "), std::string::npos) << log;
+  // Neither try was accepted: the whole network's ES starts from the initial network.
+  EXPECT_NE(log.find("the initial network's evaluation: return "), std::string::npos) << log;
+  EXPECT_NE(log.find("gait search try 2 of 2 ended after update 4: its best gait (update "), std::string::npos) << log;
+  EXPECT_NE(log.find("0 of 4 evaluation episodes walked to their end) is refused (gait_search.accept 0.25 asks 1 "
+                     "walked and a return above the initial network's "),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("; no try of 2 found a gait: the whole network's ES starts from the initial network, as without "
+                     "a search"),
+            std::string::npos)
+      << log;
   const std::string script = test::ReadText(dir / "tries" + "/" + kPlotScriptFile);
   EXPECT_NE(script.find("set arrow from first 2.5,"), std::string::npos) << script;
   EXPECT_NE(script.find("set arrow from first 4.5,"), std::string::npos) << script;
@@ -1225,6 +1236,22 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
   EXPECT_EQ(Stages(dir / "once"), (std::vector<std::string>{"gait", "gait", "es", "es"}));
   const std::string once_log = test::ReadText(dir / "once" + "/" + kLogFile);
   EXPECT_NE(once_log.find("gait search try 1 of 2 accepted"), std::string::npos) << once_log;
+}
+
+TEST(GaitSearchTest, AGaitIsAcceptedWhenItWalksEnoughAndBeatsTheInitialNetwork) {
+  // Rabbit's standing gait ran 8 of 8 to their end but walked none; its backward walker
+  // walked 8 with a return of -1,690 against the initial network's 510.
+  EXPECT_FALSE(AcceptsGait({0, 653}, 3, 510));
+  EXPECT_FALSE(AcceptsGait({8, -1690}, 3, 510));
+  EXPECT_FALSE(AcceptsGait({2, 5000}, 3, 510));
+  EXPECT_TRUE(AcceptsGait({3, 511}, 3, 510));
+  EXPECT_TRUE(AcceptsGait({0, -1e9}, 0, 510)) << "accept 0 takes any gait";
+  // Accepted first, then walked, then the return.
+  EXPECT_TRUE(GaitRanksAbove({3, 600}, {8, 400}, 3, 510));
+  EXPECT_FALSE(GaitRanksAbove({8, 400}, {3, 600}, 3, 510));
+  EXPECT_TRUE(GaitRanksAbove({2, 100}, {1, 9000}, 3, 510));
+  EXPECT_TRUE(GaitRanksAbove({4, 3000}, {4, 2000}, 3, 510));
+  EXPECT_FALSE(GaitRanksAbove({4, 2000}, {4, 2000}, 3, 510));
 }
 
 TEST(GaitSearchTest, ResumeInsideALaterTryIsBitIdentical) {

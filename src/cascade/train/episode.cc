@@ -121,6 +121,10 @@ class EpisodeScorer final : public rollout::Observer {
     if (st.switched && st.steps > 1) {
       ++out.step_ends[static_cast<size_t>(st.last_step_end)];
       if (!st.last_step_lifted) ++out.dragged_steps;
+      if (!st.last_step_lifted ||
+          (st.last_step_end == control::StepEnd::kMinPhase && 2 * st.last_step_guard_hold > st.last_step_duration)) {
+        ++out.standing_steps;
+      }
       if (specs_.reward.guard_hold > 0 && st.last_step_end == control::StepEnd::kMinPhase) {
         const double held_ticks = st.last_step_guard_hold / r.sim().model()->opt.timestep;
         const double penalty = -specs_.reward.guard_hold * held_ticks;

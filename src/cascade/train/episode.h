@@ -60,6 +60,10 @@ struct EpisodeResult {
   /// never lifted the swing foot: the gait's health, for the train log's diagnosis.
   std::array<long, control::kStepEndKinds> step_ends{};
   long dragged_steps = 0;
+  /// Completed steps whose swing foot stayed on the ground for most of the step: it never
+  /// lifted, or it landed again within the step's first half and the min_phase guard held
+  /// it there. A gait of such steps stands rather than walks.
+  long standing_steps = 0;
   /// The reward.guard_hold penalty charged (already in `total`, as a negative number).
   double guard_hold_penalty = 0;
   bool terminated = false;   ///< Ended early by (27) or an unstable simulation.

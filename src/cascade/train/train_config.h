@@ -66,16 +66,20 @@ struct GaitSearchConfig {
   /// "termination" (only the steps until (27), where the episode then ends, as the
   /// whole network's training episodes do).
   std::string score = "fall_and_termination";
-  /// Searches of `updates` updates each, at most. A try ends with the gait `keep` chose;
-  /// when fewer than `accept` of the evaluation episodes of that gait ran to their end
-  /// (no (27), no fall), the next try searches again from the initial biases with new
-  /// noise. The whole network's ES then starts from the first accepted gait, or, when no
-  /// try's was, from the one that ran the most evaluation episodes to their end (then the
-  /// best evaluation return). 1: one try.
+  /// Searches of `updates` updates each, at most. A try ends with its best-evaluated gait
+  /// (Trainer's order: accepted, then walked, then return); unless that gait is accepted,
+  /// the next try searches again from the initial biases with new noise. The whole
+  /// network's ES starts from the first accepted gait, or, when no try found one, from the
+  /// initial network, as without a search. 1: one try.
   int tries = 1;
-  /// The fraction of the evaluation episodes a try's gait must run to their end to be
-  /// accepted (0: any gait). On Cassie, the kept gaits that walked the report's grid had run
-  /// 3, 4 and 6 of 8 to their end, those that did not 0, 0 and 1 (docs/training.md).
+  /// A try accepts a gait that walked at least this fraction of the evaluation episodes to
+  /// their end (no (27), no fall, at most half of the steps standing: the swing foot down
+  /// for most of the step) and whose evaluation return beats the initial network's (0: any
+  /// gait, and no evaluation of the initial network). On Cassie, the kept gaits that walked
+  /// the report's grid had run 3, 4 and 6 of 8 to their end, those that did not 0, 0 and 1;
+  /// on Rabbit the search's gaits that stood (8 of 8 run to their end, none walked) or
+  /// walked backward (return -1,690 against the initial network's 510) held the ES back
+  /// (docs/training.md).
   double accept = 0.3;
 };
 

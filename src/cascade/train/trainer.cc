@@ -101,7 +101,7 @@ std::pair<std::string, std::string> FirstDifference(const std::string& a, const 
 // A gait an evaluation scored, for the checkpoint.
 template <typename Gait>
 nlohmann::json GaitJson(const Gait& g) {
-  return {{"update", g.update}, {"eval_return", FiniteOrNull(g.eval_return)}, {"survived", g.survived},
+  return {{"update", g.update}, {"eval_return", FiniteOrNull(g.eval_return)}, {"walked", g.walked},
           {"theta", g.theta}};
 }
 template <typename Gait>
@@ -109,7 +109,9 @@ Gait GaitFromJson(const nlohmann::json& j) {
   Gait g;
   g.update = j.at("update").get<uint64_t>();
   g.eval_return = NullAsMinusInfinity(j.at("eval_return"));
-  g.survived = j.at("survived").get<int>();
+  // Checkpoints from before standing steps were told apart counted the episodes run to
+  // their end ("survived"), standing or not: not this count, so it is not recorded.
+  g.walked = j.value("walked", -1);
   g.theta = j.at("theta").get<std::vector<double>>();
   return g;
 }
@@ -261,6 +263,12 @@ std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings) {
   return fmt::format("{} of {} ended early ({})", early, total, CauseList(endings));
 }
 
+// ", 3 of them standing": the evaluation episodes that ran to their end but not walking.
+std::string DescribeStanding(const UpdateRow& row) {
+  const int standing = row.eval_endings[static_cast<size_t>(Termination::kNone)] - row.eval_walked;
+  return standing > 0 ? fmt::format(", {} of them standing", standing) : "";
+}
+
 std::string DescribeStepEnds(const UpdateRow& row) {
   long total = 0;
   for (long n : row.step_ends) total += n;
@@ -271,6 +279,17 @@ std::string DescribeStepEnds(const UpdateRow& row) {
   return fmt::format("steps: {:.0f}% ended by the ground reaction, {:.0f}% by the min_phase guard, {:.0f}% by max_phase",
                      percent(control::StepEnd::kGround), percent(control::StepEnd::kMinPhase),
                      percent(control::StepEnd::kMaxPhase));
+}
+
+bool AcceptsGait(const GaitScore& gait, int needed, double floor) {
+  return needed == 0 || (gait.walked >= needed && gait.eval_return > floor);
+}
+
+bool GaitRanksAbove(const GaitScore& a, const GaitScore& b, int needed, double floor) {
+  const bool a_accepted = AcceptsGait(a, needed, floor);
+  if (a_accepted != AcceptsGait(b, needed, floor)) return a_accepted;
+  if (a.walked != b.walked) return a.walked > b.walked;
+  return a.eval_return > b.eval_return;
 }
 
 std::string DiagnoseUpdate(const UpdateRow& row, int episodes, const robot::RobotDescription& d) {
@@ -431,6 +450,7 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
                      t->description().name, t->parameter_count(), t->threads_, t->threads_ == 1 ? "" : "s",
                      c.es.population, c.updates,
                      c.episode.steps, c.seed, t->pool_.states.size(), pool_seconds));
+  if (t->gait_es_ && c.gait_search.keep == "best" && t->EpisodesToAccept() > 0) t->EvaluateInitialNetwork();
   if (!t->WriteCheckpoint(error)) return nullptr;
   return t;
 }
@@ -678,6 +698,7 @@ bool Trainer::LoadCheckpoint(std::string* error) {
         *error = path + ": the gait search is unfinished, but the whole network's ES has updates";
         return false;
       }
+      if (j.contains("initial_eval_return")) initial_eval_return_ = NullAsMinusInfinity(j.at("initial_eval_return"));
       if (j.contains("gait_try_best")) {
         try_best_ = GaitFromJson<EvaluatedGait>(j.at("gait_try_best"));
         gait_pick_ = GaitFromJson<EvaluatedGait>(j.at("gait_pick"));
@@ -805,21 +826,9 @@ void Trainer::FillGaitCandidates(const std::vector<std::vector<double>>& biases)
   }
 }
 
-void Trainer::StartFullSearch() {
-  std::vector<double> start = theta0_;
-  std::copy(gait_es_->theta().begin(), gait_es_->theta().end(), start.begin() + static_cast<std::ptrdiff_t>(bias_offset_));
-  // With "best", EndGaitTry chose gait_pick_ once the try's last evaluation was scored.
-  const bool best = config_.gait_search.keep == "best" && !gait_pick_.theta.empty();
-  if (best) start = gait_pick_.theta;
+void Trainer::StartFullSearch(std::vector<double> start, const std::string& why) {
   gait_search_over_ = true;
-  Log(best ? fmt::format("gait search done after update {}: the whole network's ES starts from the biases of update "
-                         "{} (evaluation return {:.2f}{})",
-                         updates_done(), gait_pick_.update, gait_pick_.eval_return,
-                         gait_pick_.survived < 0 ? ""
-                                                 : fmt::format(", {} of {} evaluation episodes ran to their end",
-                                                               gait_pick_.survived, config_.eval_episodes))
-           : fmt::format("gait search done after update {}: the whole network's ES starts from its biases",
-                         updates_done()));
+  Log(why);
   es::EsOptions options = config_.es;
   options.seed = config_.seed;
   std::string error;
@@ -832,32 +841,78 @@ void Trainer::StartFullSearch() {
   }
 }
 
+int Trainer::EpisodesToAccept() const {
+  return static_cast<int>(std::ceil(config_.gait_search.accept * config_.eval_episodes - 1e-9));
+}
+
+bool Trainer::Acceptable(const EvaluatedGait& gait) const {
+  return AcceptsGait({gait.walked, gait.eval_return}, EpisodesToAccept(), initial_eval_return_);
+}
+
+bool Trainer::RanksAbove(const EvaluatedGait& a, const EvaluatedGait& b) const {
+  if (a.theta.empty()) return false;
+  if (b.theta.empty()) return true;
+  return GaitRanksAbove({a.walked, a.eval_return}, {b.walked, b.eval_return}, EpisodesToAccept(),
+                        initial_eval_return_);
+}
+
+void Trainer::EvaluateInitialNetwork() {
+  std::copy(theta0_.begin(), theta0_.end(), eval_theta_.begin());
+  workers_->jobs().clear();
+  AddEvaluationJobs();
+  workers_->Run();
+  UpdateRow row;  // Only its evaluation fields: theta0's evaluation is no update and no best.json.
+  SumEvaluation(0, &row);
+  initial_eval_return_ = row.eval_return;
+  Log(fmt::format("the initial network's evaluation: return {:.2f}, {}{}; a gait search try accepts a gait that "
+                  "beats that return and walks at least {} of the {} episodes to their end",
+                  row.eval_return, DescribeEndings(row.eval_endings), DescribeStanding(row), EpisodesToAccept(),
+                  config_.eval_episodes));
+}
+
+std::string Trainer::DescribeGait(const EvaluatedGait& gait) const {
+  return fmt::format("update {}, evaluation return {:.2f}, {} of {} evaluation episodes walked to their end",
+                     gait.update, gait.eval_return, gait.walked, config_.eval_episodes);
+}
+
 void Trainer::EndGaitTry() {
   const GaitSearchConfig& g = config_.gait_search;
   if (g.keep != "best") {
-    StartFullSearch();
+    std::vector<double> start = theta0_;
+    std::copy(gait_es_->theta().begin(), gait_es_->theta().end(),
+              start.begin() + static_cast<std::ptrdiff_t>(bias_offset_));
+    StartFullSearch(std::move(start), fmt::format("gait search done after update {}: the whole network's ES starts "
+                                                  "from its biases",
+                                                  updates_done()));
     return;
   }
-  if (try_best_.RanksAbove(gait_pick_)) gait_pick_ = try_best_;
-  const int needed = static_cast<int>(std::ceil(g.accept * config_.eval_episodes - 1e-9));
-  const bool accepted = needed == 0 || try_best_.survived >= needed;
-  if (accepted || gait_try_ + 1 >= g.tries) {
-    if (g.tries > 1) {
-      Log(accepted ? fmt::format("gait search try {} of {} accepted: its best gait ran {} of {} evaluation episodes "
-                                 "to their end (gait_search.accept {} asks {})",
-                                 gait_try_ + 1, g.tries, try_best_.survived, config_.eval_episodes, g.accept, needed)
-                   : fmt::format("no gait search try of {} ran {} of {} evaluation episodes to their end "
-                                 "(gait_search.accept {}); the best of them did {}",
-                                 g.tries, needed, config_.eval_episodes, g.accept, gait_pick_.survived));
-    }
-    StartFullSearch();
+  if (RanksAbove(try_best_, gait_pick_)) gait_pick_ = try_best_;
+  const int needed = EpisodesToAccept();
+  const std::string rule =
+      needed == 0 ? "gait_search.accept 0: any gait"
+                  : fmt::format("gait_search.accept {} asks {} walked and a return above the initial network's {:.2f}",
+                                g.accept, needed, initial_eval_return_);
+  if (Acceptable(try_best_)) {
+    // Every earlier try's gait was refused, so this try's is the pick.
+    StartFullSearch(gait_pick_.theta, fmt::format("gait search try {} of {} accepted its best gait ({}; {}): the "
+                                                  "whole network's ES starts from it after update {}",
+                                                  gait_try_ + 1, g.tries, DescribeGait(gait_pick_), rule,
+                                                  updates_done()));
     return;
   }
-  Log(fmt::format("gait search try {} of {} ended after update {}: its best gait (update {}, evaluation return "
-                  "{:.2f}) ran {} of {} evaluation episodes to their end, fewer than the {} gait_search.accept {} asks; "
-                  "searching again from the initial biases with new noise",
-                  gait_try_ + 1, g.tries, updates_done(), try_best_.update, try_best_.eval_return, try_best_.survived,
-                  config_.eval_episodes, needed, g.accept));
+  const std::string refused = fmt::format("gait search try {} of {} ended after update {}: its best gait ({}) is "
+                                          "refused ({})",
+                                          gait_try_ + 1, g.tries, updates_done(), DescribeGait(try_best_), rule);
+  if (gait_try_ + 1 >= g.tries) {
+    // A gait that falls, stands where the commands ask it to walk, or walks worse than the
+    // start is no start: on Rabbit, whose initial network learns to walk without a search,
+    // the search's standing gait held the ES near 850 for 320 updates.
+    StartFullSearch(theta0_, refused + fmt::format("; no try of {} found a gait: the whole network's ES starts from "
+                                                   "the initial network, as without a search",
+                                                   g.tries));
+    return;
+  }
+  Log(refused + "; searching again from the initial biases with new noise");
   ++gait_try_;
   try_best_ = {};
   std::string error;
@@ -944,7 +999,7 @@ size_t Trainer::AddEvaluationJobs() {
   return static_cast<size_t>(config_.eval_episodes);
 }
 
-bool Trainer::ScoreEvaluation(size_t first, UpdateRow* row, std::string* error) {
+void Trainer::SumEvaluation(size_t first, UpdateRow* row) {
   const std::vector<EpisodeResult>& results = workers_->results();
   double sum = 0;
   for (int k = 0; k < config_.eval_episodes; ++k) {
@@ -954,12 +1009,18 @@ bool Trainer::ScoreEvaluation(size_t first, UpdateRow* row, std::string* error) 
     timing_.episode_seconds += r.wall_seconds;
     timing_.physics_seconds += r.physics_seconds;
     ++row->eval_endings[static_cast<size_t>(r.termination)];
+    long completed = 0;
+    for (long n : r.step_ends) completed += n;
+    if (r.termination == Termination::kNone && completed > 0 && 2 * r.standing_steps <= completed) ++row->eval_walked;
   }
   row->eval_return = sum / config_.eval_episodes;
+}
+
+bool Trainer::ScoreEvaluation(size_t first, UpdateRow* row, std::string* error) {
+  SumEvaluation(first, row);
   if (row->gait_search) {
-    EvaluatedGait gait{row->update, row->eval_return, row->eval_endings[static_cast<size_t>(Termination::kNone)],
-                       eval_theta_};
-    if (gait.RanksAbove(try_best_)) try_best_ = std::move(gait);
+    EvaluatedGait gait{row->update, row->eval_return, row->eval_walked, eval_theta_};
+    if (RanksAbove(gait, try_best_)) try_best_ = std::move(gait);
   }
   if (row->eval_return > best_eval_return_) {
     best_eval_return_ = row->eval_return;
@@ -1060,7 +1121,7 @@ bool Trainer::EmitRow(UpdateRow& row, const ProgressCallback& progress, std::str
                   row.update, row.return_mean, row.return_max, row.return_min,
                   evaluated ? fmt::format("{:.2f}", row.eval_return) : "-", row.sigma, row.learning_rate,
                   row.sim_steps, DescribeEndings(row.endings), DescribeStepEnds(row),
-                  evaluated ? "; evaluation: " + DescribeEndings(row.eval_endings) : ""));
+                  evaluated ? "; evaluation: " + DescribeEndings(row.eval_endings) + DescribeStanding(row) : ""));
   // The first updates tell whether the configuration can learn at all.
   if (row.update <= kDiagnosedUpdates) {
     const int episodes =
@@ -1153,6 +1214,7 @@ bool Trainer::WriteCheckpoint(std::string* error) {
     j["gait_search_over"] = gait_search_over_;
     j["gait_try_best"] = GaitJson(try_best_);
     j["gait_pick"] = GaitJson(gait_pick_);
+    j["initial_eval_return"] = FiniteOrNull(initial_eval_return_);
   }
   // progress.csv's header and rows up to this update, and then the checkpoint itself: a
   // resume notices a hand-edited checkpoint or a progress.csv from elsewhere.

@@ -106,6 +106,9 @@ struct UpdateRow {
   /// kNone slot counts the episodes that ran to the end). Logged, not in the CSV.
   std::array<int, kTerminationKinds> endings{};
   std::array<int, kTerminationKinds> eval_endings{};  ///< The same for the evaluation.
+  /// The evaluation episodes that ran to their end with at most half of their steps
+  /// standing (EpisodeResult::standing_steps): walked, not stood. Logged, not in the CSV.
+  int eval_walked = 0;
   /// This update's training episodes: their completed steps by what ended them
   /// (control::StepEnd order), the steps that never lifted the swing foot, and the episodes
   /// that (27) ended within their first two steps. Logged, not in the CSV.
@@ -127,6 +130,22 @@ std::string DescribeStepEnds(const UpdateRow& row);
 /// max_phase guard (the swing foot never loads to gait.grf_threshold); (nearly) every
 /// step dragged the swing foot (never unloaded below the threshold).
 std::string DiagnoseUpdate(const UpdateRow& row, int episodes, const robot::RobotDescription& description);
+
+/// A gait-search gait as its evaluation scored it: the evaluation episodes it walked to
+/// their end (UpdateRow::eval_walked) and its evaluation return.
+struct GaitScore {
+  int walked = 0;
+  double eval_return = 0;
+};
+
+/// Whether a gait-search try accepts a gait: with `needed` = 0 any gait; else it walked at
+/// least `needed` evaluation episodes to their end and its return beats `floor` (the
+/// initial network's evaluation return).
+bool AcceptsGait(const GaitScore& gait, int needed, double floor);
+
+/// The gait search's order: accepted gaits first, then the most evaluation episodes walked
+/// to their end, then the highest evaluation return.
+bool GaitRanksAbove(const GaitScore& a, const GaitScore& b, int needed, double floor);
 
 /// "24 of 24 ran to the end" or "9 of 24 ended early (feet_distance 6, roll_rate 3)".
 std::string DescribeEndings(const std::array<int, kTerminationKinds>& endings);
@@ -299,7 +318,9 @@ class Trainer {
   void ScoreCandidates(size_t first, int episodes, Score score, UpdateRow* row);
   // Appends the evaluation episodes of eval_theta_ to the workers' jobs; returns how many.
   size_t AddEvaluationJobs();
-  // Fills row->eval_return from the results from index `first` on; saves best.json.
+  // Fills the row's evaluation fields from the results from index `first` on.
+  void SumEvaluation(size_t first, UpdateRow* row);
+  // SumEvaluation, then the gait search's bookkeeping and best.json.
   bool ScoreEvaluation(size_t first, UpdateRow* row, std::string* error);
   // Evaluates the pending row's theta on its own (before a checkpoint or a stop).
   bool FlushEvaluation(std::optional<UpdateRow>* finished, std::string* error);
@@ -307,8 +328,8 @@ class Trainer {
   bool EmitRow(UpdateRow& row, const ProgressCallback& progress, std::string* error);
   // The gait search's candidates as whole parameter vectors (theta0_ with their biases).
   void FillGaitCandidates(const std::vector<std::vector<double>>& biases);
-  // Starts the whole network's ES from theta0_ with the gait search's biases.
-  void StartFullSearch();
+  // The whole network's ES starts from `start`; `why` goes to the log.
+  void StartFullSearch(std::vector<double> start, const std::string& why);
   // The gait search's ES of try `k` (its own noise) from theta0_'s biases.
   std::unique_ptr<es::EvolutionStrategy> MakeGaitSearch(int k, std::string* error) const;
   // After a try's last update (its evaluation scored): the next try, or the whole
@@ -331,21 +352,27 @@ class Trainer {
   size_t bias_offset_ = 0;
   std::vector<std::vector<double>> gait_candidates_;
   // A gait an evaluation scored: the whole parameter vector, and how many of the
-  // evaluation episodes ran to their end (-1: not recorded, a checkpoint from before tries).
+  // evaluation episodes it walked to their end (UpdateRow::eval_walked; -1: not recorded,
+  // a checkpoint from before it was counted).
   struct EvaluatedGait {
     uint64_t update = 0;
     double eval_return = -INFINITY;
-    int survived = -1;
+    int walked = -1;
     std::vector<double> theta;
-    // The gait search's order (keep = "best"): the most evaluation episodes run to their
-    // end, then the highest evaluation return; the one that the gaits that walked had in
-    // common, and what a try is accepted on. Any gait ranks above none.
-    bool RanksAbove(const EvaluatedGait& other) const {
-      if (theta.empty()) return false;
-      if (other.theta.empty() || survived != other.survived) return other.theta.empty() || survived > other.survived;
-      return eval_return > other.eval_return;
-    }
   };
+  // Whether a try accepts `gait`: it walked at least gait_search.accept of the evaluation
+  // episodes to their end, and its evaluation return beats the initial network's.
+  bool Acceptable(const EvaluatedGait& gait) const;
+  // The gait search's order (keep = "best"): acceptable gaits first, then the most
+  // evaluation episodes walked to their end, then the highest evaluation return. Any gait
+  // ranks above none.
+  bool RanksAbove(const EvaluatedGait& a, const EvaluatedGait& b) const;
+  // The evaluation of theta0_ a fresh run with a gait search starts with: its return is the
+  // floor an accepted gait must beat (-inf: from a checkpoint written before it existed).
+  void EvaluateInitialNetwork();
+  int EpisodesToAccept() const;  // ceil(gait_search.accept x eval_episodes).
+  std::string DescribeGait(const EvaluatedGait& gait) const;
+  double initial_eval_return_ = -INFINITY;
   int gait_try_ = 0;
   bool gait_search_over_ = false;
   EvaluatedGait try_best_;   // The best-evaluated gait of the try in progress.
