@@ -362,6 +362,8 @@ void RegisterBench(CLI::App& app, int* exit_code) {
     }
     // The training run is checked before anything is measured.
     train::TrainConfig config = train::RobotTrainDefaults(asset.description);
+    // The bench times the whole network's updates; a --config may still ask for a search.
+    config.gait_search.updates = 0;
     if (with_config && !train::ParseConfig(text, a->config, &config, &error)) {
       PrintError(error);
       *exit_code = kError;

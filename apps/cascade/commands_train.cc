@@ -165,7 +165,9 @@ bool BuildConfig(const TrainArgs& a, const CLI::App& cmd, train::TrainConfig* c,
   };
   auto valid = [&](const train::TrainConfig& config) {
     std::string problem;
-    if (train::ValidateConfig(config, &problem)) return true;
+    train::TrainConfig resolved = config;  // As the run will have it (Trainer::Create resolves it too).
+    train::ResolveStart(&resolved);
+    if (train::ValidateConfig(resolved, &problem)) return true;
     *error = (a.config.empty() ? "" : a.config + " with the command line: ") + problem;
     return false;
   };

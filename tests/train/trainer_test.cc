@@ -139,7 +139,13 @@ TEST(TrainConfigTest, RobotTrainDefaultsTakeTheRobotsCommandRanges) {
   EXPECT_EQ(c.episode.vy_min, TrainConfig{}.episode.vy_min);  // Not given: the default.
   d.commands = {};
   c = RobotTrainDefaults(d);
-  EXPECT_EQ(WriteConfig(c), WriteConfig(TrainConfig{}));
+  EXPECT_EQ(WriteConfig(c), WriteConfig(TrainConfig{}));  // Planar: no gait search.
+  EXPECT_EQ(c.gait_search.updates, 0);
+  d.planar = false;
+  c = RobotTrainDefaults(d);
+  EXPECT_EQ(c.gait_search.updates, kDefaultGaitSearchUpdates);
+  EXPECT_EQ(c.gait_search.tries, kDefaultGaitSearchTries);
+  d.planar = true;
   d.commands.vy = {-0.1, 0.3};
   c = RobotTrainDefaults(d);
   EXPECT_EQ(c.episode.vy_min, -0.1);
@@ -1261,6 +1267,32 @@ TEST(GaitSearchTest, ResumeInsideALaterTryIsBitIdentical) {
   });
 }
 
+TEST(GaitSearchTest, AKnownGaitNeedsNoSearch) {
+  // init_gait and init_policy start from a gait: the search is dropped, and the run
+  // folder's config.toml says so.
+  TrainConfig c = GaitSearchConfig();
+  c.init_policy = std::string(CASCADE_TEST_POLICIES_DIR) + "/rabbit.json";
+  TrainConfig resolved = c;
+  EXPECT_TRUE(ResolveStart(&resolved));
+  EXPECT_EQ(resolved.gait_search.updates, 0);
+  EXPECT_FALSE(ResolveStart(&resolved)) << "a second resolve changes nothing";
+  TrainConfig random_start = GaitSearchConfig();
+  EXPECT_FALSE(ResolveStart(&random_start));
+  EXPECT_EQ(random_start.gait_search.updates, GaitSearchConfig().gait_search.updates);
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> t = CreateRun(dir / "known", c);
+  ASSERT_TRUE(t);
+  EXPECT_FALSE(t->in_gait_search());
+  TrainConfig written;
+  ASSERT_TRUE(ReadConfigFile(dir / "known" + "/" + kConfigFile, &written, &error)) << error;
+  EXPECT_EQ(written.gait_search.updates, 0);
+  const std::string log = test::ReadText(dir / "known" + "/" + kLogFile);
+  EXPECT_NE(log.find("init_policy starts from a known gait: no gait search (gait_search.updates 0)"),
+            std::string::npos)
+      << log;
+}
+
 TEST(GaitSearchTest, ARunMayEndInsideALaterTryAndBeExtended) {
   // The first 3 updates of a 6-update run (what --updates 3 remakes), then extended to 6.
   TrainConfig short_run = TriesConfig();
@@ -1376,6 +1408,8 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   TrainConfig c = SmallConfig();
   std::string error;
   c.gait_search.updates = c.updates + 1;
+  EXPECT_TRUE(ValidateConfig(c, &error)) << "a run may end inside its search: " << error;
+  c.gait_search.updates = -1;
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_NE(error.find("gait_search.updates"), std::string::npos) << error;
   c = SmallConfig();

@@ -238,7 +238,17 @@ TrainConfig RobotTrainDefaults(const robot::RobotDescription& description) {
     c.episode.vy_min = commands.vy[0];
     c.episode.vy_max = commands.vy[1];
   }
+  if (!description.planar) {
+    c.gait_search.updates = kDefaultGaitSearchUpdates;
+    c.gait_search.tries = kDefaultGaitSearchTries;
+  }
   return c;
+}
+
+bool ResolveStart(TrainConfig* config) {
+  if ((config->init_gait.empty() && config->init_policy.empty()) || config->gait_search.updates == 0) return false;
+  config->gait_search.updates = 0;
+  return true;
 }
 
 bool ValidateConfig(const TrainConfig& c, std::string* error) {
@@ -329,11 +339,6 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   const GaitSearchConfig& g = c.gait_search;
   if (g.updates < 0) return Bad(error, "gait_search.updates", "must be >= 0 (0: no gait search)", g.updates);
   if (g.tries < 1) return Bad(error, "gait_search.tries", "must be >= 1", g.tries);
-  // Only one try must fit: a run may end inside a later one (--updates N to remake its
-  // first N updates).
-  if (g.updates > c.updates) {
-    return Bad(error, "gait_search.updates", "must be <= updates (" + std::to_string(c.updates) + ")", g.updates);
-  }
   if (!(Finite(g.accept) && g.accept >= 0 && g.accept <= 1)) {
     return Bad(error, "gait_search.accept", "must be in [0, 1] (a fraction of the evaluation episodes)", g.accept);
   }

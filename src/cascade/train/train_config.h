@@ -150,10 +150,24 @@ inline constexpr double kMaxCommandSpeed = 10;
 /// description names a shoulder pitch joint, as Digit's does), else 10000 (5 s), as in V-C.
 int DefaultEpisodeSteps(const robot::RobotDescription& description);
 
-/// The defaults of a new run on this robot: TrainConfig{} with `robot` left empty and the
-/// episode command ranges taken from the description's [commands] where it gives them.
-/// A --config file and --set overrides go on top (cascade train does so).
+/// The gait search a robot that balances in 3D starts with by default: up to 4 tries of 40
+/// updates. From random weights, Cassie's whole-network ES took off on 1 of seeds 1-3 in
+/// 1300-1500 updates; after this search on all three, within 60-110 updates of an accepted
+/// gait. A planar robot (Rabbit) learns without it, and its searched gaits stood or
+/// shuffled and held its ES back (docs/training.md).
+inline constexpr int kDefaultGaitSearchUpdates = 40;
+inline constexpr int kDefaultGaitSearchTries = 4;
+
+/// The defaults of a new run on this robot: TrainConfig{} with `robot` left empty, the
+/// episode command ranges taken from the description's [commands] where it gives them, and,
+/// unless the robot is planar, the default gait search. A --config file and --set overrides
+/// go on top (cascade train does so).
 TrainConfig RobotTrainDefaults(const robot::RobotDescription& description);
+
+/// What a run from a known gait does: with init_gait or init_policy set there is no gait
+/// search (gait_search.updates becomes 0), whatever the default. Returns whether it changed
+/// `config`.
+bool ResolveStart(TrainConfig* config);
 
 /// Checks every value. On failure returns false and sets `error` to one line naming the
 /// key and the value: "es.population must be even when antithetic sampling is on (got 7)".

@@ -338,6 +338,7 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
                                          std::string* error) {
   TrainConfig c = config;
   if (c.episode.steps == 0) c.episode.steps = DefaultEpisodeSteps(robot.description);
+  const bool search_dropped = ResolveStart(&c);
   if (!ValidateConfig(c, error)) return nullptr;
   EpisodeSpecs specs;  // The robot's reward, termination and regulator sections, checked before anything runs.
   if (!ReadEpisodeSpecs(robot.description, &specs, error)) return nullptr;
@@ -417,13 +418,17 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
   std::unique_ptr<Trainer> t = FinishStart(folder, c, std::move(lock), command_line,
                                            reused ? "started again (an earlier start here was cut short): "
                                                   : "started: ",
+                                           search_dropped ? fmt::format("{} starts from a known gait: no gait search "
+                                                                        "(gait_search.updates 0)",
+                                                                        c.init_gait.empty() ? "init_policy" : "init_gait")
+                                                          : "",
                                            error);
   return t ? std::move(t) : fail();
 }
 
 std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const TrainConfig& c, io::FileLock lock,
                                               const std::string& command_line, const std::string& log_prefix,
-                                              std::string* error) {
+                                              const std::string& note, std::string* error) {
   // From the folder's own robot copy, so a run whose start was interrupted (killed while
   // building the pool) finishes it exactly as it would have.
   robot::RobotAsset asset;
@@ -450,6 +455,11 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
                      t->description().name, t->parameter_count(), t->threads_, t->threads_ == 1 ? "" : "s",
                      c.es.population, c.updates,
                      c.episode.steps, c.seed, t->pool_.states.size(), pool_seconds));
+  if (!note.empty()) t->Log(note);
+  if (c.gait_search.updates > c.updates) {
+    t->Log(fmt::format("the run's {} updates end inside its gait search of {} updates a try", c.updates,
+                       c.gait_search.updates));
+  }
   if (t->gait_es_ && c.gait_search.keep == "best" && t->EpisodesToAccept() > 0) t->EvaluateInitialNetwork();
   if (!t->WriteCheckpoint(error)) return nullptr;
   return t;
@@ -503,7 +513,7 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
     }
     if (rewrite_config && !io::WriteFileAtomically(config_path, WriteConfig(c), error)) return nullptr;
     return FinishStart(folder, c, std::move(lock), options.command_line,
-                       "resumed before the first checkpoint (building the pool again): ", error);
+                       "resumed before the first checkpoint (building the pool again): ", "", error);
   }
   std::unique_ptr<Trainer> t(new Trainer());
   t->lock_ = std::move(lock);

@@ -411,10 +411,11 @@ class Trainer {
 
   // The second half of a start: the pool from the folder's robot copy, the trainer, and
   // checkpoint 0. Create runs it after writing the folder; Resume when that is all a
-  // stopped run had.
+  // stopped run had. `note`, when not empty, goes to the log after the start line.
   static std::unique_ptr<Trainer> FinishStart(const std::string& folder, const TrainConfig& config,
                                               io::FileLock lock, const std::string& command_line,
-                                              const std::string& log_prefix, std::string* error);
+                                              const std::string& log_prefix, const std::string& note,
+                                              std::string* error);
 };
 
 }  // namespace cascade::train
