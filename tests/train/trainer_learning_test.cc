@@ -66,8 +66,9 @@ TEST(TrainerLearningTest, RabbitMeanReturnRises) {
 
 
 TEST(TrainerLearningTest, CassieFromScratchEvaluationRises) {
-  // The first 24 updates of cascade train's defaults on Cassie, the from-scratch recipe
-  // (random initial weights, mid-range plans, no gait prior; seed 1). Measured with this
+  // The first 24 updates of the whole network's ES from scratch on Cassie, without the
+  // gait search (TrainConfig{}: policies/cassie_train.toml's recipe; random initial weights,
+  // mid-range plans, no gait prior; seed 1). Measured with this
   // seed (the first rows of runs/cassie-scratch-1, bit for bit whatever the thread count):
   //   eval_return of theta: 893 after update 2, 961 after update 24 (+68)
   // The rise is small this early (the run walks after ~1000 updates) but the evaluation
@@ -95,6 +96,41 @@ TEST(TrainerLearningTest, CassieFromScratchEvaluationRises) {
   // Half the observed gain.
   EXPECT_GT(eval.back(), eval.front() + 34) << "eval after update 2 " << eval.front() << ", after 24 " << eval.back();
   EXPECT_EQ(t->best_eval_return(), *std::max_element(eval.begin(), eval.end()));
+}
+
+TEST(TrainerLearningTest, CassieDefaultGaitSearchScoreRises) {
+  // The first 10 updates of `cascade train --robot cassie` (RobotTrainDefaults: the gait
+  // search, its candidates scored in steps survived plus steps within (27), of 20,000).
+  // Measured with seed 1 (the first rows of a run of these defaults, bit for bit whatever
+  // the thread count):
+  //   return_mean, mean of updates 1-2:  4,125
+  //   return_mean, mean of updates 9-10: 8,037   (+3,912)
+  // About 40 s on 2 idle cores.
+  robot::RobotAsset asset = test::LoadAsset("cassie");
+  TrainConfig config = RobotTrainDefaults(asset.description);
+  config.robot = test::RobotDir("cassie");
+  config.updates = 10;
+  config.threads = 2;
+  ASSERT_GT(config.gait_search.updates, config.updates);
+  std::string error;
+  test::TempDir dir;
+  std::unique_ptr<Trainer> t = Trainer::Create(dir / "run", config, asset, "cascade train (learning test)", &error);
+  ASSERT_NE(t, nullptr) << error;
+  std::vector<double> mean;
+  ASSERT_TRUE(t->RunUpdates(t->remaining_updates(),
+                            [&](const UpdateRow& r) {
+                              EXPECT_TRUE(r.gait_search) << r.update;
+                              mean.push_back(r.return_mean);
+                            },
+                            nullptr, &error))
+      << error;
+  ASSERT_EQ(mean.size(), 10u);
+  const double first = Mean(mean, 0, 2);
+  const double last = Mean(mean, 8, 10);
+  RecordProperty("first2_score_mean", std::to_string(first));
+  RecordProperty("last2_score_mean", std::to_string(last));
+  // Half the observed gain.
+  EXPECT_GT(last, first + 1950) << "updates 1-2 " << first << ", 9-10 " << last;
 }
 
 }  // namespace
