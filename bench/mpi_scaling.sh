@@ -35,7 +35,9 @@ for round in $(seq "$rounds"); do
     ranks=${layout%x*}
     threads=${layout#*x}
     out="$work/$layout-$round"
-    run=("$cascade" train --robot "$robot" --updates "$updates" --threads "$threads" --out "$out")
+    # The whole network's updates, as docs/training.md's figures: no gait search.
+    run=("$cascade" train --robot "$robot" --updates "$updates" --threads "$threads" --set gait_search.updates=0
+         --out "$out")
     if [[ $ranks -gt 1 ]]; then
       run=(mpirun --oversubscribe --allow-run-as-root -n "$ranks" "${run[@]}")
     fi

@@ -68,7 +68,7 @@ cascade_gtest(no_alloc_test rollout rollout/no_alloc_test.cc LIBS cascade_train)
 set(cli_script ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh)
 foreach(case info_cassie stand_unknown_robot stand_rabbit stand_bad_option train_help train_bad_set
              train_tiny_and_resume bench_training outputs_protected numbers_checked typo_suggests full_disk_keeps_old eval_help eval_list eval_bad_scenario eval_short
-             run_disable layer_section_typo train_robot_set eval_cleans_dead_temporaries robot_from_run_folder train_copies_meshes robot_check
+             run_disable layer_section_typo train_robot_set train_known_gait_search eval_cleans_dead_temporaries robot_from_run_folder train_copies_meshes robot_check
              bring_your_own_biped)
   add_test(NAME cli.${case} COMMAND bash ${cli_script} $<TARGET_FILE:cascade> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS cli TIMEOUT 60

@@ -173,6 +173,13 @@ bool BuildConfig(const TrainArgs& a, const CLI::App& cmd, train::TrainConfig* c,
   };
   train::TrainConfig probe;
   if (!layer(&probe) || !valid(probe)) return false;
+  // On TrainConfig{} the search is off: here it is on only when the file or --set asked.
+  if (probe.gait_search.updates > 0 && (!probe.init_gait.empty() || !probe.init_policy.empty())) {
+    *error = (a.config.empty() ? "" : a.config + " with the command line: ") +
+             std::string("gait_search.updates and ") + (probe.init_gait.empty() ? "init_policy" : "init_gait") +
+             ": a run from a known gait does not search one; set gait_search.updates = 0 or drop the known gait";
+    return false;
+  }
   if (cmd.count("--robot") && probe.robot != a.robot) {
     *error = "--robot " + a.robot + " and --set robot=" + probe.robot + " disagree: give the robot once";
     return false;

@@ -419,6 +419,20 @@ case "$case_name" in
     expect_code 1
     expect_output "^cascade: error: $scratch/bot/robot.toml: termination.min_height: expected a number"
     ;;
+  train_known_gait_search)
+    # A run from a known gait does not search one: by default the search is dropped (and
+    # config.toml says so); asked for explicitly, it is an error before any folder is made.
+    tiny="--set episode.steps=200 --set pool.count=2 --set es.population=2 --threads 1"
+    run train --robot cassie --out "$scratch/run" --updates 1 $tiny --set init_policy="$policies/cassie.json"
+    expect_code 0
+    grep -q '^updates = 0$' "$scratch/run/config.toml" || fail "config.toml: the gait search was not dropped"
+    grep -q 'init_policy starts from a known gait: no gait search' "$scratch/run/train.log" || fail "train.log: no note"
+    run train --robot cassie --out "$scratch/run2" --updates 1 $tiny --set init_policy="$policies/cassie.json" \
+        --set gait_search.updates=4
+    expect_code 1
+    expect_output 'gait_search.updates and init_policy: a run from a known gait does not search one'
+    [ ! -e "$scratch/run2" ] || fail "a run folder was made"
+    ;;
   train_robot_set)
     # A variant of a robot is part of the run's config: robot_set changes robot.toml values,
     # the run folder's robot.toml carries them (so a resume sees them), and a misspelt key
@@ -539,7 +553,9 @@ case "$case_name" in
     expect_output '^PASS  stand, flat'
     run stand --robot "$scratch/bot" --seconds 3
     expect_code 0
-    run train --robot "$scratch/bot" --out "$scratch/run" --updates 30
+    # The defaults: a robot that is not planar starts with the gait search (its evaluation
+    # went 893 -> 6,024 over these 10 updates when measured).
+    run train --robot "$scratch/bot" --out "$scratch/run" --updates 10
     expect_code 0
     # The evaluation return of the first and the last evaluated update: learning started.
     first=$(awk -F, 'NR > 1 && $21 != "nan" { print $21; exit }' "$scratch/run/progress.csv")

@@ -89,8 +89,9 @@ TEST(EpisodeStandingStepsTest, AFootHeldDownForMostOfItsStepStands) {
   const EpisodeResult walking = RunCassieWithMinPhase(0.5);
   ASSERT_GE(CompletedSteps(walking), 5);
   EXPECT_EQ(walking.standing_steps, 0);
-  // Guards at 0.75 and 0.95 hold the foot that landed at tau ~0.47 down until they end
-  // the step: for less than half of it at 0.75, for more at 0.95.
+  // Guards at 0.75 and 0.95 hold the foot that landed at tau ~0.47 down until they end the
+  // step: for less than half of it at 0.75, for more at 0.95 (a landing before tau 0.475;
+  // longer guards make this policy fall within its first step).
   const EpisodeResult short_hold = RunCassieWithMinPhase(0.75);
   ASSERT_GE(short_hold.step_ends[static_cast<size_t>(control::StepEnd::kMinPhase)], 2);
   EXPECT_EQ(short_hold.standing_steps, 0);

@@ -1034,6 +1034,12 @@ TEST(GaitSearchTest, TheLearningCurveMarksWhereTheSearchEnds) {
   std::string error;
   std::unique_ptr<Trainer> with = CreateRun(dir / "with", GaitSearchConfig());
   ASSERT_TRUE(with && with->RunUpdates(1, nullptr, nullptr, &error)) << error;
+  // Inside the search: no line yet.
+  const std::string inside = test::ReadText(dir / "with" + "/" + kPlotScriptFile);
+  EXPECT_EQ(inside.find("set arrow"), std::string::npos) << inside;
+  EXPECT_NE(inside.find("every update so far: gait search (sigma 0.3, learning rate 0.2)"), std::string::npos)
+      << inside;
+  ASSERT_TRUE(with->RunUpdates(1, nullptr, nullptr, &error)) << error;
   const std::string script = test::ReadText(dir / "with" + "/" + kPlotScriptFile);
   EXPECT_NE(script.find("set arrow from first 2.5, graph 0 to first 2.5, graph 1 nohead"), std::string::npos) << script;
   EXPECT_NE(script.find("left of the dashed line: gait search (sigma 0.3, learning rate 0.2), candidates scored in steps survived"),
@@ -1202,6 +1208,9 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
   ASSERT_TRUE(t->RunUpdates(2, keep, nullptr, &error)) << error;
   EXPECT_FALSE(t->in_gait_search());
   EXPECT_TRUE(BitEqual(t->theta(), theta0)) << "with no try accepted, the ES does not start from the initial network";
+  // best.json starts again there too: never a gait the search refused.
+  EXPECT_EQ(t->best_eval_update(), 0u);
+  EXPECT_TRUE(BitEqual(t->best_theta(), theta0));
   ASSERT_TRUE(t->RunUpdates(2, keep, nullptr, &error)) << error;
   EXPECT_EQ(Stages(dir / "tries"), (std::vector<std::string>{"gait", "gait", "gait", "gait", "es", "es"}));
   ASSERT_EQ(rows.size(), 6u);
@@ -1222,8 +1231,8 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
                      "walked and a return above the initial network's "),
             std::string::npos)
       << log;
-  EXPECT_NE(log.find("; no try of 2 found a gait: the whole network's ES starts from the initial network, as without "
-                     "a search"),
+  EXPECT_NE(log.find("; no try of 2 found a gait: the whole network's ES starts from the initial network (as "
+                     "without a search"),
             std::string::npos)
       << log;
   const std::string script = test::ReadText(dir / "tries" + "/" + kPlotScriptFile);

@@ -251,6 +251,10 @@ bool ResolveStart(TrainConfig* config) {
   return true;
 }
 
+// The gait search is on by default for a robot that is not planar: its errors say how to
+// turn it off.
+constexpr const char* kSearchOff = " (gait_search.updates = 0 turns the gait search off)";
+
 bool ValidateConfig(const TrainConfig& c, std::string* error) {
   // Upper bounds, checked before anything is allocated: each is far beyond a useful run,
   // and below what would exhaust a workstation's memory or threads.
@@ -355,18 +359,20 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
   if (!OneOf(error, "gait_search.keep", g.keep, {"last", "best"})) return false;
   if (g.tries > 1 && g.updates > 0 && g.updates % c.eval_every != 0) {
     *error = fmt::format("gait_search.tries = {} needs gait_search.updates ({}) to be a multiple of eval_every ({}), "
-                         "so that every try's last gait is evaluated",
-                         g.tries, g.updates, c.eval_every);
+                         "so that every try's last gait is evaluated{}",
+                         g.tries, g.updates, c.eval_every, kSearchOff);
     return false;
   }
   if (g.tries > 1 && g.updates > 0 && g.keep != "best") {
-    *error = fmt::format("gait_search.tries = {} needs gait_search.keep = \"best\": a try is judged by its evaluated gait", g.tries);
+    *error = fmt::format("gait_search.tries = {} needs gait_search.keep = \"best\": a try is judged by its evaluated "
+                         "gait{}",
+                         g.tries, kSearchOff);
     return false;
   }
   if (g.keep == "best" && g.updates > 0 && g.updates < c.eval_every) {
     *error = fmt::format("gait_search.keep = \"best\" needs an evaluation within the search: gait_search.updates "
-                         "({}) must be >= eval_every ({})",
-                         g.updates, c.eval_every);
+                         "({}) must be >= eval_every ({}){}",
+                         g.updates, c.eval_every, kSearchOff);
     return false;
   }
   return true;

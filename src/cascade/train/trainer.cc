@@ -529,6 +529,12 @@ std::unique_ptr<Trainer> Trainer::Resume(const std::string& folder, const Resume
   t->Log(fmt::format("resumed at update {} with {} thread{}: {}", t->updates_done(), t->threads_,
                      t->threads_ == 1 ? "" : "s",
                      options.command_line.empty() ? "(no command line)" : options.command_line));
+  // A checkpoint from before the initial network's evaluation existed, stopped inside its
+  // search: the evaluation is what a start would have computed (fixed episodes, theta0).
+  if (t->in_gait_search() && t->config_.gait_search.keep == "best" && t->EpisodesToAccept() > 0 &&
+      t->initial_eval_return_ == -INFINITY) {
+    t->EvaluateInitialNetwork();
+  }
   return t;
 }
 
@@ -873,7 +879,8 @@ void Trainer::EvaluateInitialNetwork() {
   workers_->Run();
   UpdateRow row;  // Only its evaluation fields: theta0's evaluation is no update and no best.json.
   SumEvaluation(0, &row);
-  initial_eval_return_ = row.eval_return;
+  // Stored as a checkpoint's null when not finite, which reads back as -inf.
+  initial_eval_return_ = std::isfinite(row.eval_return) ? row.eval_return : -INFINITY;
   Log(fmt::format("the initial network's evaluation: return {:.2f}, {}{}; a gait search try accepts a gait that "
                   "beats that return and walks at least {} of the {} episodes to their end",
                   row.eval_return, DescribeEndings(row.eval_endings), DescribeStanding(row), EpisodesToAccept(),
@@ -885,7 +892,15 @@ std::string Trainer::DescribeGait(const EvaluatedGait& gait) const {
                      gait.update, gait.eval_return, gait.walked, config_.eval_episodes);
 }
 
-void Trainer::EndGaitTry() {
+bool Trainer::RestartBest(const std::vector<double>& theta, uint64_t update, double eval_return,
+                          std::string* error) {
+  best_theta_ = theta;
+  best_eval_update_ = update;
+  best_eval_return_ = std::isfinite(eval_return) ? eval_return : -INFINITY;
+  return SavePolicyFile(kBestPolicyFile, best_theta_, best_eval_update_, best_eval_return_, error);
+}
+
+bool Trainer::EndGaitTry(std::string* error) {
   const GaitSearchConfig& g = config_.gait_search;
   if (g.keep != "best") {
     std::vector<double> start = theta0_;
@@ -894,7 +909,7 @@ void Trainer::EndGaitTry() {
     StartFullSearch(std::move(start), fmt::format("gait search done after update {}: the whole network's ES starts "
                                                   "from its biases",
                                                   updates_done()));
-    return;
+    return true;
   }
   if (RanksAbove(try_best_, gait_pick_)) gait_pick_ = try_best_;
   const int needed = EpisodesToAccept();
@@ -902,13 +917,13 @@ void Trainer::EndGaitTry() {
       needed == 0 ? "gait_search.accept 0: any gait"
                   : fmt::format("gait_search.accept {} asks {} walked and a return above the initial network's {:.2f}",
                                 g.accept, needed, initial_eval_return_);
-  if (Acceptable(try_best_)) {
+  if (Acceptable(try_best_) && !gait_pick_.theta.empty()) {
     // Every earlier try's gait was refused, so this try's is the pick.
     StartFullSearch(gait_pick_.theta, fmt::format("gait search try {} of {} accepted its best gait ({}; {}): the "
                                                   "whole network's ES starts from it after update {}",
                                                   gait_try_ + 1, g.tries, DescribeGait(gait_pick_), rule,
                                                   updates_done()));
-    return;
+    return RestartBest(gait_pick_.theta, gait_pick_.update, gait_pick_.eval_return, error);
   }
   const std::string refused = fmt::format("gait search try {} of {} ended after update {}: its best gait ({}) is "
                                           "refused ({})",
@@ -918,21 +933,22 @@ void Trainer::EndGaitTry() {
     // start is no start: on Rabbit, whose initial network learns to walk without a search,
     // the search's standing gait held the ES near 850 for 320 updates.
     StartFullSearch(theta0_, refused + fmt::format("; no try of {} found a gait: the whole network's ES starts from "
-                                                   "the initial network, as without a search",
+                                                   "the initial network (as without a search, but with the episodes of the updates it is at)",
                                                    g.tries));
-    return;
+    return RestartBest(theta0_, 0, initial_eval_return_, error);
   }
   Log(refused + "; searching again from the initial biases with new noise");
   ++gait_try_;
   try_best_ = {};
-  std::string error;
-  gait_es_ = MakeGaitSearch(gait_try_, &error);
+  std::string es_error;
+  gait_es_ = MakeGaitSearch(gait_try_, &es_error);
   if (!gait_es_) {
     // The same options and dimension as try 0's, which Open created: only a bug gets here.
     std::fprintf(stderr, "cascade: internal error: gait search try %d cannot start: %s\n", gait_try_ + 1,
-                 error.c_str());
+                 es_error.c_str());
     std::abort();
   }
+  return true;
 }
 
 void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int per, int steps,
@@ -1185,7 +1201,7 @@ bool Trainer::RunUpdates(int count, const ProgressCallback& progress, const std:
       // Choosing the best gait needs the last gait's evaluation first. The flush moves
       // only when that evaluation runs, not its numbers.
       if (config_.gait_search.keep == "best" && !flush()) return false;
-      EndGaitTry();
+      if (!EndGaitTry(error)) return false;
     }
     if (updates_done() % static_cast<uint64_t>(config_.checkpoint_every) == 0) {
       if (!flush() || !WriteCheckpoint(error)) return false;
@@ -1244,10 +1260,11 @@ namespace {
 
 // The gait search's rows score steps, not returns: the curve marks where they end, so their
 // band is not read as a return that collapsed when the whole network's ES took over.
-std::string GaitSearchMarks(const GaitSearchConfig& g, int tries) {
+// `tries`: the tries begun; `ended`: those over (a try's line is drawn once it has ended).
+std::string GaitSearchMarks(const GaitSearchConfig& g, int tries, int ended) {
   if (g.updates == 0) return "";
   std::string marks;
-  for (int k = 1; k <= tries; ++k) {
+  for (int k = 1; k <= ended; ++k) {
     marks += fmt::format("set arrow from first {0}, graph 0 to first {0}, graph 1 nohead dt 2 lc rgb '#636363'\n",
                          k * g.updates + 0.5);
   }
@@ -1255,7 +1272,11 @@ std::string GaitSearchMarks(const GaitSearchConfig& g, int tries) {
       "set style textbox opaque noborder\n"
       "set label {} at graph 0.01, graph 0.96 left front boxed tc rgb '#636363' noenhanced\n",
       io::GnuplotQuote(
-          tries == 1 ? fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
+          ended == 0 ? fmt::format("every update so far: gait search (sigma {}, learning rate {}), candidates scored "
+                                   "in {}",
+                                   g.sigma, g.learning_rate,
+                                   g.score == "termination" ? "steps within (27)" : "steps survived + steps within (27)")
+          : tries == 1 ? fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
                                    "scored in {}",
                                    g.sigma, g.learning_rate,
                                    g.score == "termination" ? "steps within (27)" : "steps survived + steps within (27)")
@@ -1299,7 +1320,7 @@ void Trainer::WriteLearningCurve() {
       io::GnuplotQuote(fmt::format("{}: seed {}, population {}, sigma {}, learning rate {}, {} steps per episode",
                                asset_.description.name, config_.seed, config_.es.population, config_.es.sigma,
                                config_.es.learning_rate, config_.episode.steps)),
-      GaitSearchMarks(config_.gait_search, gait_try_ + 1), column("update"), column("return_min"), column("return_max"),
+      GaitSearchMarks(config_.gait_search, gait_try_ + 1, gait_search_over_ ? gait_try_ + 1 : gait_try_), column("update"), column("return_min"), column("return_max"),
       column("update"), column("return_mean"), column("update"), column("eval_return"), config_.eval_episodes);
   std::string error;
   if (!io::WriteFileAtomically(Path(kPlotScriptFile), script, &error)) {

@@ -15,11 +15,12 @@
 //   train.log           plain text log lines
 //   .lock               flock-ed by the process running the folder (its PID inside)
 //
-// A run has up to two stages. With gait_search.updates = G > 0 the first G updates search
+// A run has up to two stages. With gait_search.updates = G > 0 the first updates search
 // the output biases alone (a gait: what the network plans when the features barely
-// matter) with short episodes, by their own small ES; the whole network's ES then starts
-// from the random weights with the biases found. progress.csv's `stage` column says which
-// stage each row belongs to ("gait" or "es").
+// matter) by their own small ES, in up to gait_search.tries tries of G updates; the whole
+// network's ES then starts from the first accepted gait, or from the initial network when
+// no try found one. progress.csv's `stage` column says which stage each row belongs to
+// ("gait" or "es").
 //
 // The best policy is chosen by evaluation, not by the candidates' returns: after every
 // eval_every-th update the mean theta runs the same eval_episodes fixed episodes, and
@@ -330,11 +331,15 @@ class Trainer {
   void FillGaitCandidates(const std::vector<std::vector<double>>& biases);
   // The whole network's ES starts from `start`; `why` goes to the log.
   void StartFullSearch(std::vector<double> start, const std::string& why);
+  // With keep = "best": best.json starts again from the gait the whole network's ES starts
+  // from (update 0 and the initial network's return for theta0), so that it is never a gait
+  // the search refused or left behind.
+  bool RestartBest(const std::vector<double>& theta, uint64_t update, double eval_return, std::string* error);
   // The gait search's ES of try `k` (its own noise) from theta0_'s biases.
   std::unique_ptr<es::EvolutionStrategy> MakeGaitSearch(int k, std::string* error) const;
   // After a try's last update (its evaluation scored): the next try, or the whole
   // network's ES.
-  void EndGaitTry();
+  bool EndGaitTry(std::string* error);
 
   std::string folder_;
   TrainConfig config_;
