@@ -6,7 +6,8 @@
 # 12-core CPU; a sample there is a policy query).
 #
 # Usage: bench/time_to_walk.sh ROBOT [options]
-#   --config FILE        training recipe (default: policies/ROBOT_train.toml)
+#   --config FILE        training recipe (default: none, `cascade train --robot ROBOT`'s defaults;
+#                        policies/ROBOT_train.toml is the shipped policy's recipe)
 #   --out DIR            run folder (default: runs/ROBOT-time-to-walk); an existing one is resumed
 #   --budget-minutes M   stop training after M minutes of this script (default 120)
 #   --threads N          training threads (default: all cores)
@@ -27,7 +28,7 @@ usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 robot=$1; shift
-config="$root/policies/${robot}_train.toml"
+config=""
 out="$root/runs/${robot}-time-to-walk"
 budget=120
 threads=0
@@ -46,7 +47,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -x "$cascade" ] || { echo "time_to_walk.sh: $cascade not built (run scripts/setup.sh)" >&2; exit 1; }
-[ -f "$config" ] || { echo "time_to_walk.sh: $config: no such recipe" >&2; exit 1; }
+[ -z "$config" ] || [ -f "$config" ] || { echo "time_to_walk.sh: $config: no such recipe" >&2; exit 1; }
 planar=$("$cascade" info --robot "$robot" 2>/dev/null | grep -c "^DoF .*, planar$" || true)
 if [ -z "$vx" ]; then
   if [ "$planar" != 0 ]; then vx="0.2,0.5,0.8"; elif [ "$robot" = digit ]; then vx="-0.3,0,0.3,0.5"; else vx="-0.3,0,0.3,0.6"; fi
@@ -56,7 +57,7 @@ fi
 if [ -f "$out/checkpoint.json" ]; then
   train=("$cascade" train --resume "$out")
 else
-  train=("$cascade" train --robot "$robot" --config "$config" --out "$out")
+  train=("$cascade" train --robot "$robot" ${config:+--config "$config"} --out "$out")
 fi
 [ "$threads" = 0 ] || train+=(--threads "$threads")
 nice -n 5 "${train[@]}" > "$out.train.out" 2>&1 &
