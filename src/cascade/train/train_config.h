@@ -57,9 +57,9 @@ struct GaitSearchConfig {
   /// Which gait the whole network's ES starts from: "best" (of the search's evaluated
   /// means, on the evaluation that chooses best.json, the first in the order of `accept`:
   /// accepted, then the most evaluation episodes walked to their end, then the best
-  /// evaluation return) or "last" (its mean after its last update). The search scores steps at its own commands, and its gait's
-  /// evaluation at the evaluation's commands goes up and down: on Cassie, seed 1, 4,048
-  /// after update 26, 3,166 after 34, 5,360 after 38.
+  /// evaluation return) or "last" (its mean after its last update). The search scores
+  /// steps at its own commands, and its gait's evaluation at the evaluation's commands goes
+  /// up and down: on Cassie, seed 1, 4,048 after update 26, 3,166 after 34, 5,360 after 38.
   std::string keep = "best";
   /// A candidate's score: "fall_and_termination" (the steps until the robot falls plus the
   /// steps until (27) would have ended the episode; the episode runs until a fall) or
@@ -153,8 +153,9 @@ int DefaultEpisodeSteps(const robot::RobotDescription& description);
 /// The gait search a robot that balances in 3D starts with by default: up to 4 tries of 40
 /// updates. From random weights alone Cassie's whole-network ES took off on 1 of seeds 1-3
 /// (after ~900 updates); with this search all three walked the grid's 12 cells for 20 s
-/// within 200 updates (9 of them within 0.1 m/s). On Rabbit (planar) the searched gaits stood or shuffled, and the ES after them
-/// stayed near 1,300 where seed 1's plain run took off (docs/training.md).
+/// within 200 updates (9 of them within 0.1 m/s). On Rabbit (planar) the searched gaits
+/// stood or shuffled, and the ES after them stayed near 1,300 where seed 1's plain run took
+/// off (docs/training.md).
 inline constexpr int kDefaultGaitSearchUpdates = 40;
 inline constexpr int kDefaultGaitSearchTries = 4;
 
