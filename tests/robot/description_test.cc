@@ -102,6 +102,9 @@ TEST_F(BadCassieTest, WrongTypeIsRejected) {
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nvelocity_outside_slope = -1"}}),
                 "reward.velocity_outside_slope", "must be 0");
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nguard_hold = -0.5"}}), "reward.guard_hold", "must be 0");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nshort_step = -1"}}), "reward.short_step", "must be 0");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nshort_step_phase = 2"}}), "reward.short_step_phase",
+                "must be in (0, gait.max_phase]");
 }
 
 TEST_F(BadCassieTest, JointNotInModelIsRejected) {

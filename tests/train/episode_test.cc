@@ -1,5 +1,6 @@
 // The episode's score beyond the nine terms of (13): reward.guard_hold charges the ticks the
-// gait.min_phase guard held a step whose swing foot had landed, and nothing else changes;
+// gait.min_phase guard held a step whose swing foot had landed, reward.short_step the ticks a
+// step fell short of short_step_phase x T_step, and nothing else changes;
 // and the steps whose swing foot stayed down for most of the step are counted as standing.
 #include "cascade/train/episode.h"
 
@@ -17,8 +18,9 @@ namespace cascade::train {
 namespace {
 
 // The shipped Cassie policy over 1.5 s (several steps) from a pool state, with
-// gait.min_phase = `min_phase` and reward.guard_hold = `guard_hold`.
-EpisodeResult RunShippedCassie(double min_phase, double guard_hold) {
+// gait.min_phase = `min_phase`, reward.guard_hold = `guard_hold` and reward.short_step =
+// `short_step` (at the default short_step_phase, 0.75).
+EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short_step = 0) {
   robot::RobotAsset asset = test::LoadAsset("cassie");
   asset.description.gait.min_phase = min_phase;
   const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
@@ -36,6 +38,7 @@ EpisodeResult RunShippedCassie(double min_phase, double guard_hold) {
   config.steps = 3000;
   EpisodeSpecs specs = EpisodeSpecsOf(world->description());
   specs.reward.guard_hold = guard_hold;
+  specs.reward.short_step = short_step;
   EpisodeRunner runner(*world, pool, policy, specs, config);
   const std::vector<double> params = control::GetParameters(policy);
   return runner.Run(params.data(), 7);
@@ -57,6 +60,31 @@ TEST(EpisodeGuardHoldTest, ChargesTheTicksTheGuardHeldALandedFootAndNothingElse)
   EXPECT_LE(b.guard_hold_penalty, -0.5 * static_cast<double>(held));
   EXPECT_GE(b.guard_hold_penalty, -0.5 * static_cast<double>(b.sim_steps));
   EXPECT_NEAR(b.total, a.total + b.guard_hold_penalty, 1e-9 * std::abs(a.total) + 1e-9);
+}
+
+TEST(EpisodeShortStepTest, ChargesTheTicksAStepFellShortOfThePhaseAndNothingElse) {
+  // With a guard at 0.3 the ground ends the shipped policy's steps at tau ~0.47 (0.19 s),
+  // short of 0.75 x 0.4 s = 0.3 s by ~0.11 s: ~220 ticks of 0.5 ms each.
+  const EpisodeResult a = RunShippedCassie(0.3, 0);
+  const EpisodeResult b = RunShippedCassie(0.3, 0, 0.5);
+
+  EXPECT_EQ(a.short_step_penalty, 0);
+  const long ground = b.step_ends[static_cast<size_t>(control::StepEnd::kGround)];
+  ASSERT_GE(ground, 3) << "the ground ended too few steps";
+  EXPECT_EQ(a.sim_steps, b.sim_steps);
+  EXPECT_EQ(a.step_ends, b.step_ends);
+  EXPECT_EQ(a.terms, b.terms);
+  const double dt = test::MakeWorld(test::LoadAsset("cassie"), "flat")->model()->opt.timestep;
+  // At least 0.05 s short per step; never more than 0.3 s.
+  EXPECT_LE(b.short_step_penalty, -0.5 * 0.05 / dt * static_cast<double>(ground));
+  EXPECT_GE(b.short_step_penalty, -0.5 * 0.3 / dt * static_cast<double>(ground + 1));
+  EXPECT_NEAR(b.total, a.total + b.short_step_penalty, 1e-9 * std::abs(a.total) + 1e-9);
+  // The steps' mean length is counted: the shipped policy's are near 0.19 s.
+  long completed = 0;
+  for (long n : b.step_ends) completed += n;
+  const double mean_step = b.step_seconds / static_cast<double>(completed);
+  EXPECT_GT(mean_step, 0.12);
+  EXPECT_LT(mean_step, 0.26);
 }
 
 long CompletedSteps(const EpisodeResult& r) {

@@ -1510,7 +1510,9 @@ TEST(DiagnoseUpdateTest, NamesStepsEndedByTheMaxPhaseGuardOrDragged) {
   row.dragged_steps = 95;
   w = DiagnoseUpdate(row, 24, d);
   EXPECT_NE(w.find("drags"), std::string::npos) << w;
-  EXPECT_EQ(DescribeStepEnds(row), "steps: 0% ended by the ground reaction, 100% by the min_phase guard, 0% by max_phase");
+  row.step_seconds = 20;
+  EXPECT_EQ(DescribeStepEnds(row),
+            "steps: mean 0.200 s, 0% ended by the ground reaction, 100% by the min_phase guard, 0% by max_phase");
 }
 
 TEST(DiagnoseUpdateTest, TrainerLogsTheWarningForARobotWhoseFootNeverLands) {

@@ -120,6 +120,7 @@ class EpisodeScorer final : public rollout::Observer {
     EpisodeResult& out = *out_;
     if (st.switched && st.steps > 1) {
       ++out.step_ends[static_cast<size_t>(st.last_step_end)];
+      out.step_seconds += st.last_step_duration;
       if (!st.last_step_lifted) ++out.dragged_steps;
       if (!st.last_step_lifted ||
           (st.last_step_end == control::StepEnd::kMinPhase && 2 * st.last_step_guard_hold > st.last_step_duration)) {
@@ -130,6 +131,14 @@ class EpisodeScorer final : public rollout::Observer {
         const double penalty = -specs_.reward.guard_hold * held_ticks;
         out.guard_hold_penalty += penalty;
         out.total += penalty;
+      }
+      if (specs_.reward.short_step > 0) {
+        const double shortfall = specs_.reward.short_step_phase * d.step_duration - st.last_step_duration;
+        if (shortfall > 0) {
+          const double penalty = -specs_.reward.short_step * shortfall / r.sim().model()->opt.timestep;
+          out.short_step_penalty += penalty;
+          out.total += penalty;
+        }
       }
     }
     // The command the controller follows (ramped toward the sampled one, see GaitSpec).

@@ -59,6 +59,7 @@ struct EpisodeResult {
   /// Completed steps by what ended them (control::StepEnd order), and how many of them
   /// never lifted the swing foot: the gait's health, for the train log's diagnosis.
   std::array<long, control::kStepEndKinds> step_ends{};
+  double step_seconds = 0;  ///< The completed steps' durations, summed (s).
   long dragged_steps = 0;
   /// Completed steps whose swing foot stayed on the ground for most of the step: it never
   /// lifted, or it landed again within the step's first half and the min_phase guard held
@@ -66,6 +67,8 @@ struct EpisodeResult {
   long standing_steps = 0;
   /// The reward.guard_hold penalty charged (already in `total`, as a negative number).
   double guard_hold_penalty = 0;
+  /// The reward.short_step penalty charged (already in `total`, as a negative number).
+  double short_step_penalty = 0;
   bool terminated = false;   ///< Ended early by (27) or an unstable simulation.
   Termination termination = Termination::kNone;  ///< Why, when terminated.
   double mean_velocity_error = 0;  ///< Mean |vbar - v^d| (both axes) at step ends after tracking_after.

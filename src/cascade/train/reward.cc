@@ -23,6 +23,8 @@ void VisitRewardSpec(V& v, RewardSpec& r) {
   v("reward.feet_max", r.feet_max);
   v("reward.velocity_outside_slope", r.velocity_outside_slope);
   v("reward.guard_hold", r.guard_hold);
+  v("reward.short_step", r.short_step);
+  v("reward.short_step_phase", r.short_step_phase);
   v("reward.weights", r.weights);
 }
 
@@ -147,6 +149,10 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
     check.Fail("reward.velocity_outside_slope", "must be 0 (the paper's -rho_v / e^2) or a positive slope");
   }
   if (check.ok() && !(r.guard_hold >= 0)) check.Fail("reward.guard_hold", "must be 0 (off) or a positive penalty");
+  if (check.ok() && !(r.short_step >= 0)) check.Fail("reward.short_step", "must be 0 (off) or a positive penalty");
+  if (check.ok() && !(r.short_step_phase > 0 && r.short_step_phase <= d.gait.max_phase)) {
+    check.Fail("reward.short_step_phase", "must be in (0, gait.max_phase]");
+  }
   if (!check.ok()) {
     *error = check.error();
     return false;

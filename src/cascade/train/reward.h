@@ -31,6 +31,12 @@ struct RewardSpec {
   /// ends. 0 (the default) leaves (13) as it is; > 0 makes landing early cost return, so
   /// that the ground reaction, not the guard, ends the steps (issue 12 item 3).
   double guard_hold = 0;
+  /// Not in the paper: a penalty per simulation tick that a step fell short of
+  /// short_step_phase x T_step, charged when the step ends. 0 (the default) leaves (13) as
+  /// it is; > 0 makes quick steps cost return, so that a gait whose steps the ground ends
+  /// (a low gait.min_phase) is pulled toward T_step's pace (issue 12 item 3).
+  double short_step = 0;
+  double short_step_phase = 0.75;
   std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
 };
 

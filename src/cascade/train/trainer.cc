@@ -276,9 +276,11 @@ std::string DescribeStepEnds(const UpdateRow& row) {
   auto percent = [&](control::StepEnd e) {
     return 100.0 * static_cast<double>(row.step_ends[static_cast<size_t>(e)]) / static_cast<double>(total);
   };
-  return fmt::format("steps: {:.0f}% ended by the ground reaction, {:.0f}% by the min_phase guard, {:.0f}% by max_phase",
-                     percent(control::StepEnd::kGround), percent(control::StepEnd::kMinPhase),
-                     percent(control::StepEnd::kMaxPhase));
+  return fmt::format(
+      "steps: mean {:.3f} s, {:.0f}% ended by the ground reaction, {:.0f}% by the min_phase guard, {:.0f}% by "
+      "max_phase",
+      row.step_seconds / static_cast<double>(total), percent(control::StepEnd::kGround),
+      percent(control::StepEnd::kMinPhase), percent(control::StepEnd::kMaxPhase));
 }
 
 bool AcceptsGait(const GaitScore& gait, int needed, double floor) {
@@ -997,6 +999,7 @@ void Trainer::ScoreCandidates(size_t first, int per, Score score, UpdateRow* row
       timing_.physics_seconds += r.physics_seconds;
       ++row->endings[static_cast<size_t>(r.termination)];
       for (size_t k = 0; k < r.step_ends.size(); ++k) row->step_ends[k] += r.step_ends[k];
+      row->step_seconds += r.step_seconds;
       row->dragged_steps += r.dragged_steps;
       long completed = 0;
       for (long n : r.step_ends) completed += n;

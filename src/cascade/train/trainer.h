@@ -114,6 +114,7 @@ struct UpdateRow {
   /// (control::StepEnd order), the steps that never lifted the swing foot, and the episodes
   /// that (27) ended within their first two steps. Logged, not in the CSV.
   std::array<long, control::kStepEndKinds> step_ends{};
+  double step_seconds = 0;  ///< Those steps' durations, summed (s).
   long dragged_steps = 0;
   int ended_within_two_steps = 0;
   /// A diagnosis when the update shows a configuration that cannot learn (see
@@ -121,7 +122,8 @@ struct UpdateRow {
   std::string warning;
 };
 
-/// "steps: 2% ended by the ground reaction, 98% by the min_phase guard, 0% by max_phase".
+/// "steps: mean 0.200 s, 2% ended by the ground reaction, 98% by the min_phase guard, 0% by
+/// max_phase".
 std::string DescribeStepEnds(const UpdateRow& row);
 
 /// What the first updates of a run say about a configuration that cannot learn, as one
