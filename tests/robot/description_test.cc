@@ -103,8 +103,17 @@ TEST_F(BadCassieTest, WrongTypeIsRejected) {
                 "reward.velocity_outside_slope", "must be 0");
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nguard_hold = -0.5"}}), "reward.guard_hold", "must be 0");
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nshort_step = -1"}}), "reward.short_step", "must be 0");
-  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nshort_step_phase = 2"}}), "reward.short_step_phase",
-                "must be in (0, gait.max_phase]");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nshort_step = 0.5\nshort_step_phase = 2"}}),
+                "reward.short_step_phase", "must be in (gait.min_phase, gait.max_phase]");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nshort_step = 0.5\nshort_step_phase = 0.5"}}),
+                "reward.short_step_phase", "must be in (gait.min_phase, gait.max_phase]");
+  // Off, the phase is not checked: a max_phase below it still loads.
+  std::string text = toml_;
+  ReplaceOnce(&text, "max_phase = 1.5", "max_phase = 0.7");
+  test::WriteText(path(), text);
+  RobotAsset asset;
+  std::string load_error;
+  EXPECT_TRUE(train::LoadCheckedRobot(dir_.path().string(), &asset, &load_error)) << load_error;
 }
 
 TEST_F(BadCassieTest, JointNotInModelIsRejected) {
@@ -450,6 +459,12 @@ TEST(SetDescriptionValuesTest, ACheckedLoadSaysTheSetWasApplied) {
   ASSERT_TRUE(train::LoadCheckedRobot(test::RobotDir("cassie"), {{"reward.guard_hold", 0.5}}, &asset, &error))
       << error;
   EXPECT_EQ(train::RewardSpecOf(asset.description).guard_hold, 0.5);
+  // reward.short_step set on a run reaches the run folder's robot.toml.
+  ASSERT_TRUE(train::LoadCheckedRobot(test::RobotDir("cassie"), {{"reward.short_step", 0.25}}, &asset, &error))
+      << error;
+  RobotDescription written;
+  ASSERT_TRUE(ParseDescription(WriteDescription(asset.description), "written.toml", &written, &error)) << error;
+  EXPECT_EQ(train::RewardSpecOf(written).short_step, 0.25);
 }
 
 class RoundTripTest : public ::testing::TestWithParam<const char*> {};

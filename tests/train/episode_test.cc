@@ -19,8 +19,9 @@ namespace {
 
 // The shipped Cassie policy over 1.5 s (several steps) from a pool state, with
 // gait.min_phase = `min_phase`, reward.guard_hold = `guard_hold` and reward.short_step =
-// `short_step` (at the default short_step_phase, 0.75).
-EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short_step = 0) {
+// `short_step` at `short_step_phase`.
+EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short_step = 0,
+                               double short_step_phase = 0.75) {
   robot::RobotAsset asset = test::LoadAsset("cassie");
   asset.description.gait.min_phase = min_phase;
   const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
@@ -39,6 +40,7 @@ EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short
   EpisodeSpecs specs = EpisodeSpecsOf(world->description());
   specs.reward.guard_hold = guard_hold;
   specs.reward.short_step = short_step;
+  specs.reward.short_step_phase = short_step_phase;
   EpisodeRunner runner(*world, pool, policy, specs, config);
   const std::vector<double> params = control::GetParameters(policy);
   return runner.Run(params.data(), 7);
@@ -68,7 +70,7 @@ TEST(EpisodeShortStepTest, ChargesTheTicksAStepFellShortOfThePhaseAndNothingElse
   const EpisodeResult a = RunShippedCassie(0.3, 0);
   const EpisodeResult b = RunShippedCassie(0.3, 0, 0.5);
 
-  EXPECT_EQ(a.short_step_penalty, 0);
+  EXPECT_EQ(a.step_seconds, b.step_seconds);
   const long ground = b.step_ends[static_cast<size_t>(control::StepEnd::kGround)];
   ASSERT_GE(ground, 3) << "the ground ended too few steps";
   EXPECT_EQ(a.sim_steps, b.sim_steps);
@@ -85,6 +87,15 @@ TEST(EpisodeShortStepTest, ChargesTheTicksAStepFellShortOfThePhaseAndNothingElse
   const double mean_step = b.step_seconds / static_cast<double>(completed);
   EXPECT_GT(mean_step, 0.12);
   EXPECT_LT(mean_step, 0.26);
+
+  // At short_step_phase = max_phase (1.5 x 0.4 s) every completed step is short, by exactly
+  // 0.6 s minus its length: the penalty is that sum in ticks, times the weight.
+  const EpisodeResult c = RunShippedCassie(0.3, 0, 0.5, 1.5);
+  long c_completed = 0;
+  for (long n : c.step_ends) c_completed += n;
+  ASSERT_EQ(c_completed, completed);
+  const double expected = -0.5 * (static_cast<double>(c_completed) * 1.5 * 0.4 - c.step_seconds) / dt;
+  EXPECT_NEAR(c.short_step_penalty, expected, 1e-9 * std::abs(expected));
 }
 
 long CompletedSteps(const EpisodeResult& r) {

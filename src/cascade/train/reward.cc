@@ -150,8 +150,11 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
   }
   if (check.ok() && !(r.guard_hold >= 0)) check.Fail("reward.guard_hold", "must be 0 (off) or a positive penalty");
   if (check.ok() && !(r.short_step >= 0)) check.Fail("reward.short_step", "must be 0 (off) or a positive penalty");
-  if (check.ok() && !(r.short_step_phase > 0 && r.short_step_phase <= d.gait.max_phase)) {
-    check.Fail("reward.short_step_phase", "must be in (0, gait.max_phase]");
+  // Checked only when the term is on, so that a robot with a short max_phase that never
+  // sets it still loads; at or below min_phase no step could be short.
+  if (check.ok() && r.short_step > 0 &&
+      !(r.short_step_phase > d.gait.min_phase && r.short_step_phase <= d.gait.max_phase)) {
+    check.Fail("reward.short_step_phase", "must be in (gait.min_phase, gait.max_phase] when reward.short_step is on");
   }
   if (!check.ok()) {
     *error = check.error();

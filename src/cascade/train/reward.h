@@ -34,7 +34,9 @@ struct RewardSpec {
   /// Not in the paper: a penalty per simulation tick that a step fell short of
   /// short_step_phase x T_step, charged when the step ends. 0 (the default) leaves (13) as
   /// it is; > 0 makes quick steps cost return, so that a gait whose steps the ground ends
-  /// (a low gait.min_phase) is pulled toward T_step's pace (issue 12 item 3).
+  /// (a low gait.min_phase) is pulled toward T_step's pace (issue 12 item 3). The step in
+  /// progress when an episode ends is not charged. short_step_phase must lie in
+  /// (gait.min_phase, gait.max_phase] when short_step is on.
   double short_step = 0;
   double short_step_phase = 0.75;
   std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
