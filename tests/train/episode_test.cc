@@ -46,6 +46,12 @@ EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short
   return runner.Run(params.data(), 7);
 }
 
+long CompletedSteps(const EpisodeResult& r) {
+  long n = 0;
+  for (long k : r.step_ends) n += k;
+  return n;
+}
+
 TEST(EpisodeGuardHoldTest, ChargesTheTicksTheGuardHeldALandedFootAndNothingElse) {
   // The shipped policy lands its swing foot at tau ~0.47: a guard at 0.75 holds every step.
   const EpisodeResult a = RunShippedCassie(0.75, 0);
@@ -82,8 +88,7 @@ TEST(EpisodeShortStepTest, ChargesTheTicksAStepFellShortOfThePhaseAndNothingElse
   EXPECT_GE(b.short_step_penalty, -0.5 * 0.3 / dt * static_cast<double>(ground + 1));
   EXPECT_NEAR(b.total, a.total + b.short_step_penalty, 1e-9 * std::abs(a.total) + 1e-9);
   // The steps' mean length is counted: the shipped policy's are near 0.19 s.
-  long completed = 0;
-  for (long n : b.step_ends) completed += n;
+  const long completed = CompletedSteps(b);
   const double mean_step = b.step_seconds / static_cast<double>(completed);
   EXPECT_GT(mean_step, 0.12);
   EXPECT_LT(mean_step, 0.26);
@@ -91,17 +96,10 @@ TEST(EpisodeShortStepTest, ChargesTheTicksAStepFellShortOfThePhaseAndNothingElse
   // At short_step_phase = max_phase (1.5 x 0.4 s) every completed step is short, by exactly
   // 0.6 s minus its length: the penalty is that sum in ticks, times the weight.
   const EpisodeResult c = RunShippedCassie(0.3, 0, 0.5, 1.5);
-  long c_completed = 0;
-  for (long n : c.step_ends) c_completed += n;
+  const long c_completed = CompletedSteps(c);
   ASSERT_EQ(c_completed, completed);
   const double expected = -0.5 * (static_cast<double>(c_completed) * 1.5 * 0.4 - c.step_seconds) / dt;
   EXPECT_NEAR(c.short_step_penalty, expected, 1e-9 * std::abs(expected));
-}
-
-long CompletedSteps(const EpisodeResult& r) {
-  long n = 0;
-  for (long k : r.step_ends) n += k;
-  return n;
 }
 
 TEST(EpisodeStandingStepsTest, AFootHeldDownForMostOfItsStepStands) {

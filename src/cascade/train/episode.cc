@@ -126,8 +126,9 @@ class EpisodeScorer final : public rollout::Observer {
           (st.last_step_end == control::StepEnd::kMinPhase && 2 * st.last_step_guard_hold > st.last_step_duration)) {
         ++out.standing_steps;
       }
+      const double dt = r.sim().model()->opt.timestep;  // The penalties below are per tick.
       if (specs_.reward.guard_hold > 0 && st.last_step_end == control::StepEnd::kMinPhase) {
-        const double held_ticks = st.last_step_guard_hold / r.sim().model()->opt.timestep;
+        const double held_ticks = st.last_step_guard_hold / dt;
         const double penalty = -specs_.reward.guard_hold * held_ticks;
         out.guard_hold_penalty += penalty;
         out.total += penalty;
@@ -135,7 +136,7 @@ class EpisodeScorer final : public rollout::Observer {
       if (specs_.reward.short_step > 0) {
         const double shortfall = specs_.reward.short_step_phase * d.step_duration - st.last_step_duration;
         if (shortfall > 0) {
-          const double penalty = -specs_.reward.short_step * shortfall / r.sim().model()->opt.timestep;
+          const double penalty = -specs_.reward.short_step * shortfall / dt;
           out.short_step_penalty += penalty;
           out.total += penalty;
         }
