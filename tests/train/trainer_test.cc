@@ -1351,6 +1351,37 @@ TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
   EXPECT_EQ(t.endings[static_cast<size_t>(Termination::kPitchRate)], both.es.population);
 }
 
+TEST(GaitSearchTest, AlternateScoresTheFirstTryLikeTheDefaultAndTheSecondByTermination) {
+  const auto rows_of = [](const std::string& score) {
+    TrainConfig c = TriesConfig();
+    c.gait_search.score = score;
+    test::TempDir dir;
+    std::string error;
+    std::vector<UpdateRow> rows;
+    std::unique_ptr<Trainer> t = CreateVariantRun(dir / "run", c);
+    EXPECT_TRUE(t && t->RunUpdates(4, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+    return rows;
+  };
+  const std::vector<UpdateRow> both = rows_of("fall_and_termination");
+  const std::vector<UpdateRow> termination = rows_of("termination");
+  const std::vector<UpdateRow> alternate = rows_of("alternate");
+  ASSERT_EQ(both.size(), 4u);
+  ASSERT_EQ(termination.size(), 4u);
+  ASSERT_EQ(alternate.size(), 4u);
+  // The steps each update simulated (the rows count them from the run's start).
+  const auto steps = [](const std::vector<UpdateRow>& rows, size_t k) {
+    return rows[k].sim_steps - (k == 0 ? 0 : rows[k - 1].sim_steps);
+  };
+  for (size_t k = 0; k < 4; ++k) {
+    const std::vector<UpdateRow>& same = k < 2 ? both : termination;
+    const std::vector<UpdateRow>& other = k < 2 ? termination : both;
+    EXPECT_EQ(alternate[k].gait_try, static_cast<int>(k / 2));
+    EXPECT_EQ(steps(alternate, k), steps(same, k)) << "update " << k + 1;
+    EXPECT_EQ(alternate[k].return_mean, same[k].return_mean) << "update " << k + 1;
+    EXPECT_NE(steps(alternate, k), steps(other, k)) << "update " << k + 1;
+  }
+}
+
 // The reward terms of a run's first (gait-search) update.
 RewardVector FirstUpdateTerms(const TrainConfig& c) {
   test::TempDir dir;
@@ -1428,7 +1459,8 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   c = SmallConfig();
   c.gait_search.score = "return";
   EXPECT_FALSE(ValidateConfig(c, &error));
-  EXPECT_EQ(error, "gait_search.score must be \"fall_and_termination\" or \"termination\" (got \"return\")");
+  EXPECT_EQ(error,
+            "gait_search.score must be \"fall_and_termination\", \"termination\" or \"alternate\" (got \"return\")");
   c = SmallConfig();
   c.gait_search.keep = "first";
   EXPECT_FALSE(ValidateConfig(c, &error));

@@ -222,6 +222,10 @@ bool Finite(double x) { return std::isfinite(x); }
 
 }  // namespace
 
+bool ScoresStepsWithinTermination(const GaitSearchConfig& g, int k) {
+  return g.score == "termination" || (g.score == "alternate" && k % 2 == 1);
+}
+
 int DefaultEpisodeSteps(const robot::RobotDescription& description) {
   const bool arms = !description.left.shoulder_pitch.empty() || !description.right.shoulder_pitch.empty();
   return arms ? 15000 : 10000;
@@ -355,7 +359,7 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
     return Bad(error, "gait_search.learning_rate", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.learning_rate);
   }
   if (!OneOf(error, "gait_search.commands", g.commands, {"zero", "random", "stratified"})) return false;
-  if (!OneOf(error, "gait_search.score", g.score, {"fall_and_termination", "termination"})) return false;
+  if (!OneOf(error, "gait_search.score", g.score, {"fall_and_termination", "termination", "alternate"})) return false;
   if (!OneOf(error, "gait_search.keep", g.keep, {"last", "best"})) return false;
   if (g.tries > 1 && g.updates > 0 && g.updates % c.eval_every != 0) {
     *error = fmt::format("gait_search.tries = {} needs gait_search.updates ({}) to be a multiple of eval_every ({}), "

@@ -16,7 +16,7 @@
 //   [pool]     count seed settle_seconds height_range com_range tilt_range yaw_range
 //   [gait_search] updates steps (0: as long as [episode]) episodes sigma learning_rate
 //              commands ("zero" | "random" | "stratified") keep ("last" | "best")
-//              score ("fall_and_termination" | "termination") tries accept
+//              score ("fall_and_termination" | "termination" | "alternate") tries accept
 //   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
@@ -64,7 +64,8 @@ struct GaitSearchConfig {
   /// A candidate's score: "fall_and_termination" (the steps until the robot falls plus the
   /// steps until (27) would have ended the episode; the episode runs until a fall) or
   /// "termination" (only the steps until (27), where the episode then ends, as the
-  /// whole network's training episodes do).
+  /// whole network's training episodes do) or "alternate" (try 1 the first, try 2 the
+  /// second, and so on: each score found gaits the other missed, docs/training.md).
   std::string score = "fall_and_termination";
   /// Searches of `updates` updates each, at most. A try ends with its best-evaluated gait
   /// (Trainer's order: accepted, then walked, then return); unless that gait is accepted,
@@ -82,6 +83,9 @@ struct GaitSearchConfig {
   /// (docs/training.md).
   double accept = 0.3;
 };
+
+/// Whether gait search try `k` (0 first) scores candidates by the steps within (27) alone.
+bool ScoresStepsWithinTermination(const GaitSearchConfig& g, int k);
 
 /// Everything that defines a training run. Two runs with equal configs (and the same robot
 /// files) produce the same parameters bit for bit, whatever `threads` is.

@@ -1091,15 +1091,15 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
       for (int e = 0; e < g.episodes; ++e) commands.push_back(StratifiedCommand(config_.episode, e, g.episodes));
     }
     // Scored by the steps until (27), an episode may end there; else it runs to a fall.
-    AddCandidateJobs(gait_candidates_, g.episodes, g.steps, g.score != "termination", commands);
+    AddCandidateJobs(gait_candidates_, g.episodes, g.steps, !ScoresStepsWithinTermination(g, gait_try_), commands);
   } else {
     AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false, {});
   }
   workers_->Run();
   io::CrashPoint("rollouts-done");
   if (row->gait_search) {
-    const Score score = config_.gait_search.score == "termination" ? Score::kStepsToTermination
-                                                                    : Score::kStepsToFallAndTermination;
+    const Score score = ScoresStepsWithinTermination(config_.gait_search, gait_try_) ? Score::kStepsToTermination
+                                                                                      : Score::kStepsToFallAndTermination;
     ScoreCandidates(first, config_.gait_search.episodes, score, row);
   } else {
     ScoreCandidates(first, config_.episodes_per_candidate, Score::kReturn, row);
@@ -1264,6 +1264,13 @@ namespace {
 // The gait search's rows score steps, not returns: the curve marks where they end, so their
 // band is not read as a return that collapsed when the whole network's ES took over.
 // `tries`: the tries begun; `ended`: those over (a try's line is drawn once it has ended).
+std::string ScoreName(const GaitSearchConfig& g, bool brief) {
+  if (g.score == "termination") return brief ? "within (27)" : "steps within (27)";
+  if (g.score == "alternate") return brief ? "survived + within (27), then within, alternately"
+                                           : "steps survived + steps within (27), then steps within (27), alternately";
+  return brief ? "survived + within (27)" : "steps survived + steps within (27)";
+}
+
 std::string GaitSearchMarks(const GaitSearchConfig& g, int tries, int ended) {
   if (g.updates == 0) return "";
   std::string marks;
@@ -1277,17 +1284,14 @@ std::string GaitSearchMarks(const GaitSearchConfig& g, int tries, int ended) {
       io::GnuplotQuote(
           ended == 0 ? fmt::format("every update so far: gait search (sigma {}, learning rate {}), candidates scored "
                                    "in {}",
-                                   g.sigma, g.learning_rate,
-                                   g.score == "termination" ? "steps within (27)" : "steps survived + steps within (27)")
+                                   g.sigma, g.learning_rate, ScoreName(g, false))
           : tries == 1 ? fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
                                    "scored in {}",
-                                   g.sigma, g.learning_rate,
-                                   g.score == "termination" ? "steps within (27)" : "steps survived + steps within (27)")
+                                   g.sigma, g.learning_rate, ScoreName(g, false))
                      // Shorter: the plot is no wider with more tries.
                      : fmt::format("gait search left of the last dashed line, {} tries (sigma {}, learning rate {}): "
                                    "steps {}",
-                                   tries, g.sigma, g.learning_rate,
-                                   g.score == "termination" ? "within (27)" : "survived + within (27)")));
+                                   tries, g.sigma, g.learning_rate, ScoreName(g, true))));
 }
 
 }  // namespace
