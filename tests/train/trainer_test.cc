@@ -1360,6 +1360,15 @@ TEST(GaitSearchTest, AlternateScoresTheFirstTryLikeTheDefaultAndTheSecondByTermi
     std::vector<UpdateRow> rows;
     std::unique_ptr<Trainer> t = CreateVariantRun(dir / "run", c);
     EXPECT_TRUE(t && t->RunUpdates(4, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+    if (score == "alternate") {
+      const std::string log = test::ReadText(dir / "run" + "/" + kLogFile);
+      EXPECT_NE(log.find("searching again from the initial biases with new noise, candidates scored in steps within "
+                         "(27)"),
+                std::string::npos)
+          << log;
+      const std::string script = test::ReadText(dir / "run" + "/" + kPlotScriptFile);
+      EXPECT_NE(script.find("steps survived + within (27), then within, alternately"), std::string::npos) << script;
+    }
     return rows;
   };
   const std::vector<UpdateRow> both = rows_of("fall_and_termination");

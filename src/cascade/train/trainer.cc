@@ -939,7 +939,11 @@ bool Trainer::EndGaitTry(std::string* error) {
                                                    g.tries));
     return RestartBest(theta0_, 0, initial_eval_return_, error);
   }
-  Log(refused + "; searching again from the initial biases with new noise");
+  Log(refused + "; searching again from the initial biases with new noise" +
+      (g.score == "alternate" ? ScoresStepsWithinTermination(g, gait_try_ + 1)
+                                    ? ", candidates scored in steps within (27)"
+                                    : ", candidates scored in steps survived + steps within (27)"
+                              : ""));
   ++gait_try_;
   try_best_ = {};
   std::string es_error;
@@ -1098,8 +1102,9 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
   workers_->Run();
   io::CrashPoint("rollouts-done");
   if (row->gait_search) {
-    const Score score = ScoresStepsWithinTermination(config_.gait_search, gait_try_) ? Score::kStepsToTermination
-                                                                                      : Score::kStepsToFallAndTermination;
+    const Score score = ScoresStepsWithinTermination(config_.gait_search, gait_try_)
+                            ? Score::kStepsToTermination
+                            : Score::kStepsToFallAndTermination;
     ScoreCandidates(first, config_.gait_search.episodes, score, row);
   } else {
     ScoreCandidates(first, config_.episodes_per_candidate, Score::kReturn, row);
@@ -1261,16 +1266,19 @@ bool Trainer::WriteCheckpoint(std::string* error) {
 
 namespace {
 
-// The gait search's rows score steps, not returns: the curve marks where they end, so their
-// band is not read as a return that collapsed when the whole network's ES took over.
-// `tries`: the tries begun; `ended`: those over (a try's line is drawn once it has ended).
+// What the search's candidates are scored in, for the curve's label.
 std::string ScoreName(const GaitSearchConfig& g, bool brief) {
   if (g.score == "termination") return brief ? "within (27)" : "steps within (27)";
-  if (g.score == "alternate") return brief ? "survived + within (27), then within, alternately"
-                                           : "steps survived + steps within (27), then steps within (27), alternately";
+  if (g.score == "alternate") {
+    return brief ? "survived + within (27), then within, alternately"
+                 : "steps survived + steps within (27), then steps within (27), alternately";
+  }
   return brief ? "survived + within (27)" : "steps survived + steps within (27)";
 }
 
+// The gait search's rows score steps, not returns: the curve marks where they end, so their
+// band is not read as a return that collapsed when the whole network's ES took over.
+// `tries`: the tries begun; `ended`: those over (a try's line is drawn once it has ended).
 std::string GaitSearchMarks(const GaitSearchConfig& g, int tries, int ended) {
   if (g.updates == 0) return "";
   std::string marks;
