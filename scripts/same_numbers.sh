@@ -52,7 +52,7 @@ done
 
 if [[ -n "$save" || -n "$compare" ]]; then
   [[ -n "$save" ]] && mkdir -p "$save"
-  for policy in policies/rabbit.json policies/cassie.json policies/cassie_gait_prior.json policies/digit.json; do
+  for policy in policies/rabbit.json policies/cassie.json policies/cassie_gait_prior.json policies/digit.json policies/digit_scratch.json; do
     name=$(basename "$policy" .json)
     "$cascade" report --policy "$policy" --out "$work/report_$name" --quick --no-video >"$work/report_$name.log" 2>&1 ||
       { echo "FAIL report $name"; tail -3 "$work/report_$name.log"; status=1; continue; }

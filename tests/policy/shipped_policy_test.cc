@@ -27,6 +27,9 @@ constexpr double kCassieBackwardRmseBound = 0.15;
 // Digit: in these 10 s walks the lateral RMS reaches 0.097 m/s at (0.5, -0.2), where the
 // per-step average alternates by about +-0.1 from one step to the next (0.071 over 20 s).
 constexpr double kDigitRmseBound = 0.12;
+// Digit from scratch (digit_scratch.json): in 10 s walks the lateral RMS reaches 0.107 m/s
+// at (-0.3, -0.2), most of it the first steps' sway (0.075 over 20 s).
+constexpr double kDigitScratchRmseBound = 0.12;
 
 struct WalkResult {
   bool fell = false;
@@ -139,6 +142,18 @@ TEST(ShippedPolicyTest, DigitWalksAndTracksEveryCommand) {
       EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
       EXPECT_LT(r.vx_rmse, kDigitRmseBound) << "vx " << vx << " vy " << vy;
       EXPECT_LT(r.vy_rmse, kDigitRmseBound) << "vx " << vx << " vy " << vy;
+    }
+  }
+}
+
+// The same matrix for the Digit policy learned from scratch (no gait prior), 10 s each.
+TEST(ShippedPolicyTest, DigitFromScratchWalksAndTracksEveryCommand) {
+  for (double vx : {-0.3, 0.0, 0.3, 0.5}) {
+    for (double vy : {-0.2, 0.0, 0.2}) {
+      const WalkResult r = Walk("digit", "digit_scratch.json", vx, vy, 10.0);
+      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
+      EXPECT_LT(r.vx_rmse, kDigitScratchRmseBound) << "vx " << vx << " vy " << vy;
+      EXPECT_LT(r.vy_rmse, kDigitScratchRmseBound) << "vx " << vx << " vy " << vy;
     }
   }
 }
