@@ -1367,7 +1367,10 @@ TEST(GaitSearchTest, AlternateScoresTheFirstTryLikeTheDefaultAndTheSecondByTermi
                 std::string::npos)
           << log;
       const std::string script = test::ReadText(dir / "run" + "/" + kPlotScriptFile);
-      EXPECT_NE(script.find("steps survived + within (27), then within, alternately"), std::string::npos) << script;
+      EXPECT_NE(script.find("2 tries (sigma 0.3, learning rate 0.2): steps survived + within (27), then within (27), "
+                            "alternately"),
+                std::string::npos)
+          << script;
     }
     return rows;
   };
@@ -1470,6 +1473,14 @@ TEST(GaitSearchTest, ConfigIsValidated) {
   EXPECT_FALSE(ValidateConfig(c, &error));
   EXPECT_EQ(error,
             "gait_search.score must be \"fall_and_termination\", \"termination\" or \"alternate\" (got \"return\")");
+  c.gait_search.score = "alternate";
+  c.gait_search.updates = 2 * c.eval_every;
+  c.gait_search.tries = 1;
+  EXPECT_FALSE(ValidateConfig(c, &error));
+  EXPECT_NE(error.find("gait_search.score = \"alternate\" needs gait_search.tries >= 2 (got 1)"), std::string::npos)
+      << error;
+  c.gait_search.tries = 2;
+  EXPECT_TRUE(ValidateConfig(c, &error)) << error;
   c = SmallConfig();
   c.gait_search.keep = "first";
   EXPECT_FALSE(ValidateConfig(c, &error));

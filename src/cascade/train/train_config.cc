@@ -367,6 +367,12 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
                          g.tries, g.updates, c.eval_every, kSearchOff);
     return false;
   }
+  if (g.score == "alternate" && g.updates > 0 && g.tries < 2) {
+    *error = fmt::format("gait_search.score = \"alternate\" needs gait_search.tries >= 2 (got {}): it changes the "
+                         "score from one try to the next{}",
+                         g.tries, kSearchOff);
+    return false;
+  }
   if (g.tries > 1 && g.updates > 0 && g.keep != "best") {
     *error = fmt::format("gait_search.tries = {} needs gait_search.keep = \"best\": a try is judged by its evaluated "
                          "gait{}",

@@ -64,8 +64,9 @@ struct GaitSearchConfig {
   /// A candidate's score: "fall_and_termination" (the steps until the robot falls plus the
   /// steps until (27) would have ended the episode; the episode runs until a fall) or
   /// "termination" (only the steps until (27), where the episode then ends, as the
-  /// whole network's training episodes do) or "alternate" (try 1 the first, try 2 the
-  /// second, and so on: each score found gaits the other missed, docs/training.md).
+  /// whole network's training episodes do) or "alternate" (tries 1, 3, ... scored as
+  /// "fall_and_termination", tries 2, 4, ... as "termination": each score found gaits the
+  /// other missed, docs/training.md; needs tries >= 2).
   std::string score = "fall_and_termination";
   /// Searches of `updates` updates each, at most. A try ends with its best-evaluated gait
   /// (Trainer's order: accepted, then walked, then return); unless that gait is accepted,

@@ -30,6 +30,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// What gait search try `k` (0 first) scores its candidates in, for the log and the curve.
+std::string TryScoreName(const GaitSearchConfig& g, int k) {
+  return ScoresStepsWithinTermination(g, k) ? "steps within (27)" : "steps survived + steps within (27)";
+}
+
 // splitmix64's finalizer: a bijective mix, so neighbouring counters give unrelated seeds.
 uint64_t SplitMix64(uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;
@@ -940,10 +945,7 @@ bool Trainer::EndGaitTry(std::string* error) {
     return RestartBest(theta0_, 0, initial_eval_return_, error);
   }
   Log(refused + "; searching again from the initial biases with new noise" +
-      (g.score == "alternate" ? ScoresStepsWithinTermination(g, gait_try_ + 1)
-                                    ? ", candidates scored in steps within (27)"
-                                    : ", candidates scored in steps survived + steps within (27)"
-                              : ""));
+      (g.score == "alternate" ? ", candidates scored in " + TryScoreName(g, gait_try_ + 1) : ""));
   ++gait_try_;
   try_best_ = {};
   std::string es_error;
@@ -1266,14 +1268,11 @@ bool Trainer::WriteCheckpoint(std::string* error) {
 
 namespace {
 
-// What the search's candidates are scored in, for the curve's label.
-std::string ScoreName(const GaitSearchConfig& g, bool brief) {
-  if (g.score == "termination") return brief ? "within (27)" : "steps within (27)";
-  if (g.score == "alternate") {
-    return brief ? "survived + within (27), then within, alternately"
-                 : "steps survived + steps within (27), then steps within (27), alternately";
-  }
-  return brief ? "survived + within (27)" : "steps survived + steps within (27)";
+// What the tries' candidates were scored in, briefly, for a curve that marks several tries.
+std::string TriesScoreName(const GaitSearchConfig& g) {
+  if (g.score == "termination") return "within (27)";
+  if (g.score == "alternate") return "survived + within (27), then within (27), alternately";
+  return "survived + within (27)";
 }
 
 // The gait search's rows score steps, not returns: the curve marks where they end, so their
@@ -1292,14 +1291,14 @@ std::string GaitSearchMarks(const GaitSearchConfig& g, int tries, int ended) {
       io::GnuplotQuote(
           ended == 0 ? fmt::format("every update so far: gait search (sigma {}, learning rate {}), candidates scored "
                                    "in {}",
-                                   g.sigma, g.learning_rate, ScoreName(g, false))
+                                   g.sigma, g.learning_rate, TryScoreName(g, 0))
           : tries == 1 ? fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
                                    "scored in {}",
-                                   g.sigma, g.learning_rate, ScoreName(g, false))
+                                   g.sigma, g.learning_rate, TryScoreName(g, 0))
                      // Shorter: the plot is no wider with more tries.
                      : fmt::format("gait search left of the last dashed line, {} tries (sigma {}, learning rate {}): "
                                    "steps {}",
-                                   tries, g.sigma, g.learning_rate, ScoreName(g, true))));
+                                   tries, g.sigma, g.learning_rate, TriesScoreName(g))));
 }
 
 }  // namespace
