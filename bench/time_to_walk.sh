@@ -10,6 +10,7 @@
 #                        policies/ROBOT_train.toml is the shipped policy's recipe)
 #   --out DIR            run folder (default: runs/ROBOT-time-to-walk); an existing one is resumed
 #   --budget-minutes M   stop training after M minutes of this script (default 120)
+#   --seed S             the run's seed (default: the recipe's, or 1)
 #   --threads N          training threads (default: all cores)
 #   --vx LIST            forward commands of the grid (default: -0.3,0,0.3,0.6; Digit -0.3,0,0.3,0.5;
 #                        a planar robot 0.2,0.5,0.8)
@@ -24,7 +25,7 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cascade="$root/build/apps/cascade/cascade"
 
-usage() { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 robot=$1; shift
@@ -32,6 +33,7 @@ config=""
 out="$root/runs/${robot}-time-to-walk"
 budget=120
 threads=0
+seed=""
 check_every=60
 vx=""; vy=""
 while [ $# -gt 0 ]; do
@@ -39,6 +41,7 @@ while [ $# -gt 0 ]; do
     --config) config=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --budget-minutes) budget=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
     --threads) threads=$2; shift 2 ;;
     --vx) vx=$2; shift 2 ;;
     --vy) vy=$2; shift 2 ;;
@@ -56,10 +59,12 @@ fi
 
 if [ -f "$out/checkpoint.json" ]; then
   train=("$cascade" train --resume "$out")
+  [ -z "$seed" ] || echo "time_to_walk.sh: $out is resumed with the seed it began with; --seed is for a new run" >&2
 else
-  train=("$cascade" train --robot "$robot" ${config:+--config "$config"} --out "$out")
+  train=("$cascade" train --robot "$robot" ${config:+--config "$config"} ${seed:+--seed "$seed"} --out "$out")
 fi
 [ "$threads" = 0 ] || train+=(--threads "$threads")
+mkdir -p "$(dirname "$out")"
 nice -n 5 "${train[@]}" > "$out.train.out" 2>&1 &
 trainer=$!
 trap 'kill -INT $trainer 2>/dev/null || true' EXIT
