@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -100,6 +101,21 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   return r;
 }
 
+// Walks the policy 10 s at every v_x of `vxs` x v_y in {-0.2, 0, 0.2}: no fall, and the
+// per-step RMS below `bound` on both axes (`backward_bound` where v_x < 0).
+void ExpectWalksTheGrid(const std::string& robot, const std::string& policy_file, std::initializer_list<double> vxs,
+                        double bound, double backward_bound) {
+  for (double vx : vxs) {
+    for (double vy : {-0.2, 0.0, 0.2}) {
+      const WalkResult r = Walk(robot, policy_file, vx, vy, 10.0);
+      EXPECT_FALSE(r.fell) << policy_file << " vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
+      const double b = vx < 0 ? backward_bound : bound;
+      EXPECT_LT(r.vx_rmse, b) << policy_file << " vx " << vx << " vy " << vy;
+      EXPECT_LT(r.vy_rmse, b) << policy_file << " vx " << vx << " vy " << vy;
+    }
+  }
+}
+
 TEST(ShippedPolicyTest, RabbitWalks) {
   for (double vx : {0.2, 0.5, 0.8}) {
     const WalkResult r = Walk("rabbit", "rabbit.json", vx, 0, 10.0);
@@ -111,51 +127,24 @@ TEST(ShippedPolicyTest, RabbitWalks) {
 // The command grid of the from-scratch issue, 10 s each (the closing note quotes 20 s
 // runs): the policy learned without a gait prior.
 TEST(ShippedPolicyTest, CassieFromScratchWalksAndTracksEveryCommand) {
-  for (double vx : {-0.3, 0.0, 0.3, 0.6}) {
-    for (double vy : {-0.2, 0.0, 0.2}) {
-      const WalkResult r = Walk("cassie", "cassie.json", vx, vy, 10.0);
-      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
-      EXPECT_LT(r.vx_rmse, kCassieRmseBound) << "vx " << vx << " vy " << vy;
-      EXPECT_LT(r.vy_rmse, kCassieRmseBound) << "vx " << vx << " vy " << vy;
-    }
-  }
+  ExpectWalksTheGrid("cassie", "cassie.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound, kCassieRmseBound);
 }
 
 // The same grid for the policy trained from the hand-chosen stepping-in-place gait.
 TEST(ShippedPolicyTest, CassieFromAGaitPriorWalksAndTracksEveryCommand) {
-  for (double vx : {-0.3, 0.0, 0.3, 0.6}) {
-    for (double vy : {-0.2, 0.0, 0.2}) {
-      const WalkResult r = Walk("cassie", "cassie_gait_prior.json", vx, vy, 10.0);
-      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
-      const double bound = vx < 0 ? kCassieBackwardRmseBound : kCassieRmseBound;
-      EXPECT_LT(r.vx_rmse, bound) << "vx " << vx << " vy " << vy;
-      EXPECT_LT(r.vy_rmse, bound) << "vx " << vx << " vy " << vy;
-    }
-  }
+  ExpectWalksTheGrid("cassie", "cassie_gait_prior.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound,
+                     kCassieBackwardRmseBound);
 }
 
 // The command matrix of the Digit issue, 10 s each (the closing note quotes 20 s runs).
 TEST(ShippedPolicyTest, DigitWalksAndTracksEveryCommand) {
-  for (double vx : {-0.3, 0.0, 0.3, 0.5}) {
-    for (double vy : {-0.2, 0.0, 0.2}) {
-      const WalkResult r = Walk("digit", "digit.json", vx, vy, 10.0);
-      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
-      EXPECT_LT(r.vx_rmse, kDigitRmseBound) << "vx " << vx << " vy " << vy;
-      EXPECT_LT(r.vy_rmse, kDigitRmseBound) << "vx " << vx << " vy " << vy;
-    }
-  }
+  ExpectWalksTheGrid("digit", "digit.json", {-0.3, 0.0, 0.3, 0.5}, kDigitRmseBound, kDigitRmseBound);
 }
 
 // The same matrix for the Digit policy learned from scratch (no gait prior), 10 s each.
 TEST(ShippedPolicyTest, DigitFromScratchWalksAndTracksEveryCommand) {
-  for (double vx : {-0.3, 0.0, 0.3, 0.5}) {
-    for (double vy : {-0.2, 0.0, 0.2}) {
-      const WalkResult r = Walk("digit", "digit_scratch.json", vx, vy, 10.0);
-      EXPECT_FALSE(r.fell) << "vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
-      EXPECT_LT(r.vx_rmse, kDigitScratchRmseBound) << "vx " << vx << " vy " << vy;
-      EXPECT_LT(r.vy_rmse, kDigitScratchRmseBound) << "vx " << vx << " vy " << vy;
-    }
-  }
+  ExpectWalksTheGrid("digit", "digit_scratch.json", {-0.3, 0.0, 0.3, 0.5}, kDigitScratchRmseBound,
+                     kDigitScratchRmseBound);
 }
 
 }  // namespace
