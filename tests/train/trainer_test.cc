@@ -1351,7 +1351,7 @@ TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
   EXPECT_EQ(t.endings[static_cast<size_t>(Termination::kPitchRate)], both.es.population);
 }
 
-TEST(GaitSearchTest, AlternateScoresTheFirstTryLikeTheDefaultAndTheSecondByTermination) {
+TEST(GaitSearchTest, AlternateTakesTurnsBetweenTheScoresOwnTries) {
   const auto rows_of = [](const std::string& score) {
     TrainConfig c = TriesConfig();
     c.gait_search.score = score;
@@ -1380,17 +1380,21 @@ TEST(GaitSearchTest, AlternateScoresTheFirstTryLikeTheDefaultAndTheSecondByTermi
   ASSERT_EQ(both.size(), 4u);
   ASSERT_EQ(termination.size(), 4u);
   ASSERT_EQ(alternate.size(), 4u);
-  // The steps each update simulated (the rows count them from the run's start).
-  const auto steps = [](const std::vector<UpdateRow>& rows, size_t k) {
-    return rows[k].sim_steps - (k == 0 ? 0 : rows[k - 1].sim_steps);
-  };
+  // Try 1 is the default score's try 1, try 2 the "termination" score's try 1: the same
+  // noise and episodes, so the same candidates' returns (an update's simulated steps also
+  // count the evaluation of the update before, which try 1 of a run has none of).
   for (size_t k = 0; k < 4; ++k) {
-    const std::vector<UpdateRow>& same = k < 2 ? both : termination;
-    const std::vector<UpdateRow>& other = k < 2 ? termination : both;
+    const UpdateRow& same = k < 2 ? both[k] : termination[k - 2];
+    const UpdateRow& other = k < 2 ? termination[k] : both[k];
     EXPECT_EQ(alternate[k].gait_try, static_cast<int>(k / 2));
-    EXPECT_EQ(steps(alternate, k), steps(same, k)) << "update " << k + 1;
-    EXPECT_EQ(alternate[k].return_mean, same[k].return_mean) << "update " << k + 1;
-    EXPECT_NE(steps(alternate, k), steps(other, k)) << "update " << k + 1;
+    EXPECT_EQ(alternate[k].return_mean, same.return_mean) << "update " << k + 1;
+    EXPECT_EQ(alternate[k].return_max, same.return_max) << "update " << k + 1;
+    EXPECT_EQ(alternate[k].return_min, same.return_min) << "update " << k + 1;
+    EXPECT_NE(alternate[k].return_mean, other.return_mean) << "update " << k + 1;
+    // Not the "termination" score's own try 2 (other noise and episodes).
+    if (k >= 2) {
+      EXPECT_NE(alternate[k].return_mean, termination[k].return_mean) << "update " << k + 1;
+    }
   }
 }
 

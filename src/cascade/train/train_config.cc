@@ -226,6 +226,8 @@ bool ScoresStepsWithinTermination(const GaitSearchConfig& g, int k) {
   return g.score == "termination" || (g.score == "alternate" && k % 2 == 1);
 }
 
+int GaitTryOfItsScore(const GaitSearchConfig& g, int k) { return g.score == "alternate" ? k / 2 : k; }
+
 int DefaultEpisodeSteps(const robot::RobotDescription& description) {
   const bool arms = !description.left.shoulder_pitch.empty() || !description.right.shoulder_pitch.empty();
   return arms ? 15000 : 10000;

@@ -64,9 +64,10 @@ struct GaitSearchConfig {
   /// A candidate's score: "fall_and_termination" (the steps until the robot falls plus the
   /// steps until (27) would have ended the episode; the episode runs until a fall) or
   /// "termination" (only the steps until (27), where the episode then ends, as the
-  /// whole network's training episodes do) or "alternate" (tries 1, 3, ... scored as
-  /// "fall_and_termination", tries 2, 4, ... as "termination": each score found gaits the
-  /// other missed, docs/training.md; needs tries >= 2).
+  /// whole network's training episodes do) or "alternate" (tries 1, 3, ... are
+  /// "fall_and_termination"'s tries 1, 2, ..., tries 2, 4, ... "termination"'s tries 1,
+  /// 2, ..., each with that score's noise and episodes: each score found gaits the other
+  /// missed, docs/training.md; needs tries >= 2).
   std::string score = "fall_and_termination";
   /// Searches of `updates` updates each, at most. A try ends with its best-evaluated gait
   /// (Trainer's order: accepted, then walked, then return); unless that gait is accepted,
@@ -87,6 +88,10 @@ struct GaitSearchConfig {
 
 /// Whether gait search try `k` (0 first) scores candidates by the steps within (27) alone.
 bool ScoresStepsWithinTermination(const GaitSearchConfig& g, int k);
+
+/// Which try of its own score gait search try `k` is (0 first): k / 2 with "alternate",
+/// else k. A try's noise and episodes are those of that try of a run with that score alone.
+int GaitTryOfItsScore(const GaitSearchConfig& g, int k);
 
 /// Everything that defines a training run. Two runs with equal configs (and the same robot
 /// files) produce the same parameters bit for bit, whatever `threads` is.

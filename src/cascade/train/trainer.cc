@@ -618,8 +618,9 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
 
 std::unique_ptr<es::EvolutionStrategy> Trainer::MakeGaitSearch(int k, std::string* error) const {
   es::EsOptions g = config_.es;
-  // Try 0's noise is the one runs had before tries existed; each later try has its own.
-  g.seed = (config_.seed ^ kGaitSearchSalt) + static_cast<uint64_t>(k) * 0x9e3779b97f4a7c15ULL;
+  // Try 0's noise is the one runs had before tries existed; each later try of a score has its own.
+  g.seed = (config_.seed ^ kGaitSearchSalt) +
+           static_cast<uint64_t>(GaitTryOfItsScore(config_.gait_search, k)) * 0x9e3779b97f4a7c15ULL;
   g.sigma = config_.gait_search.sigma;
   g.sigma_min = std::min(g.sigma_min, g.sigma);
   g.learning_rate = config_.gait_search.learning_rate;
@@ -959,16 +960,15 @@ bool Trainer::EndGaitTry(std::string* error) {
   return true;
 }
 
-void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int per, int steps,
+void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, uint64_t update, int per, int steps,
                                bool fall_only, std::span<const CommandOverride> commands) {
-  const uint64_t u = updates_done();
   std::vector<RolloutJob>& jobs = workers_->jobs();
   for (int i = 0; i < config_.es.population; ++i) {
     const int pair = CandidatePair(config_.es, i);
     for (int e = 0; e < per; ++e) {
       std::optional<CommandOverride> command;
       if (!commands.empty()) command = commands[commands.size() == 1 ? 0 : static_cast<size_t>(e)];
-      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, u, pair, e), command,
+      jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, update, pair, e), command,
                       steps, fall_only});
     }
   }
@@ -1096,10 +1096,14 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
     if (g.commands == "stratified") {
       for (int e = 0; e < g.episodes; ++e) commands.push_back(StratifiedCommand(config_.episode, e, g.episodes));
     }
+    // A try's episodes are those of the update it is at in its own score's tries.
+    const uint64_t episode_update =
+        u - static_cast<uint64_t>(gait_try_ - GaitTryOfItsScore(g, gait_try_)) * static_cast<uint64_t>(g.updates);
     // Scored by the steps until (27), an episode may end there; else it runs to a fall.
-    AddCandidateJobs(gait_candidates_, g.episodes, g.steps, !ScoresStepsWithinTermination(g, gait_try_), commands);
+    AddCandidateJobs(gait_candidates_, episode_update, g.episodes, g.steps, !ScoresStepsWithinTermination(g, gait_try_),
+                     commands);
   } else {
-    AddCandidateJobs(asked, config_.episodes_per_candidate, 0, false, {});
+    AddCandidateJobs(asked, u, config_.episodes_per_candidate, 0, false, {});
   }
   workers_->Run();
   io::CrashPoint("rollouts-done");

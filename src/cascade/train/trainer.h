@@ -310,11 +310,11 @@ class Trainer {
   // Runs one update's batch: the pending row's evaluation (if any, then moved to
   // `finished`) and the candidates' training episodes; fills `row` but its evaluation.
   bool RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, std::string* error);
-  // Appends the candidates' training episodes to the workers' jobs.
-  // `steps` 0: the training episode's length. `commands`: none (each episode's drawn), one
+  // Appends the candidates' training episodes to the workers' jobs, drawn as update
+  // `update`'s (0 first). `steps` 0: the training episode's length. `commands`: none (each episode's drawn), one
   // (every episode's), or one per episode index (each candidate's e-th episode has the e-th).
-  void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, int episodes, int steps, bool fall_only,
-                        std::span<const CommandOverride> commands);
+  void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, uint64_t update, int episodes, int steps,
+                        bool fall_only, std::span<const CommandOverride> commands);
   // How a candidate's episode scores: its return (13), or (gait search) steps.
   enum class Score { kReturn, kStepsToFallAndTermination, kStepsToTermination };
   // Fills the row's statistics and fitness_ from the results from index `first` on.
