@@ -145,6 +145,7 @@ TEST(TrainConfigTest, RobotTrainDefaultsTakeTheRobotsCommandRanges) {
   c = RobotTrainDefaults(d);
   EXPECT_EQ(c.gait_search.updates, kDefaultGaitSearchUpdates);
   EXPECT_EQ(c.gait_search.tries, kDefaultGaitSearchTries);
+  EXPECT_EQ(c.gait_search.score, "alternate");
   d.planar = true;
   d.commands.vy = {-0.1, 0.3};
   c = RobotTrainDefaults(d);
@@ -1238,10 +1239,10 @@ TEST(GaitSearchTest, AnUnacceptedTrySearchesAgainWithNewNoise) {
   const std::string script = test::ReadText(dir / "tries" + "/" + kPlotScriptFile);
   EXPECT_NE(script.find("set arrow from first 2.5,"), std::string::npos) << script;
   EXPECT_NE(script.find("set arrow from first 4.5,"), std::string::npos) << script;
-  EXPECT_NE(script.find("gait search left of the last dashed line, 2 tries (sigma 0.3, learning rate 0.2): steps "
-                        "survived + within (27)"),
+  EXPECT_NE(script.find("'gait search left of the last dashed line, 2 tries (sigma 0.3, learning rate 0.2)'"),
             std::string::npos)
       << script;
+  EXPECT_NE(script.find("'candidates scored in steps survived + within (27)'"), std::string::npos) << script;
 
   // accept 0 takes the first try's gait: one try, whatever `tries` says.
   TrainConfig once = TriesConfig();
@@ -1367,8 +1368,7 @@ TEST(GaitSearchTest, AlternateTakesTurnsBetweenTheScoresOwnTries) {
                 std::string::npos)
           << log;
       const std::string script = test::ReadText(dir / "run" + "/" + kPlotScriptFile);
-      EXPECT_NE(script.find("2 tries (sigma 0.3, learning rate 0.2): steps survived + within (27), then within (27), "
-                            "alternately"),
+      EXPECT_NE(script.find("'candidates scored in steps survived + within (27), then within (27), alternately'"),
                 std::string::npos)
           << script;
     }
@@ -1479,10 +1479,8 @@ TEST(GaitSearchTest, ConfigIsValidated) {
             "gait_search.score must be \"fall_and_termination\", \"termination\" or \"alternate\" (got \"return\")");
   c.gait_search.score = "alternate";
   c.gait_search.updates = 2 * c.eval_every;
-  c.gait_search.tries = 1;
-  EXPECT_FALSE(ValidateConfig(c, &error));
-  EXPECT_NE(error.find("gait_search.score = \"alternate\" needs gait_search.tries >= 2 (got 1)"), std::string::npos)
-      << error;
+  c.gait_search.tries = 1;  // The default score's one try: a 3D robot's default with tries = 1 set.
+  EXPECT_TRUE(ValidateConfig(c, &error)) << error;
   c.gait_search.tries = 2;
   EXPECT_TRUE(ValidateConfig(c, &error)) << error;
   c = SmallConfig();

@@ -247,6 +247,10 @@ TrainConfig RobotTrainDefaults(const robot::RobotDescription& description) {
   if (!description.planar) {
     c.gait_search.updates = kDefaultGaitSearchUpdates;
     c.gait_search.tries = kDefaultGaitSearchTries;
+    // Each score found gaits the other missed (Cassie seeds 1-3 with the default score's
+    // tries 1-2, Digit seeds 1 and 3 only with "termination"'s): taking turns gives both
+    // scores their first two tries (docs/training.md).
+    c.gait_search.score = "alternate";
   }
   return c;
 }
@@ -367,12 +371,6 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
     *error = fmt::format("gait_search.tries = {} needs gait_search.updates ({}) to be a multiple of eval_every ({}), "
                          "so that every try's last gait is evaluated{}",
                          g.tries, g.updates, c.eval_every, kSearchOff);
-    return false;
-  }
-  if (g.score == "alternate" && g.updates > 0 && g.tries < 2) {
-    *error = fmt::format("gait_search.score = \"alternate\" needs gait_search.tries >= 2 (got {}): it changes the "
-                         "score from one try to the next{}",
-                         g.tries, kSearchOff);
     return false;
   }
   if (g.tries > 1 && g.updates > 0 && g.keep != "best") {

@@ -67,7 +67,8 @@ struct GaitSearchConfig {
   /// whole network's training episodes do) or "alternate" (tries 1, 3, ... are
   /// "fall_and_termination"'s tries 1, 2, ..., tries 2, 4, ... "termination"'s tries 1,
   /// 2, ..., each with that score's noise and episodes: each score found gaits the other
-  /// missed, docs/training.md; needs tries >= 2).
+  /// missed, docs/training.md; with one try, the former's). RobotTrainDefaults gives a
+  /// robot that is not planar "alternate".
   std::string score = "fall_and_termination";
   /// Searches of `updates` updates each, at most. A try ends with its best-evaluated gait
   /// (Trainer's order: accepted, then walked, then return); unless that gait is accepted,

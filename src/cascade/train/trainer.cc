@@ -1289,20 +1289,29 @@ std::string GaitSearchMarks(const GaitSearchConfig& g, int tries, int ended) {
     marks += fmt::format("set arrow from first {0}, graph 0 to first {0}, graph 1 nohead dt 2 lc rgb '#636363'\n",
                          k * g.updates + 0.5);
   }
-  return marks + fmt::format(
-      "set style textbox opaque noborder\n"
-      "set label {} at graph 0.01, graph 0.96 left front boxed tc rgb '#636363' noenhanced\n",
-      io::GnuplotQuote(
-          ended == 0 ? fmt::format("every update so far: gait search (sigma {}, learning rate {}), candidates scored "
-                                   "in {}",
-                                   g.sigma, g.learning_rate, TryScoreName(g, 0))
-          : tries == 1 ? fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
-                                   "scored in {}",
-                                   g.sigma, g.learning_rate, TryScoreName(g, 0))
-                     // Shorter: the plot is no wider with more tries.
-                     : fmt::format("gait search left of the last dashed line, {} tries (sigma {}, learning rate {}): "
-                                   "steps {}",
-                                   tries, g.sigma, g.learning_rate, TriesScoreName(g))));
+  const auto label = [](const std::string& text, double y) {
+    return fmt::format("set label {} at graph 0.01, graph {} left front boxed tc rgb '#636363' noenhanced\n",
+                       io::GnuplotQuote(text), y);
+  };
+  marks += "set style textbox opaque noborder\n";
+  if (ended == 0) {
+    return marks + label(fmt::format("every update so far: gait search (sigma {}, learning rate {}), candidates "
+                                     "scored in {}",
+                                     g.sigma, g.learning_rate, TryScoreName(g, 0)),
+                         0.96);
+  }
+  if (tries == 1) {
+    return marks + label(fmt::format("left of the dashed line: gait search (sigma {}, learning rate {}), candidates "
+                                     "scored in {}",
+                                     g.sigma, g.learning_rate, TryScoreName(g, 0)),
+                         0.96);
+  }
+  // Two lines: the plot is no wider with more tries, and the scores' names are long.
+  return marks +
+         label(fmt::format("gait search left of the last dashed line, {} tries (sigma {}, learning rate {})", tries,
+                           g.sigma, g.learning_rate),
+               0.96) +
+         label("candidates scored in steps " + TriesScoreName(g), 0.915);
 }
 
 }  // namespace
