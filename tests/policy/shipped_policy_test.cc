@@ -29,7 +29,7 @@ constexpr double kCassieBackwardRmseBound = 0.15;
 // per-step average alternates by about +-0.1 from one step to the next (0.071 over 20 s).
 constexpr double kDigitRmseBound = 0.12;
 // Digit from scratch (digit_scratch.json): in 10 s walks the lateral RMS reaches 0.107 m/s
-// at (-0.3, -0.2), most of it the first steps' sway (0.075 over 20 s).
+// at (0.5, -0.2), most of it the first steps' sway (0.078 over 20 s).
 constexpr double kDigitScratchRmseBound = 0.12;
 
 struct WalkResult {
