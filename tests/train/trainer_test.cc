@@ -1353,18 +1353,27 @@ TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
 }
 
 TEST(GaitSearchTest, AlternateTakesTurnsBetweenTheScoresOwnTries) {
+  constexpr size_t kUpdates = 8;  // 4 tries of 2 updates, none accepted.
   const auto rows_of = [](const std::string& score) {
     TrainConfig c = TriesConfig();
+    c.updates = kUpdates + 2;
+    c.gait_search.tries = 4;
     c.gait_search.score = score;
     test::TempDir dir;
     std::string error;
     std::vector<UpdateRow> rows;
     std::unique_ptr<Trainer> t = CreateVariantRun(dir / "run", c);
-    EXPECT_TRUE(t && t->RunUpdates(4, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error)) << error;
+    EXPECT_TRUE(t && t->RunUpdates(
+                         kUpdates, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error))
+        << error;
     if (score == "alternate") {
       const std::string log = test::ReadText(dir / "run" + "/" + kLogFile);
-      EXPECT_NE(log.find("searching again from the initial biases with new noise, candidates scored in steps within "
-                         "(27)"),
+      EXPECT_NE(log.find("searching again from the initial biases with the noise and episodes of the \"termination\" "
+                         "score's try 1, candidates scored in steps within (27)"),
+                std::string::npos)
+          << log;
+      EXPECT_NE(log.find("the noise and episodes of the \"fall_and_termination\" score's try 2, candidates scored in "
+                         "steps survived + steps within (27)"),
                 std::string::npos)
           << log;
       const std::string script = test::ReadText(dir / "run" + "/" + kPlotScriptFile);
@@ -1377,24 +1386,58 @@ TEST(GaitSearchTest, AlternateTakesTurnsBetweenTheScoresOwnTries) {
   const std::vector<UpdateRow> both = rows_of("fall_and_termination");
   const std::vector<UpdateRow> termination = rows_of("termination");
   const std::vector<UpdateRow> alternate = rows_of("alternate");
-  ASSERT_EQ(both.size(), 4u);
-  ASSERT_EQ(termination.size(), 4u);
-  ASSERT_EQ(alternate.size(), 4u);
-  // Try 1 is the default score's try 1, try 2 the "termination" score's try 1: the same
-  // noise and episodes, so the same candidates' returns (an update's simulated steps also
-  // count the evaluation of the update before, which try 1 of a run has none of).
-  for (size_t k = 0; k < 4; ++k) {
-    const UpdateRow& same = k < 2 ? both[k] : termination[k - 2];
-    const UpdateRow& other = k < 2 ? termination[k] : both[k];
-    EXPECT_EQ(alternate[k].gait_try, static_cast<int>(k / 2));
+  ASSERT_EQ(both.size(), kUpdates);
+  ASSERT_EQ(termination.size(), kUpdates);
+  ASSERT_EQ(alternate.size(), kUpdates);
+  // Try t (0 first) is its score's try t / 2: the default score's for even t, "termination"'s
+  // for odd t, with that try's noise and episodes, so the same candidates' returns (an
+  // update's simulated steps also count the evaluation of the update before, which a run's
+  // first try does not have).
+  for (size_t k = 0; k < kUpdates; ++k) {
+    const size_t t = k / 2;
+    const size_t own = (t / 2) * 2 + k % 2;  // The update of its score's own run.
+    const UpdateRow& same = t % 2 == 0 ? both[own] : termination[own];
+    EXPECT_EQ(alternate[k].gait_try, static_cast<int>(t));
     EXPECT_EQ(alternate[k].return_mean, same.return_mean) << "update " << k + 1;
     EXPECT_EQ(alternate[k].return_max, same.return_max) << "update " << k + 1;
     EXPECT_EQ(alternate[k].return_min, same.return_min) << "update " << k + 1;
-    EXPECT_NE(alternate[k].return_mean, other.return_mean) << "update " << k + 1;
-    // Not the "termination" score's own try 2 (other noise and episodes).
-    if (k >= 2) {
-      EXPECT_NE(alternate[k].return_mean, termination[k].return_mean) << "update " << k + 1;
+    // Not the other score's, nor the same score's try at the same update (other noise).
+    EXPECT_NE(alternate[k].return_mean, (t % 2 == 0 ? termination : both)[k].return_mean) << "update " << k + 1;
+    if (own != k) {
+      EXPECT_NE(alternate[k].return_mean, (t % 2 == 0 ? both : termination)[k].return_mean) << "update " << k + 1;
     }
+  }
+}
+
+TEST(GaitSearchTest, AlternateResumesInsideALaterTryBitIdentically) {
+  TrainConfig c = TriesConfig();
+  c.gait_search.score = "alternate";
+  ExpectResumesBitIdentically(c, CreateVariantRun, {1, 2, 3, 4, 5}, [](const Trainer& t, uint64_t stop_at) {
+    EXPECT_EQ(t.gait_try(), stop_at < 2 ? 0 : 1) << stop_at;
+  });
+}
+
+TEST(GaitSearchTest, AlternateWithOneTryIsTheDefaultScoresTry) {
+  const auto rows_of = [](const std::string& score) {
+    TrainConfig c = TriesConfig();
+    c.gait_search.tries = 1;
+    c.gait_search.score = score;
+    test::TempDir dir;
+    std::string error;
+    std::vector<UpdateRow> rows;
+    std::unique_ptr<Trainer> t = CreateVariantRun(dir / "run", c);
+    EXPECT_TRUE(t && t->RunUpdates(
+                         3, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error))
+        << error;
+    return rows;
+  };
+  const std::vector<UpdateRow> alternate = rows_of("alternate");
+  const std::vector<UpdateRow> both = rows_of("fall_and_termination");
+  ASSERT_EQ(alternate.size(), 3u);
+  ASSERT_EQ(both.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(alternate[k].return_mean, both[k].return_mean) << "update " << k + 1;
+    EXPECT_EQ(alternate[k].sim_steps, both[k].sim_steps) << "update " << k + 1;
   }
 }
 

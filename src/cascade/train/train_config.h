@@ -72,9 +72,9 @@ struct GaitSearchConfig {
   std::string score = "fall_and_termination";
   /// Searches of `updates` updates each, at most. A try ends with its best-evaluated gait
   /// (Trainer's order: accepted, then walked, then return); unless that gait is accepted,
-  /// the next try searches again from the initial biases with new noise. The whole
-  /// network's ES starts from the first accepted gait, or, when no try found one, from the
-  /// initial network, as without a search. 1: one try.
+  /// the next try searches again from the initial biases with new noise ("alternate": its
+  /// score's next try's). The whole network's ES starts from the first accepted gait, or,
+  /// when no try found one, from the initial network, as without a search. 1: one try.
   int tries = 1;
   /// A try accepts a gait that walked at least this fraction of the evaluation episodes to
   /// their end (no (27), no fall, at most half of the steps standing: the swing foot down

@@ -945,8 +945,14 @@ bool Trainer::EndGaitTry(std::string* error) {
                                                    g.tries));
     return RestartBest(theta0_, 0, initial_eval_return_, error);
   }
-  Log(refused + "; searching again from the initial biases with new noise" +
-      (g.score == "alternate" ? ", candidates scored in " + TryScoreName(g, gait_try_ + 1) : ""));
+  // With "alternate" the next try repeats a try of its own score: new noise only for that score.
+  const int next = gait_try_ + 1;
+  Log(refused + (g.score != "alternate"
+                     ? std::string("; searching again from the initial biases with new noise")
+                     : fmt::format("; searching again from the initial biases with the noise and episodes of the "
+                                   "\"{}\" score's try {}, candidates scored in {}",
+                                   ScoresStepsWithinTermination(g, next) ? "termination" : "fall_and_termination",
+                                   GaitTryOfItsScore(g, next) + 1, TryScoreName(g, next))));
   ++gait_try_;
   try_best_ = {};
   std::string es_error;
