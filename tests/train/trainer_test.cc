@@ -1352,6 +1352,17 @@ TEST(GaitSearchTest, ScoredByTerminationTheEpisodesEndOnTwentySeven) {
   EXPECT_EQ(t.endings[static_cast<size_t>(Termination::kPitchRate)], both.es.population);
 }
 
+// The rows of a new run's first `updates` updates (CreateVariantRun's run in `folder`).
+std::vector<UpdateRow> VariantRunRows(const std::string& folder, const TrainConfig& config, int updates) {
+  std::string error;
+  std::vector<UpdateRow> rows;
+  std::unique_ptr<Trainer> t = CreateVariantRun(folder, config);
+  EXPECT_TRUE(t && t->RunUpdates(
+                       updates, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error))
+      << error;
+  return rows;
+}
+
 TEST(GaitSearchTest, AlternateTakesTurnsBetweenTheScoresOwnTries) {
   constexpr size_t kUpdates = 8;  // 4 tries of 2 updates, none accepted.
   const auto rows_of = [](const std::string& score) {
@@ -1360,12 +1371,7 @@ TEST(GaitSearchTest, AlternateTakesTurnsBetweenTheScoresOwnTries) {
     c.gait_search.tries = 4;
     c.gait_search.score = score;
     test::TempDir dir;
-    std::string error;
-    std::vector<UpdateRow> rows;
-    std::unique_ptr<Trainer> t = CreateVariantRun(dir / "run", c);
-    EXPECT_TRUE(t && t->RunUpdates(
-                         kUpdates, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error))
-        << error;
+    const std::vector<UpdateRow> rows = VariantRunRows(dir / "run", c, static_cast<int>(kUpdates));
     if (score == "alternate") {
       const std::string log = test::ReadText(dir / "run" + "/" + kLogFile);
       EXPECT_NE(log.find("searching again from the initial biases with the noise and episodes of the \"termination\" "
@@ -1423,13 +1429,7 @@ TEST(GaitSearchTest, AlternateWithOneTryIsTheDefaultScoresTry) {
     c.gait_search.tries = 1;
     c.gait_search.score = score;
     test::TempDir dir;
-    std::string error;
-    std::vector<UpdateRow> rows;
-    std::unique_ptr<Trainer> t = CreateVariantRun(dir / "run", c);
-    EXPECT_TRUE(t && t->RunUpdates(
-                         3, [&](const UpdateRow& r) { rows.push_back(r); }, nullptr, &error))
-        << error;
-    return rows;
+    return VariantRunRows(dir / "run", c, 3);
   };
   const std::vector<UpdateRow> alternate = rows_of("alternate");
   const std::vector<UpdateRow> both = rows_of("fall_and_termination");
