@@ -1,6 +1,7 @@
 // The episode's score beyond the nine terms of (13): reward.guard_hold charges the ticks the
 // gait.min_phase guard held a step whose swing foot had landed, reward.short_step the ticks a
-// step fell short of short_step_phase x T_step, and nothing else changes;
+// step fell short of short_step_phase x T_step, reward.long_step pays a walking step's ticks
+// by its pace, and nothing else changes;
 // and the steps whose swing foot stayed down for most of the step are counted as standing.
 #include "cascade/train/episode.h"
 
@@ -19,9 +20,9 @@ namespace {
 
 // The shipped Cassie policy over 1.5 s (several steps) from a pool state, with
 // gait.min_phase = `min_phase`, reward.guard_hold = `guard_hold` and reward.short_step =
-// `short_step` at `short_step_phase`.
+// `short_step` at `short_step_phase`, reward.long_step = `long_step`.
 EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short_step = 0,
-                               double short_step_phase = 0.75) {
+                               double short_step_phase = 0.75, double long_step = 0) {
   robot::RobotAsset asset = test::LoadAsset("cassie");
   asset.description.gait.min_phase = min_phase;
   const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
@@ -41,6 +42,7 @@ EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short
   specs.reward.guard_hold = guard_hold;
   specs.reward.short_step = short_step;
   specs.reward.short_step_phase = short_step_phase;
+  specs.reward.long_step = long_step;
   EpisodeRunner runner(*world, pool, policy, specs, config);
   const std::vector<double> params = control::GetParameters(policy);
   return runner.Run(params.data(), 7);
@@ -100,6 +102,33 @@ TEST(EpisodeShortStepTest, ChargesTheTicksAStepFellShortOfThePhaseAndNothingElse
   ASSERT_EQ(c_completed, completed);
   const double expected = -0.5 * (static_cast<double>(c_completed) * 1.5 * 0.4 - c.step_seconds) / dt;
   EXPECT_NEAR(c.short_step_penalty, expected, 1e-9 * std::abs(expected));
+}
+
+TEST(EpisodeLongStepTest, PaysAWalkingStepsTicksByItsPaceAndNothingElse) {
+  // The ground ends the shipped policy's steps (guard at 0.3) near 0.19 s: each pays its
+  // ticks times 0.19 / 0.3.
+  const EpisodeResult a = RunShippedCassie(0.3, 0);
+  const EpisodeResult b = RunShippedCassie(0.3, 0, 0, 0.75, 2.0);
+  const long completed = CompletedSteps(b);
+  ASSERT_GE(completed, 3);
+  EXPECT_EQ(b.standing_steps, 0);
+  EXPECT_EQ(a.sim_steps, b.sim_steps);
+  EXPECT_EQ(a.step_ends, b.step_ends);
+  EXPECT_EQ(a.terms, b.terms);
+  EXPECT_EQ(a.long_step_bonus, 0);
+  const double dt = test::MakeWorld(test::LoadAsset("cassie"), "flat")->model()->opt.timestep;
+  // Every step is shorter than 0.3 s, so the bonus is 2 x sum(duration^2 / 0.3) / dt, which
+  // lies between the sum's bounds at the shortest and longest step (0.12 s .. 0.3 s).
+  EXPECT_GT(b.long_step_bonus, 2.0 * 0.12 / 0.3 * b.step_seconds / dt);
+  EXPECT_LT(b.long_step_bonus, 2.0 * b.step_seconds / dt);
+  EXPECT_NEAR(b.total, a.total + b.long_step_bonus, 1e-9 * std::abs(a.total) + 1e-9);
+  // At short_step_phase = max_phase, steps of ~0.19 s are a third of 0.6 s: the bonus shrinks.
+  const EpisodeResult c = RunShippedCassie(0.3, 0, 0, 1.5, 2.0);
+  EXPECT_LT(c.long_step_bonus, 0.6 * b.long_step_bonus);
+  // A step the guard held standing pays nothing: at 0.95 every step stands.
+  const EpisodeResult held = RunShippedCassie(0.95, 0, 0, 1.5, 2.0);
+  ASSERT_EQ(held.standing_steps, CompletedSteps(held));
+  EXPECT_EQ(held.long_step_bonus, 0);
 }
 
 TEST(EpisodeStandingStepsTest, AFootHeldDownForMostOfItsStepStands) {

@@ -122,10 +122,9 @@ class EpisodeScorer final : public rollout::Observer {
       ++out.step_ends[static_cast<size_t>(st.last_step_end)];
       out.step_seconds += st.last_step_duration;
       if (!st.last_step_lifted) ++out.dragged_steps;
-      if (!st.last_step_lifted ||
-          (st.last_step_end == control::StepEnd::kMinPhase && 2 * st.last_step_guard_hold > st.last_step_duration)) {
-        ++out.standing_steps;
-      }
+      const bool standing = !st.last_step_lifted || (st.last_step_end == control::StepEnd::kMinPhase &&
+                                                     2 * st.last_step_guard_hold > st.last_step_duration);
+      if (standing) ++out.standing_steps;
       const double dt = r.sim().model()->opt.timestep;  // The penalties below are per tick.
       if (specs_.reward.guard_hold > 0 && st.last_step_end == control::StepEnd::kMinPhase) {
         const double held_ticks = st.last_step_guard_hold / dt;
@@ -140,6 +139,12 @@ class EpisodeScorer final : public rollout::Observer {
           out.short_step_penalty += penalty;
           out.total += penalty;
         }
+      }
+      if (specs_.reward.long_step > 0 && !standing) {
+        const double pace = std::min(1.0, st.last_step_duration / (specs_.reward.short_step_phase * d.step_duration));
+        const double bonus = specs_.reward.long_step * pace * st.last_step_duration / dt;
+        out.long_step_bonus += bonus;
+        out.total += bonus;
       }
     }
     // The command the controller follows (ramped toward the sampled one, see GaitSpec).

@@ -69,6 +69,8 @@ struct EpisodeResult {
   double guard_hold_penalty = 0;
   /// The reward.short_step penalty charged (already in `total`, as a negative number).
   double short_step_penalty = 0;
+  /// The reward.long_step bonus paid (already in `total`).
+  double long_step_bonus = 0;
   bool terminated = false;   ///< Ended early by (27) or an unstable simulation.
   Termination termination = Termination::kNone;  ///< Why, when terminated.
   double mean_velocity_error = 0;  ///< Mean |vbar - v^d| (both axes) at step ends after tracking_after.

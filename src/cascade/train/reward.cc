@@ -25,6 +25,7 @@ void VisitRewardSpec(V& v, RewardSpec& r) {
   v("reward.guard_hold", r.guard_hold);
   v("reward.short_step", r.short_step);
   v("reward.short_step_phase", r.short_step_phase);
+  v("reward.long_step", r.long_step);
   v("reward.weights", r.weights);
 }
 
@@ -152,9 +153,11 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
   if (check.ok() && !(r.short_step >= 0)) check.Fail("reward.short_step", "must be 0 (off) or a positive penalty");
   // Checked only when the term is on, so that a robot with a short max_phase that never
   // sets it still loads; at or below min_phase no step could be short.
-  if (check.ok() && r.short_step > 0 &&
+  if (check.ok() && !(r.long_step >= 0)) check.Fail("reward.long_step", "must be 0 (off) or a positive bonus");
+  if (check.ok() && (r.short_step > 0 || r.long_step > 0) &&
       !(r.short_step_phase > d.gait.min_phase && r.short_step_phase <= d.gait.max_phase)) {
-    check.Fail("reward.short_step_phase", "must be in (gait.min_phase, gait.max_phase] when reward.short_step is on");
+    check.Fail("reward.short_step_phase",
+               "must be in (gait.min_phase, gait.max_phase] when reward.short_step or reward.long_step is on");
   }
   if (!check.ok()) {
     *error = check.error();
