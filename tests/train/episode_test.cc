@@ -117,16 +117,22 @@ TEST(EpisodeLongStepTest, PaysAWalkingStepsTicksByItsPaceAndNothingElse) {
   EXPECT_EQ(a.terms, b.terms);
   EXPECT_EQ(a.long_step_bonus, 0);
   const double dt = test::MakeWorld(test::LoadAsset("cassie"), "flat")->model()->opt.timestep;
-  // Every step is shorter than 0.3 s, so the bonus is 2 x sum(duration^2 / 0.3) / dt, which
-  // lies between the sum's bounds at the shortest and longest step (0.12 s .. 0.3 s).
+  // Every step lasts at least the guard's 0.3 x 0.4 s = 0.12 s, and (asserted below by the
+  // exact halving at 0.6 s) less than 0.3 s: the bonus is 2 x sum(duration^2 / 0.3) / dt,
+  // between the sum's values at 0.12 s and 0.3 s per step.
   EXPECT_GT(b.long_step_bonus, 2.0 * 0.12 / 0.3 * b.step_seconds / dt);
   EXPECT_LT(b.long_step_bonus, 2.0 * b.step_seconds / dt);
   EXPECT_NEAR(b.total, a.total + b.long_step_bonus, 1e-9 * std::abs(a.total) + 1e-9);
-  // At short_step_phase = max_phase, steps of ~0.19 s are a third of 0.6 s: the bonus shrinks.
+  // Against 1.5 x 0.4 s = 0.6 s, steps under 0.3 s are paid exactly half as much.
   const EpisodeResult c = RunShippedCassie(0.3, 0, 0, 1.5, 2.0);
-  EXPECT_LT(c.long_step_bonus, 0.6 * b.long_step_bonus);
+  EXPECT_NEAR(c.long_step_bonus, 0.5 * b.long_step_bonus, 1e-9 * b.long_step_bonus);
+  // Against 0.31 x 0.4 s = 0.124 s (below each step: they land near 0.19 s) the pace is
+  // capped at 1: every tick of every step is paid 2.
+  const EpisodeResult capped = RunShippedCassie(0.3, 0, 0, 0.31, 2.0);
+  EXPECT_NEAR(capped.long_step_bonus, 2.0 * capped.step_seconds / dt, 1e-9 * capped.long_step_bonus);
   // A step the guard held standing pays nothing: at 0.95 every step stands.
   const EpisodeResult held = RunShippedCassie(0.95, 0, 0, 1.5, 2.0);
+  ASSERT_GE(CompletedSteps(held), 2);
   ASSERT_EQ(held.standing_steps, CompletedSteps(held));
   EXPECT_EQ(held.long_step_bonus, 0);
 }

@@ -125,7 +125,7 @@ class EpisodeScorer final : public rollout::Observer {
       const bool standing = !st.last_step_lifted || (st.last_step_end == control::StepEnd::kMinPhase &&
                                                      2 * st.last_step_guard_hold > st.last_step_duration);
       if (standing) ++out.standing_steps;
-      const double dt = r.sim().model()->opt.timestep;  // The penalties below are per tick.
+      const double dt = r.sim().model()->opt.timestep;  // The terms below are per tick.
       if (specs_.reward.guard_hold > 0 && st.last_step_end == control::StepEnd::kMinPhase) {
         const double held_ticks = st.last_step_guard_hold / dt;
         const double penalty = -specs_.reward.guard_hold * held_ticks;

@@ -153,7 +153,8 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
   if (check.ok() && !(r.short_step >= 0)) check.Fail("reward.short_step", "must be 0 (off) or a positive penalty");
   if (check.ok() && !(r.long_step >= 0)) check.Fail("reward.long_step", "must be 0 (off) or a positive bonus");
   // Checked only when a term is on, so that a robot with a short max_phase that never
-  // sets them still loads; at or below min_phase no step could be short.
+  // sets them still loads; at or below min_phase no step could be short (and long_step
+  // would pay every step in full).
   if (check.ok() && (r.short_step > 0 || r.long_step > 0) &&
       !(r.short_step_phase > d.gait.min_phase && r.short_step_phase <= d.gait.max_phase)) {
     check.Fail("reward.short_step_phase",

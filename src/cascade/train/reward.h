@@ -36,15 +36,15 @@ struct RewardSpec {
   /// it is; > 0 makes quick steps cost return, so that a gait whose steps the ground ends
   /// (a low gait.min_phase) is pulled toward T_step's pace (issue 12 item 3). The step in
   /// progress when an episode ends is not charged. short_step_phase must lie in
-  /// (gait.min_phase, gait.max_phase] when short_step is on.
+  /// (gait.min_phase, gait.max_phase] when short_step or long_step is on.
   double short_step = 0;
   double short_step_phase = 0.75;
   /// Not in the paper: a bonus per simulation tick of a step that lifted its swing foot and
   /// was not held standing, scaled by the step's duration as a fraction of
   /// short_step_phase x T_step (capped at 1), paid when the step ends. Where short_step
   /// makes a walk of quick steps cost more than a fall, this pays only walking, so a pull
-  /// toward T_step's pace never makes falling early the better return. 0 (the default)
-  /// leaves (13) as it is.
+  /// toward T_step's pace never makes falling early the better return. The step in
+  /// progress when an episode ends is not paid. 0 (the default) leaves (13) as it is.
   double long_step = 0;
   std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
 };
