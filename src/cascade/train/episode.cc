@@ -126,6 +126,7 @@ class EpisodeScorer final : public rollout::Observer {
                                                      2 * st.last_step_guard_hold > st.last_step_duration);
       if (standing) ++out.standing_steps;
       const double dt = r.sim().model()->opt.timestep;  // The terms below are per tick.
+      const double pace_target = specs_.reward.short_step_phase * d.step_duration;  // short_step and long_step's
       if (specs_.reward.guard_hold > 0 && st.last_step_end == control::StepEnd::kMinPhase) {
         const double held_ticks = st.last_step_guard_hold / dt;
         const double penalty = -specs_.reward.guard_hold * held_ticks;
@@ -133,7 +134,7 @@ class EpisodeScorer final : public rollout::Observer {
         out.total += penalty;
       }
       if (specs_.reward.short_step > 0) {
-        const double shortfall = specs_.reward.short_step_phase * d.step_duration - st.last_step_duration;
+        const double shortfall = pace_target - st.last_step_duration;
         if (shortfall > 0) {
           const double penalty = -specs_.reward.short_step * shortfall / dt;
           out.short_step_penalty += penalty;
@@ -141,7 +142,7 @@ class EpisodeScorer final : public rollout::Observer {
         }
       }
       if (specs_.reward.long_step > 0 && !standing) {
-        const double pace = std::min(1.0, st.last_step_duration / (specs_.reward.short_step_phase * d.step_duration));
+        const double pace = std::min(1.0, st.last_step_duration / pace_target);
         const double bonus = specs_.reward.long_step * pace * st.last_step_duration / dt;
         out.long_step_bonus += bonus;
         out.total += bonus;
