@@ -431,6 +431,67 @@ TEST(CascadeControllerTest, RegulationsAverageTheSpeedOverTheVelocityWindow) {
   }
 }
 
+// regulator.velocity_steps = N: vbar is the tick-weighted mean over the last N completed
+// steps, moves only at a stance switch (the regulations, the reward and the features see
+// the same value), and v^ls is the value it replaced.
+TEST(CascadeControllerTest, VelocityStepsAverageWholeStepsAndHoldThroughTheNext) {
+  for (int steps : {1, 2}) {
+    SCOPED_TRACE(steps);
+    robot::RobotAsset asset = test::LoadAsset("cassie");
+    asset.description.file.Set("regulator.velocity_steps", static_cast<double>(steps));
+    Walker w(asset);
+    w.controller->SetCommand({0.3, 0.1, 0});
+    w.controller->Reset(w.sim->Measure());
+    std::vector<double> sums_x, sums_y;  // Per completed step.
+    std::vector<long> ticks;
+    double sx = 0, sy = 0;
+    long n = 0;
+    double held_x = w.controller->status().velocity.vbar_x;
+    int switches = 0;
+    for (long i = 0; i < w.Ticks(2.0); ++i) {
+      const sim::Measurements& m = w.Tick();
+      sx += m.base_velocity_heading[0];
+      sy += m.base_velocity_heading[1];
+      ++n;
+      const ControllerStatus& st = w.controller->status();
+      if (st.switched) {
+        sums_x.push_back(sx);
+        sums_y.push_back(sy);
+        ticks.push_back(n);
+        sx = sy = 0;
+        n = 0;
+        double ex = 0, ey = 0;
+        long et = 0;
+        for (size_t k = sums_x.size() - std::min(sums_x.size(), static_cast<size_t>(steps)); k < sums_x.size(); ++k) {
+          ex += sums_x[k];
+          ey += sums_y[k];
+          et += ticks[k];
+        }
+        ASSERT_NEAR(st.velocity.vbar_x, ex / static_cast<double>(et), 1e-12);
+        ASSERT_NEAR(st.velocity.vbar_y, ey / static_cast<double>(et), 1e-12);
+        ASSERT_EQ(st.velocity.last_x, held_x);
+        ASSERT_NEAR(w.controller->features()[2], st.velocity.vbar_x, 1e-12);
+        held_x = st.velocity.vbar_x;
+        ++switches;
+      } else {
+        ASSERT_EQ(st.velocity.vbar_x, held_x) << "vbar moved inside a step at tick " << i;
+      }
+      w.Apply();
+    }
+    EXPECT_GE(switches, 6);
+  }
+}
+
+TEST(CascadeControllerTest, VelocityStepsMustBeAWholeNumberOfSteps) {
+  for (double bad : {-1.0, 0.5, 17.0}) {
+    robot::RobotAsset asset = test::LoadAsset("cassie");
+    asset.description.file.Set("regulator.velocity_steps", bad);
+    RegulatorSpec spec;
+    std::string error;
+    EXPECT_FALSE(ReadRegulatorSpec(asset.description, &spec, &error)) << bad;
+    EXPECT_NE(error.find("regulator.velocity_steps: must be a whole number"), std::string::npos) << error;
+  }
+}
 
 // What ended each step: with the foot's load threshold out of reach every step runs to
 // max_phase; otherwise a step that ends on a landing after min_phase is kGround, one the

@@ -11,6 +11,7 @@
 
 #include "cascade/control/balance.h"
 #include "cascade/control/cascade_controller.h"
+#include "cascade/control/features.h"
 #include "cascade/control/measurements.h"
 #include "cascade/control/motion_policy.h"
 #include "cascade/math/angle.h"
@@ -64,6 +65,28 @@ Measurements Standing(const Robot& r) {
   s.qpos.assign(d->qpos, d->qpos + m->nq);
   s.qvel.assign(d->qvel, d->qvel + m->nv);
   return s;
+}
+
+// The mean over the last N whole steps, weighted by their ticks; the reset value until a
+// step completes.
+TEST(StepsAverageTest, WeighsTheLastStepsByTheirTicks) {
+  StepsAverage a(2);
+  a.Reset(0.5, -0.5);
+  EXPECT_EQ(a.mean_x(), 0.5);
+  EXPECT_EQ(a.mean_y(), -0.5);
+  a.AddStep(10, 4, 10);  // Mean (1, 0.4) over 10 ticks.
+  EXPECT_DOUBLE_EQ(a.mean_x(), 1.0);
+  EXPECT_DOUBLE_EQ(a.mean_y(), 0.4);
+  a.AddStep(90, 0, 30);  // (3, 0) over 30 ticks: (100, 4) / 40.
+  EXPECT_DOUBLE_EQ(a.mean_x(), 2.5);
+  EXPECT_DOUBLE_EQ(a.mean_y(), 0.1);
+  a.AddStep(0, 0, 10);  // The first step leaves: (90, 0) / 40.
+  EXPECT_DOUBLE_EQ(a.mean_x(), 2.25);
+  EXPECT_DOUBLE_EQ(a.mean_y(), 0.0);
+  a.Reset(0, 0);
+  a.AddStep(-4, 2, 4);
+  EXPECT_DOUBLE_EQ(a.mean_x(), -1.0);
+  EXPECT_DOUBLE_EQ(a.mean_y(), 0.5);
 }
 
 TEST(ControllerWithoutSimTest, TheCascadeControllerComputesTorquesFromMeasurementsAlone) {

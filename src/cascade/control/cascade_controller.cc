@@ -27,7 +27,9 @@ CascadeController::CascadeController(const mjModel* model, const robot::RobotInd
       regulator_average_(std::max(
           1, static_cast<int>(
                  std::lround((regulation.velocity_window > 0 ? regulation.velocity_window : description.step_duration) /
-                             model->opt.timestep)))) {
+                             model->opt.timestep)))),
+      velocity_steps_(static_cast<int>(regulation.velocity_steps)),
+      steps_average_(velocity_steps_) {
   const mjModel* m = model;
   dt_ = m->opt.timestep;
   features_.assign(FeatureCount(desc_.planar), 0.0);
@@ -56,6 +58,7 @@ void CascadeController::Reset(const Measurements& m) {
   regulator_.Reset();
   average_.Reset(m.base_velocity_heading[0], m.base_velocity_heading[1]);
   regulator_average_.Reset(m.base_velocity_heading[0], m.base_velocity_heading[1]);
+  steps_average_.Reset(m.base_velocity_heading[0], m.base_velocity_heading[1]);
   feature_vbar_x_ = average_.mean_x();
   feature_vbar_y_ = average_.mean_y();
   status_.velocity.vbar_x = regulator_average_.mean_x();
@@ -122,14 +125,16 @@ void CascadeController::Compute(const Measurements& m, double* torques) {
     command_.vx += std::clamp(target_.vx - command_.vx, -limit, limit);
     command_.vy += std::clamp(target_.vy - command_.vy, -limit, limit);
   }
-  // Per-step average velocity in the heading frame (a sliding window of one T_step).
-  average_.Add(m.base_velocity_heading[0], m.base_velocity_heading[1]);
-  regulator_average_.Add(m.base_velocity_heading[0], m.base_velocity_heading[1]);
-  feature_vbar_x_ = average_.mean_x();
-  feature_vbar_y_ = average_.mean_y();
   VelocityState& v = status_.velocity;
-  v.vbar_x = regulator_average_.mean_x();
-  v.vbar_y = regulator_average_.mean_y();
+  if (velocity_steps_ == 0) {
+    // Per-step average velocity in the heading frame (a sliding window of one T_step).
+    average_.Add(m.base_velocity_heading[0], m.base_velocity_heading[1]);
+    regulator_average_.Add(m.base_velocity_heading[0], m.base_velocity_heading[1]);
+    feature_vbar_x_ = average_.mean_x();
+    feature_vbar_y_ = average_.mean_y();
+    v.vbar_x = regulator_average_.mean_x();
+    v.vbar_y = regulator_average_.mean_y();
+  }
   step_sum_x_ += m.base_velocity_heading[0];
   step_sum_y_ += m.base_velocity_heading[1];
   ++step_ticks_;
@@ -144,9 +149,19 @@ void CascadeController::Compute(const Measurements& m, double* torques) {
     status_.last_step_end = !landed ? StepEnd::kMaxPhase : swing_loaded_ ? StepEnd::kMinPhase : StepEnd::kGround;
     status_.last_step_lifted = swing_lifted_ || !loaded;
     status_.last_step_guard_hold = status_.last_step_end == StepEnd::kMinPhase ? m.time - touchdown_time_ : 0.0;
-    regulator_.EndStep(v, command_);
-    v.last_x = v.vbar_x;
-    v.last_y = v.vbar_y;
+    if (velocity_steps_ > 0) {
+      // The steps' average moves once per step: v^ls is the value it replaces.
+      v.last_x = v.vbar_x;
+      v.last_y = v.vbar_y;
+      steps_average_.AddStep(step_sum_x_, step_sum_y_, step_ticks_);
+      v.vbar_x = feature_vbar_x_ = steps_average_.mean_x();
+      v.vbar_y = feature_vbar_y_ = steps_average_.mean_y();
+      regulator_.EndStep(v, command_);
+    } else {
+      regulator_.EndStep(v, command_);
+      v.last_x = v.vbar_x;
+      v.last_y = v.vbar_y;
+    }
     const double ticks = static_cast<double>(std::max(step_ticks_, 1L));
     status_.step_average_x = step_sum_x_ / ticks;
     status_.step_average_y = step_sum_y_ / ticks;

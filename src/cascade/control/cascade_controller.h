@@ -118,6 +118,8 @@ class CascadeController final : public Controller {
   FeedbackRegulator regulator_;
   WindowAverage average_;            // Over T_step: the features' vbar.
   WindowAverage regulator_average_;  // Over regulator.velocity_window: the regulations' vbar.
+  int velocity_steps_ = 0;           // regulator.velocity_steps: > 0 replaces both windows by
+  StepsAverage steps_average_;       // this average over whole steps.
   VelocityCommand target_, command_;
   double dt_ = 0;
   ControllerStatus status_;

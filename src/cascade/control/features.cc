@@ -52,4 +52,33 @@ void WindowAverage::Add(double x, double y) {
   head_ = (head_ + 1) % window_;
 }
 
+StepsAverage::StepsAverage(int steps)
+    : sums_x_(static_cast<size_t>(std::max(steps, 1))), sums_y_(sums_x_.size()), ticks_(sums_x_.size()) {}
+
+void StepsAverage::Reset(double x, double y) {
+  head_ = count_ = 0;
+  mean_x_ = x;
+  mean_y_ = y;
+}
+
+void StepsAverage::AddStep(double sum_x, double sum_y, long ticks) {
+  const int n = static_cast<int>(ticks_.size());
+  sums_x_[head_] = sum_x;
+  sums_y_[head_] = sum_y;
+  ticks_[head_] = ticks;
+  head_ = (head_ + 1) % n;
+  count_ = std::min(count_ + 1, n);
+  double x = 0, y = 0;
+  long total = 0;
+  for (int i = 0; i < count_; ++i) {
+    x += sums_x_[i];
+    y += sums_y_[i];
+    total += ticks_[i];
+  }
+  if (total > 0) {
+    mean_x_ = x / static_cast<double>(total);
+    mean_y_ = y / static_cast<double>(total);
+  }
+}
+
 }  // namespace cascade::control

@@ -48,4 +48,26 @@ class WindowAverage {
   std::vector<double> xs_, ys_;
 };
 
+/// The mean of a 2D velocity over the last N completed walking steps, weighted by their
+/// ticks: one value per step, held while the next step runs. A sliding window of fixed
+/// length sees a step's lateral sway whenever the steps do not fill it by whole strides;
+/// the average over whole steps does not (a symmetric step starts and ends on the midline).
+/// Allocation-free after construction.
+class StepsAverage {
+ public:
+  explicit StepsAverage(int steps);
+  /// Forgets the steps; the mean is (x, y) until a step completes.
+  void Reset(double x, double y);
+  /// A completed step: its velocity summed over its `ticks` ticks.
+  void AddStep(double sum_x, double sum_y, long ticks);
+  double mean_x() const { return mean_x_; }
+  double mean_y() const { return mean_y_; }
+
+ private:
+  int head_ = 0, count_ = 0;
+  double mean_x_ = 0, mean_y_ = 0;
+  std::vector<double> sums_x_, sums_y_;
+  std::vector<long> ticks_;
+};
+
 }  // namespace cascade::control

@@ -65,6 +65,7 @@ void VisitRegulatorSpec(V& v, RegulatorSpec& g) {
   v("regulator.beta_limit", g.beta_limit);
   v("regulator.torso_pitch", g.torso_pitch);
   v("regulator.velocity_window", g.velocity_window);
+  v("regulator.velocity_steps", g.velocity_steps);
   for (const RegulationEntry& e : Regulations()) v(std::string("regulator.") + e.name, g.*e.enabled);
 }
 
@@ -97,6 +98,10 @@ bool ReadRegulatorSpec(const robot::RobotDescription& description, RegulatorSpec
   const std::string& file = description.file.name();
   if (!(g.velocity_window >= 0)) {
     *error = file + ": regulator.velocity_window: must be >= 0 s (0: one T_step)";
+    return false;
+  }
+  if (!(g.velocity_steps >= 0 && g.velocity_steps <= 16 && g.velocity_steps == std::floor(g.velocity_steps))) {
+    *error = file + ": regulator.velocity_steps: must be a whole number from 0 (the sliding window) to 16 steps";
     return false;
   }
   if (!(g.beta_limit >= 0)) {

@@ -41,6 +41,11 @@ struct RegulatorSpec {
   /// Window (s) of the velocity average vbar that the regulations compare; 0 means one
   /// T_step, the per-step average of the paper. The policy's features always use T_step.
   double velocity_window = 0;
+  /// When > 0: vbar is instead the average over the last `velocity_steps` completed steps,
+  /// held through the next step, for the regulations and the policy's features alike, and
+  /// v^ls is the previous step's vbar. 0: the sliding window above. A whole number (read
+  /// as a number so that --set robot_set.regulator.velocity_steps=1 reaches it).
+  double velocity_steps = 0;
   // Each regulation can be switched off.
   bool foot_placement = true;  ///< delta_hr^sw, delta_hp^sw from the velocity errors.
   bool integral = true;        ///< beta_x, beta_y.
@@ -80,7 +85,7 @@ struct Regulation {
 
 /// Velocities the regulator compares (heading frame, m/s).
 struct VelocityState {
-  double vbar_x = 0, vbar_y = 0;  ///< Average over the last T_step.
+  double vbar_x = 0, vbar_y = 0;  ///< Average over the last T_step (or velocity_steps steps).
   double last_x = 0, last_y = 0;  ///< vbar at the end of the previous step (v^ls).
 };
 
