@@ -470,6 +470,7 @@ TEST(CascadeControllerTest, VelocityStepsAverageWholeStepsAndHoldThroughTheNext)
         ASSERT_NEAR(st.velocity.vbar_x, ex / static_cast<double>(et), 1e-12);
         ASSERT_NEAR(st.velocity.vbar_y, ey / static_cast<double>(et), 1e-12);
         ASSERT_EQ(st.velocity.last_x, held_x);
+        ASSERT_EQ(st.last_step_ticks, ticks.back());
         ASSERT_NEAR(w.controller->features()[2], st.velocity.vbar_x, 1e-12);
         held_x = st.velocity.vbar_x;
         ++switches;

@@ -110,6 +110,10 @@ TEST_F(BadCassieTest, WrongTypeIsRejected) {
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nlong_step = -1"}}), "reward.long_step", "must be 0");
   ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nlong_step = 1\nshort_step_phase = 0.5"}}),
                 "reward.short_step_phase", "must be in (gait.min_phase, gait.max_phase]");
+  ExpectMessage(Load({{"rho_v = 1e-3", "rho_v = 1e-3\nvelocity_steps = 1.5"}}), "reward.velocity_steps",
+                "must be a whole number");
+  ExpectMessage(Load({{"velocity_window = 0.2", "velocity_window = 0.2\nvelocity_steps = -1"}}),
+                "regulator.velocity_steps", "must be a whole number");
   // Off, the phase is not checked: a max_phase below it still loads.
   std::string text = toml_;
   ReplaceOnce(&text, "max_phase = 1.5", "max_phase = 0.7");

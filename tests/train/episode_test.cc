@@ -20,9 +20,10 @@ namespace {
 
 // The shipped Cassie policy over 1.5 s (several steps) from a pool state, with
 // gait.min_phase = `min_phase`, reward.guard_hold = `guard_hold` and reward.short_step =
-// `short_step` at `short_step_phase`, reward.long_step = `long_step`.
+// `short_step` at `short_step_phase`, reward.long_step = `long_step`, reward.velocity_steps
+// = `velocity_steps`.
 EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short_step = 0,
-                               double short_step_phase = 0.75, double long_step = 0) {
+                               double short_step_phase = 0.75, double long_step = 0, double velocity_steps = 0) {
   robot::RobotAsset asset = test::LoadAsset("cassie");
   asset.description.gait.min_phase = min_phase;
   const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
@@ -43,6 +44,7 @@ EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short
   specs.reward.short_step = short_step;
   specs.reward.short_step_phase = short_step_phase;
   specs.reward.long_step = long_step;
+  specs.reward.velocity_steps = velocity_steps;
   EpisodeRunner runner(*world, pool, policy, specs, config);
   const std::vector<double> params = control::GetParameters(policy);
   return runner.Run(params.data(), 7);
@@ -135,6 +137,24 @@ TEST(EpisodeLongStepTest, PaysAWalkingStepsTicksByItsPaceAndNothingElse) {
   ASSERT_GE(CompletedSteps(held), 2);
   ASSERT_EQ(held.standing_steps, CompletedSteps(held));
   EXPECT_EQ(held.long_step_bonus, 0);
+}
+
+TEST(EpisodeRewardVelocityTest, WholeStepsChangeOnlyTheVelocityTerms) {
+  const EpisodeResult a = RunShippedCassie(0.5, 0);
+  for (double steps : {1.0, 2.0}) {
+    SCOPED_TRACE(steps);
+    const EpisodeResult b = RunShippedCassie(0.5, 0, 0, 0.75, 0, steps);
+    ASSERT_GE(CompletedSteps(b), 5);
+    // The same motion; only r_vx and r_vy compare another average.
+    EXPECT_EQ(a.sim_steps, b.sim_steps);
+    EXPECT_EQ(a.step_ends, b.step_ends);
+    for (int k = kRewardHeight; k < kRewardTerms; ++k) EXPECT_EQ(a.terms[k], b.terms[k]) << "term " << k;
+    EXPECT_NE(a.terms[kRewardVx], b.terms[kRewardVx]);
+    EXPECT_NE(a.terms[kRewardVy], b.terms[kRewardVy]);
+  }
+  // One step and a stride are different averages.
+  EXPECT_NE(RunShippedCassie(0.5, 0, 0, 0.75, 0, 1).terms[kRewardVy],
+            RunShippedCassie(0.5, 0, 0, 0.75, 0, 2).terms[kRewardVy]);
 }
 
 TEST(EpisodeStandingStepsTest, AFootHeldDownForMostOfItsStepStands) {

@@ -162,7 +162,8 @@ void CascadeController::Compute(const Measurements& m, double* torques) {
       v.last_x = v.vbar_x;
       v.last_y = v.vbar_y;
     }
-    const double ticks = static_cast<double>(std::max(step_ticks_, 1L));
+    status_.last_step_ticks = std::max(step_ticks_, 1L);
+    const double ticks = static_cast<double>(status_.last_step_ticks);
     status_.step_average_x = step_sum_x_ / ticks;
     status_.step_average_y = step_sum_y_ / ticks;
     step_sum_x_ = step_sum_y_ = 0;

@@ -47,6 +47,7 @@ struct ControllerStatus {
   /// Mean heading-frame velocity over the whole step that ended last (m/s): the paper's
   /// "per-step average velocity", whatever window the regulations average over.
   double step_average_x = 0, step_average_y = 0;
+  long last_step_ticks = 0;  ///< Control ticks that step_average_x, _y average over.
 };
 
 class CascadeController final : public Controller {

@@ -102,7 +102,12 @@ class EpisodeScorer final : public rollout::Observer {
  public:
   EpisodeScorer(const sim::World& world, const control::CascadeController& controller, const EpisodeSpecs& specs,
                 const EpisodeConfig& config)
-      : world_(world), controller_(controller), specs_(specs), config_(config) {}
+      : world_(world),
+        controller_(controller),
+        specs_(specs),
+        config_(config),
+        reward_velocity_steps_(static_cast<int>(specs.reward.velocity_steps)),
+        reward_velocity_(reward_velocity_steps_) {}
 
   void Begin(EpisodeResult* out, double heading, bool fall_only) {
     out_ = out;
@@ -111,6 +116,7 @@ class EpisodeScorer final : public rollout::Observer {
     violated_ = false;
     error_sum_ = 0;
     error_count_ = 0;
+    reward_velocity_pending_ = true;
   }
 
   void OnTick(rollout::Rollout& r) override {
@@ -118,6 +124,17 @@ class EpisodeScorer final : public rollout::Observer {
     const sim::Measurements& s = r.measured();
     const control::ControllerStatus& st = controller_.status();
     EpisodeResult& out = *out_;
+    const double dt = r.sim().model()->opt.timestep;  // The terms below are per tick.
+    if (reward_velocity_steps_ > 0) {
+      if (reward_velocity_pending_) {  // The controller's vbar before any step: the start's velocity.
+        reward_velocity_.Reset(st.velocity.vbar_x, st.velocity.vbar_y);
+        reward_velocity_pending_ = false;
+      }
+      if (st.switched && st.steps > 1) {
+        const double ticks = static_cast<double>(st.last_step_ticks);
+        reward_velocity_.AddStep(st.step_average_x * ticks, st.step_average_y * ticks, st.last_step_ticks);
+      }
+    }
     if (st.switched && st.steps > 1) {
       ++out.step_ends[static_cast<size_t>(st.last_step_end)];
       out.step_seconds += st.last_step_duration;
@@ -125,7 +142,6 @@ class EpisodeScorer final : public rollout::Observer {
       const bool standing = !st.last_step_lifted || (st.last_step_end == control::StepEnd::kMinPhase &&
                                                      2 * st.last_step_guard_hold > st.last_step_duration);
       if (standing) ++out.standing_steps;
-      const double dt = r.sim().model()->opt.timestep;  // The terms below are per tick.
       const double pace_target = specs_.reward.short_step_phase * d.step_duration;  // short_step and long_step's
       if (specs_.reward.guard_hold > 0 && st.last_step_end == control::StepEnd::kMinPhase) {
         const double held_ticks = st.last_step_guard_hold / dt;
@@ -152,6 +168,10 @@ class EpisodeScorer final : public rollout::Observer {
     in_.vx_cmd = controller_.command().vx;
     in_.vy_cmd = controller_.command().vy;
     MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading_, &in_);
+    if (reward_velocity_steps_ > 0) {
+      in_.vbar_x = reward_velocity_.mean_x();
+      in_.vbar_y = reward_velocity_.mean_y();
+    }
     const Termination full = TerminationCause(specs_.termination, d.planar, in_);
     if (full != Termination::kNone && !violated_) {
       violated_ = true;
@@ -211,6 +231,9 @@ class EpisodeScorer final : public rollout::Observer {
   double error_sum_ = 0;
   long error_count_ = 0;
   RewardInputs in_;
+  int reward_velocity_steps_ = 0;          // reward.velocity_steps; 0: the controller's vbar.
+  control::StepsAverage reward_velocity_;  // What r_vx, r_vy compare when it is > 0.
+  bool reward_velocity_pending_ = true;    // Reset from the controller at the first tick.
 };
 
 // Shows a benchmark the state before every physics step of a timed episode.

@@ -26,6 +26,7 @@ void VisitRewardSpec(V& v, RewardSpec& r) {
   v("reward.short_step", r.short_step);
   v("reward.short_step_phase", r.short_step_phase);
   v("reward.long_step", r.long_step);
+  v("reward.velocity_steps", r.velocity_steps);
   v("reward.weights", r.weights);
 }
 
@@ -152,6 +153,10 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
   if (check.ok() && !(r.guard_hold >= 0)) check.Fail("reward.guard_hold", "must be 0 (off) or a positive penalty");
   if (check.ok() && !(r.short_step >= 0)) check.Fail("reward.short_step", "must be 0 (off) or a positive penalty");
   if (check.ok() && !(r.long_step >= 0)) check.Fail("reward.long_step", "must be 0 (off) or a positive bonus");
+  if (check.ok() &&
+      !(r.velocity_steps >= 0 && r.velocity_steps <= 16 && r.velocity_steps == std::floor(r.velocity_steps))) {
+    check.Fail("reward.velocity_steps", "must be a whole number from 0 (the regulations' average) to 16 steps");
+  }
   // Checked only when a term is on, so that a robot with a short max_phase that never
   // sets them still loads; at or below min_phase no step could be short (and long_step
   // would pay every step in full).

@@ -46,6 +46,12 @@ struct RewardSpec {
   /// toward T_step's pace never makes falling early the better return. The step in
   /// progress when an episode ends is not paid. 0 (the default) leaves (13) as it is.
   double long_step = 0;
+  /// Not in the paper's wording: when > 0, r_vx and r_vy compare the average velocity over
+  /// the last `velocity_steps` completed steps (held through the next) instead of the
+  /// regulations' running average. A running window shorter than a stride sees the lateral
+  /// sway of every step as a tracking error that grows with the step's duration; whole
+  /// steps do not. 0 (the default): the regulations' vbar. A whole number, 0 to 16.
+  double velocity_steps = 0;
   std::array<double, 9> weights{0.8, 0.2, 0.1, 0.01, 0.1, 0.5, 0.5, 5, 0};
 };
 
