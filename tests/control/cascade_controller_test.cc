@@ -432,8 +432,9 @@ TEST(CascadeControllerTest, RegulationsAverageTheSpeedOverTheVelocityWindow) {
 }
 
 // regulator.velocity_steps = N: vbar is the tick-weighted mean over the last N completed
-// steps, moves only at a stance switch (the regulations, the reward and the features see
-// the same value), and v^ls is the value it replaced.
+// steps, moves only at a stance switch (the regulations and the features see the same
+// value; episode_test checks the reward's), the PI term sums its error, and v^ls is the
+// value it replaced.
 TEST(CascadeControllerTest, VelocityStepsAverageWholeStepsAndHoldThroughTheNext) {
   for (int steps : {1, 2}) {
     SCOPED_TRACE(steps);
@@ -447,6 +448,10 @@ TEST(CascadeControllerTest, VelocityStepsAverageWholeStepsAndHoldThroughTheNext)
     double sx = 0, sy = 0;
     long n = 0;
     double held_x = w.controller->status().velocity.vbar_x;
+    double held_y = w.controller->status().velocity.vbar_y;
+    const RegulatorSpec gains = RegulatorSpecOf(asset.description);
+    const double limit = gains.beta_limit / gains.ki_hip_pitch_swing;
+    double integral_x = 0;
     int switches = 0;
     for (long i = 0; i < w.Ticks(2.0); ++i) {
       const sim::Measurements& m = w.Tick();
@@ -470,12 +475,18 @@ TEST(CascadeControllerTest, VelocityStepsAverageWholeStepsAndHoldThroughTheNext)
         ASSERT_NEAR(st.velocity.vbar_x, ex / static_cast<double>(et), 1e-12);
         ASSERT_NEAR(st.velocity.vbar_y, ey / static_cast<double>(et), 1e-12);
         ASSERT_EQ(st.velocity.last_x, held_x);
+        ASSERT_EQ(st.velocity.last_y, held_y);
         ASSERT_EQ(st.last_step_ticks, ticks.back());
         ASSERT_NEAR(w.controller->features()[2], st.velocity.vbar_x, 1e-12);
+        // The PI term sums the new average's error, not the one it replaced.
+        integral_x = std::clamp(integral_x + (st.velocity.vbar_x - w.controller->command().vx), -limit, limit);
+        ASSERT_NEAR(st.regulation.beta_x, gains.ki_hip_pitch_swing * integral_x, 1e-12);
         held_x = st.velocity.vbar_x;
+        held_y = st.velocity.vbar_y;
         ++switches;
       } else {
         ASSERT_EQ(st.velocity.vbar_x, held_x) << "vbar moved inside a step at tick " << i;
+        ASSERT_EQ(st.velocity.vbar_y, held_y) << "vbar moved inside a step at tick " << i;
       }
       w.Apply();
     }
@@ -491,6 +502,14 @@ TEST(CascadeControllerTest, VelocityStepsMustBeAWholeNumberOfSteps) {
     std::string error;
     EXPECT_FALSE(ReadRegulatorSpec(asset.description, &spec, &error)) << bad;
     EXPECT_NE(error.find("regulator.velocity_steps: must be a whole number"), std::string::npos) << error;
+  }
+  for (double good : {0.0, 16.0}) {
+    robot::RobotAsset asset = test::LoadAsset("cassie");
+    asset.description.file.Set("regulator.velocity_steps", good);
+    RegulatorSpec spec;
+    std::string error;
+    EXPECT_TRUE(ReadRegulatorSpec(asset.description, &spec, &error)) << error;
+    EXPECT_EQ(spec.velocity_steps, good);
   }
 }
 

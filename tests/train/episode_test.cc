@@ -21,9 +21,10 @@ namespace {
 // The shipped Cassie policy over 1.5 s (several steps) from a pool state, with
 // gait.min_phase = `min_phase`, reward.guard_hold = `guard_hold` and reward.short_step =
 // `short_step` at `short_step_phase`, reward.long_step = `long_step`, reward.velocity_steps
-// = `velocity_steps`.
+// = `velocity_steps` and regulator.velocity_steps = `regulator_steps`.
 EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short_step = 0,
-                               double short_step_phase = 0.75, double long_step = 0, double velocity_steps = 0) {
+                               double short_step_phase = 0.75, double long_step = 0, double velocity_steps = 0,
+                               double regulator_steps = 0) {
   robot::RobotAsset asset = test::LoadAsset("cassie");
   asset.description.gait.min_phase = min_phase;
   const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
@@ -45,6 +46,7 @@ EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short
   specs.reward.short_step_phase = short_step_phase;
   specs.reward.long_step = long_step;
   specs.reward.velocity_steps = velocity_steps;
+  specs.regulation.velocity_steps = regulator_steps;
   EpisodeRunner runner(*world, pool, policy, specs, config);
   const std::vector<double> params = control::GetParameters(policy);
   return runner.Run(params.data(), 7);
@@ -155,6 +157,18 @@ TEST(EpisodeRewardVelocityTest, WholeStepsChangeOnlyTheVelocityTerms) {
   // One step and a stride are different averages.
   EXPECT_NE(RunShippedCassie(0.5, 0, 0, 0.75, 0, 1).terms[kRewardVy],
             RunShippedCassie(0.5, 0, 0, 0.75, 0, 2).terms[kRewardVy]);
+  // The reward's average is the controller's own whole-step average (regulator.velocity_steps
+  // feeds it to the reward too), up to the rounding of rebuilding each step's sum.
+  for (double steps : {1.0, 2.0}) {
+    SCOPED_TRACE(steps);
+    const EpisodeResult controller = RunShippedCassie(0.5, 0, 0, 0.75, 0, 0, steps);
+    const EpisodeResult both = RunShippedCassie(0.5, 0, 0, 0.75, 0, steps, steps);
+    ASSERT_EQ(controller.sim_steps, both.sim_steps);
+    ASSERT_GE(CompletedSteps(both), 3);
+    for (int k : {kRewardVx, kRewardVy}) {
+      EXPECT_NEAR(both.terms[k], controller.terms[k], 1e-9 * std::abs(controller.terms[k])) << "term " << k;
+    }
+  }
 }
 
 TEST(EpisodeStandingStepsTest, AFootHeldDownForMostOfItsStepStands) {

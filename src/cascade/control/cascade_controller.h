@@ -119,8 +119,9 @@ class CascadeController final : public Controller {
   FeedbackRegulator regulator_;
   WindowAverage average_;            // Over T_step: the features' vbar.
   WindowAverage regulator_average_;  // Over regulator.velocity_window: the regulations' vbar.
-  int velocity_steps_ = 0;           // regulator.velocity_steps: > 0 replaces both windows by
-  StepsAverage steps_average_;       // this average over whole steps.
+  // regulator.velocity_steps: when > 0, the average over whole steps replaces both windows.
+  int velocity_steps_ = 0;
+  StepsAverage steps_average_;
   VelocityCommand target_, command_;
   double dt_ = 0;
   ControllerStatus status_;

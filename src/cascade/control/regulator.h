@@ -39,7 +39,8 @@ struct RegulatorSpec {
   double beta_limit = 0.1;           ///< |beta| bound (rad), anti-windup.
   double torso_pitch = 0;            ///< Desired torso pitch q_theta^d (rad).
   /// Window (s) of the velocity average vbar that the regulations compare; 0 means one
-  /// T_step, the per-step average of the paper. The policy's features always use T_step.
+  /// T_step, the per-step average of the paper. The policy's features use T_step (unless
+  /// velocity_steps > 0).
   double velocity_window = 0;
   /// When > 0: vbar is instead the average over the last `velocity_steps` completed steps,
   /// held through the next step, for the regulations and the policy's features alike, and

@@ -26,7 +26,7 @@ struct Sample {
   sim::Vec3 position{};          ///< Base body, world (m).
   sim::Vec3 rpy{};               ///< Base roll, pitch, yaw (rad).
   sim::Vec3 velocity{};          ///< Base velocity, heading frame (m/s).
-  double vbar_x = 0, vbar_y = 0;    ///< The controller's running average velocity (m/s).
+  double vbar_x = 0, vbar_y = 0;    ///< The controller's average velocity vbar (m/s).
   double step_vx = 0, step_vy = 0;  ///< Per-step average at the last step switch (m/s).
   control::VelocityCommand command;  ///< The command at t.
   robot::Side stance = robot::kRight;

@@ -106,8 +106,8 @@ class EpisodeScorer final : public rollout::Observer {
         controller_(controller),
         specs_(specs),
         config_(config),
-        reward_velocity_steps_(static_cast<int>(specs.reward.velocity_steps)),
-        reward_velocity_(reward_velocity_steps_) {}
+        reward_average_steps_(static_cast<int>(specs.reward.velocity_steps)),
+        reward_steps_average_(reward_average_steps_) {}
 
   void Begin(EpisodeResult* out, double heading, bool fall_only) {
     out_ = out;
@@ -116,7 +116,7 @@ class EpisodeScorer final : public rollout::Observer {
     violated_ = false;
     error_sum_ = 0;
     error_count_ = 0;
-    reward_velocity_pending_ = true;
+    reward_average_pending_ = true;
   }
 
   void OnTick(rollout::Rollout& r) override {
@@ -125,14 +125,14 @@ class EpisodeScorer final : public rollout::Observer {
     const control::ControllerStatus& st = controller_.status();
     EpisodeResult& out = *out_;
     const double dt = r.sim().model()->opt.timestep;  // The terms below are per tick.
-    if (reward_velocity_steps_ > 0) {
-      if (reward_velocity_pending_) {  // The controller's vbar before any step: the start's velocity.
-        reward_velocity_.Reset(st.velocity.vbar_x, st.velocity.vbar_y);
-        reward_velocity_pending_ = false;
+    if (reward_average_steps_ > 0) {
+      if (reward_average_pending_) {  // Until a step completes: the controller's vbar at the first tick.
+        reward_steps_average_.Reset(st.velocity.vbar_x, st.velocity.vbar_y);
+        reward_average_pending_ = false;
       }
       if (st.switched && st.steps > 1) {
         const double ticks = static_cast<double>(st.last_step_ticks);
-        reward_velocity_.AddStep(st.step_average_x * ticks, st.step_average_y * ticks, st.last_step_ticks);
+        reward_steps_average_.AddStep(st.step_average_x * ticks, st.step_average_y * ticks, st.last_step_ticks);
       }
     }
     if (st.switched && st.steps > 1) {
@@ -168,9 +168,9 @@ class EpisodeScorer final : public rollout::Observer {
     in_.vx_cmd = controller_.command().vx;
     in_.vy_cmd = controller_.command().vy;
     MeasureRewardInputs(d, s, st, world_.height()(s.base_position[0], s.base_position[1]), heading_, &in_);
-    if (reward_velocity_steps_ > 0) {
-      in_.vbar_x = reward_velocity_.mean_x();
-      in_.vbar_y = reward_velocity_.mean_y();
+    if (reward_average_steps_ > 0) {
+      in_.vbar_x = reward_steps_average_.mean_x();
+      in_.vbar_y = reward_steps_average_.mean_y();
     }
     const Termination full = TerminationCause(specs_.termination, d.planar, in_);
     if (full != Termination::kNone && !violated_) {
@@ -202,7 +202,10 @@ class EpisodeScorer final : public rollout::Observer {
       out.total += weighted;
     }
     if (st.switched && s.time >= config_.tracking_after) {
-      error_sum_ += std::abs(st.velocity.last_x - in_.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.last_y - in_.vy_cmd));
+      // The average of the step that just ended (vbar: with regulator.velocity_steps, v^ls
+      // is the one before it; else the two are equal at a switch).
+      error_sum_ +=
+          std::abs(st.velocity.vbar_x - in_.vx_cmd) + (d.planar ? 0 : std::abs(st.velocity.vbar_y - in_.vy_cmd));
       ++error_count_;
     }
   }
@@ -231,9 +234,9 @@ class EpisodeScorer final : public rollout::Observer {
   double error_sum_ = 0;
   long error_count_ = 0;
   RewardInputs in_;
-  int reward_velocity_steps_ = 0;          // reward.velocity_steps; 0: the controller's vbar.
-  control::StepsAverage reward_velocity_;  // What r_vx, r_vy compare when it is > 0.
-  bool reward_velocity_pending_ = true;    // Reset from the controller at the first tick.
+  int reward_average_steps_ = 0;                // reward.velocity_steps; 0: the controller's vbar.
+  control::StepsAverage reward_steps_average_;  // What r_vx, r_vy compare when it is > 0.
+  bool reward_average_pending_ = true;          // Reset from the controller at the first tick.
 };
 
 // Shows a benchmark the state before every physics step of a timed episode.
