@@ -1,6 +1,7 @@
 // Feature selection G (III-B, V-A): the reduced state the motion policy sees.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,12 @@ class WindowAverage {
 /// Allocation-free after construction.
 class StepsAverage {
  public:
+  /// The most steps a robot.toml may ask to average (regulator. and reward.velocity_steps).
+  static constexpr int kMaxSteps = 16;
+  /// Whether `n`, read from a robot.toml as a number, is a step count: whole, 0 (off) to
+  /// kMaxSteps.
+  static bool IsStepCount(double n) { return n >= 0 && n <= kMaxSteps && n == std::floor(n); }
+
   explicit StepsAverage(int steps);
   /// Forgets the steps; the mean is (x, y) until a step completes.
   void Reset(double x, double y);

@@ -100,7 +100,7 @@ bool ReadRegulatorSpec(const robot::RobotDescription& description, RegulatorSpec
     *error = file + ": regulator.velocity_window: must be >= 0 s (0: one T_step)";
     return false;
   }
-  if (!(g.velocity_steps >= 0 && g.velocity_steps <= 16 && g.velocity_steps == std::floor(g.velocity_steps))) {
+  if (!StepsAverage::IsStepCount(g.velocity_steps)) {
     *error = file + ": regulator.velocity_steps: must be a whole number from 0 (the sliding window) to 16 steps";
     return false;
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "cascade/control/features.h"
 #include "cascade/io/toml_fields.h"
 
 namespace cascade::train {
@@ -153,8 +154,7 @@ bool ReadRewardSpec(const robot::RobotDescription& d, RewardSpec* out, std::stri
   if (check.ok() && !(r.guard_hold >= 0)) check.Fail("reward.guard_hold", "must be 0 (off) or a positive penalty");
   if (check.ok() && !(r.short_step >= 0)) check.Fail("reward.short_step", "must be 0 (off) or a positive penalty");
   if (check.ok() && !(r.long_step >= 0)) check.Fail("reward.long_step", "must be 0 (off) or a positive bonus");
-  if (check.ok() &&
-      !(r.velocity_steps >= 0 && r.velocity_steps <= 16 && r.velocity_steps == std::floor(r.velocity_steps))) {
+  if (check.ok() && !control::StepsAverage::IsStepCount(r.velocity_steps)) {
     check.Fail("reward.velocity_steps", "must be a whole number from 0 (the regulations' average) to 16 steps");
   }
   // Checked only when a term is on, so that a robot with a short max_phase that never
