@@ -2,7 +2,8 @@
 // gait.min_phase guard held a step whose swing foot had landed, reward.short_step the ticks a
 // step fell short of short_step_phase x T_step, reward.long_step pays a walking step's ticks
 // by its pace, and nothing else changes;
-// and the steps whose swing foot stayed down for most of the step are counted as standing.
+// and the steps whose swing foot stayed down for most of the step are counted as standing;
+// an episode's own min_phase guard (the gait search's) acts as the file's, for that episode.
 #include "cascade/train/episode.h"
 
 #include <gtest/gtest.h>
@@ -187,6 +188,54 @@ TEST(EpisodeStandingStepsTest, AFootHeldDownForMostOfItsStepStands) {
   ASSERT_GE(held.step_ends[static_cast<size_t>(control::StepEnd::kMinPhase)], 2);
   EXPECT_EQ(held.dragged_steps, 0);
   EXPECT_EQ(held.standing_steps, CompletedSteps(held)) << "a step held down for most of it was not counted";
+}
+
+// Runs the shipped Cassie policy's episode (as RunShippedCassie) on a robot whose file says
+// gait.min_phase = `file_min_phase`, once per entry of `overrides` (EpisodeRunner::Run's
+// min_phase), one after the other on the same runner.
+std::vector<EpisodeResult> RunWithGuards(double file_min_phase, const std::vector<double>& overrides) {
+  robot::RobotAsset asset = test::LoadAsset("cassie");
+  asset.description.gait.min_phase = file_min_phase;
+  const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
+  EXPECT_TRUE(world);
+  std::string error;
+  policy::Policy policy;
+  EXPECT_TRUE(control::LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json", asset.description,
+                                          &policy, &error))
+      << error;
+  rollout::PoolOptions pool_options;
+  pool_options.count = 2;
+  rollout::StatePool pool;
+  EXPECT_TRUE(rollout::BuildPool(*world, pool_options, &pool, &error)) << error;
+  EpisodeConfig config;
+  config.steps = 3000;
+  EpisodeRunner runner(*world, pool, policy, EpisodeSpecsOf(world->description()), config);
+  const std::vector<double> params = control::GetParameters(policy);
+  std::vector<EpisodeResult> results;
+  for (double m : overrides) results.push_back(runner.Run(params.data(), 7, nullptr, 0, false, m));
+  return results;
+}
+
+TEST(EpisodeMinPhaseTest, AnEpisodesGuardActsAsTheFilesAndOnlyForThatEpisode) {
+  // The shipped policy lands at tau ~0.47: under a guard of 0.75 the steps last longer.
+  const std::vector<EpisodeResult> file_half = RunWithGuards(0.5, {0, 0.75, 0});
+  const std::vector<EpisodeResult> file_late = RunWithGuards(0.75, {0});
+  const EpisodeResult& plain = file_half[0];
+  const EpisodeResult& overridden = file_half[1];
+  const EpisodeResult& after = file_half[2];
+  ASSERT_GE(CompletedSteps(overridden), 2);
+  // The override is the file's value for its episode, bit for bit...
+  EXPECT_EQ(overridden.total, file_late[0].total);
+  EXPECT_EQ(overridden.sim_steps, file_late[0].sim_steps);
+  EXPECT_EQ(overridden.step_ends, file_late[0].step_ends);
+  EXPECT_EQ(overridden.step_seconds, file_late[0].step_seconds);
+  // ...every step of it lasts at least 0.75 T_step (0.3 s)...
+  EXPECT_GE(overridden.step_seconds / static_cast<double>(CompletedSteps(overridden)), 0.75 * 0.4 - 1e-9);
+  EXPECT_LT(plain.step_seconds / static_cast<double>(CompletedSteps(plain)), 0.75 * 0.4);
+  // ...and the next episode is back on the file's guard.
+  EXPECT_EQ(after.total, plain.total);
+  EXPECT_EQ(after.step_ends, plain.step_ends);
+  EXPECT_EQ(after.step_seconds, plain.step_seconds);
 }
 
 }  // namespace

@@ -182,6 +182,7 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   c.pool.seed = 77;
   c.pool.settle_seconds = 1.5;
   c.gait_search.commands = "random";
+  c.gait_search.min_phase = 0.7 + 0.05;  // 0.75 in a sum's rounding.
   c.robot_set = {{"gait.min_phase", 0.1 + 0.2}, {"reward.guard_hold", 0.5}};
   const std::string text = WriteConfig(c);
   TrainConfig parsed;
@@ -199,6 +200,7 @@ TEST(TrainConfigTest, RoundTripKeepsEveryValueExactly) {
   EXPECT_EQ(parsed.eval_commands, "stratified");
   EXPECT_EQ(parsed.robot_set, c.robot_set);
   EXPECT_EQ(parsed.gait_search.commands, "random");
+  EXPECT_EQ(parsed.gait_search.min_phase, c.gait_search.min_phase);
   EXPECT_NE(text.find("[robot_set]\ngait.min_phase = 0.30000000000000004\nreward.guard_hold = 0.5\n"),
             std::string::npos)
       << text;
@@ -301,6 +303,10 @@ TEST(TrainConfigTest, RejectsOutOfRangeValuesNamingFileKeyAndValue) {
   bad.pool.count = 100000000;
   EXPECT_FALSE(ValidateConfig(bad, &error));
   EXPECT_EQ(error, "pool.count must be <= 10000 (got 100000000)");
+  bad = SmallConfig();
+  bad.gait_search.min_phase = -0.5;
+  EXPECT_FALSE(ValidateConfig(bad, &error));
+  EXPECT_EQ(error, "gait_search.min_phase must be finite and >= 0 (0: the robot's gait.min_phase) (got -0.5)");
   bad = SmallConfig();
   bad.eval_commands = "grid";
   EXPECT_FALSE(ValidateConfig(bad, &error));
@@ -1028,6 +1034,52 @@ TEST(GaitSearchTest, TheFirstUpdatesMoveOnlyTheOutputBiases) {
   // The whole network's ES starts from the biases found and now moves the weights too.
   EXPECT_FALSE(std::equal(t->theta().begin(), t->theta().begin() + static_cast<std::ptrdiff_t>(biases),
                           theta0.begin()));
+}
+
+TEST(GaitSearchTest, TheSearchStepsUnderItsOwnGuardAndTheWholeNetworkUnderTheRobots) {
+  // Rabbit's gait.min_phase is 0.5 of its 0.4 s T_step; the search's guard here is 0.9.
+  TrainConfig c = GaitSearchConfig();
+  c.gait_search.min_phase = 0.9;
+  TrainConfig plain = GaitSearchConfig();
+  std::vector<UpdateRow> late_rows, plain_rows;
+  test::TempDir dir;
+  std::string error;
+  std::unique_ptr<Trainer> late = CreateRun(dir / "late", c);
+  std::unique_ptr<Trainer> as_file = CreateRun(dir / "plain", plain);
+  ASSERT_TRUE(late && as_file);
+  ASSERT_TRUE(late->RunUpdates(
+      3, [&](const UpdateRow& r) { late_rows.push_back(r); }, nullptr, &error))
+      << error;
+  ASSERT_TRUE(as_file->RunUpdates(
+      3, [&](const UpdateRow& r) { plain_rows.push_back(r); }, nullptr, &error))
+      << error;
+  const auto mean_step = [](const UpdateRow& r) {
+    long n = 0;
+    for (long k : r.step_ends) n += k;
+    return n > 0 ? r.step_seconds / static_cast<double>(n) : 0.0;
+  };
+  ASSERT_EQ(late_rows.size(), 3u);
+  for (int u = 0; u < 2; ++u) {
+    ASSERT_TRUE(late_rows[u].gait_search);
+    EXPECT_GE(mean_step(late_rows[u]), 0.9 * 0.4 - 1e-9) << "search update " << u + 1;
+    EXPECT_LT(mean_step(plain_rows[u]), 0.9 * 0.4) << "search update " << u + 1 << " without the search guard";
+  }
+  // The whole network's episodes are back on the robot's guard: shorter steps again.
+  ASSERT_FALSE(late_rows[2].gait_search);
+  EXPECT_LT(mean_step(late_rows[2]), 0.9 * 0.4);
+  const std::string log = test::ReadText(dir / "late" + "/" + kLogFile);
+  EXPECT_NE(log.find("the gait search's episodes step under a min_phase guard of 0.9 (gait_search.min_phase), the "
+                     "whole network's under the robot's gait.min_phase = 0.5"),
+            std::string::npos)
+      << log;
+  // A guard no step could pass is refused before anything is written.
+  TrainConfig never = GaitSearchConfig();
+  never.gait_search.min_phase = 1.5;
+  EXPECT_EQ(Trainer::Create(dir / "never", never, test::LoadAsset("rabbit"), "", &error), nullptr);
+  EXPECT_EQ(error,
+            "gait_search.min_phase = 1.5 must be below the robot's gait.max_phase (1.5): no step could end "
+            "on the ground reaction");
+  EXPECT_FALSE(fs::exists(dir / "never"));
 }
 
 TEST(GaitSearchTest, TheLearningCurveMarksWhereTheSearchEnds) {

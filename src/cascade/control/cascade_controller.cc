@@ -30,6 +30,7 @@ CascadeController::CascadeController(const mjModel* model, const robot::RobotInd
                              model->opt.timestep)))),
       velocity_steps_(static_cast<int>(regulation.velocity_steps)),
       steps_average_(velocity_steps_) {
+  min_phase_ = desc_.gait.min_phase;
   const mjModel* m = model;
   dt_ = m->opt.timestep;
   features_.assign(FeatureCount(desc_.planar), 0.0);
@@ -144,7 +145,7 @@ void CascadeController::Compute(const Measurements& m, double* torques) {
   double tau = (m.time - step_start_) / t_step;
   const robot::Side swing = Other(status_.stance);
   const bool loaded = m.foot[swing].grf[2] >= desc_.gait.grf_threshold;
-  const bool landed = tau >= desc_.gait.min_phase && loaded;
+  const bool landed = tau >= min_phase_ && loaded;
   if (landed || tau >= desc_.gait.max_phase) {
     status_.last_step_end = !landed ? StepEnd::kMaxPhase : swing_loaded_ ? StepEnd::kMinPhase : StepEnd::kGround;
     status_.last_step_lifted = swing_lifted_ || !loaded;

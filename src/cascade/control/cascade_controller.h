@@ -75,6 +75,12 @@ class CascadeController final : public Controller {
   /// What the controller follows this tick (features, regulations): the ramped command.
   const VelocityCommand& command() const { return command_; }
 
+  /// The phase before which no ground reaction ends a step (the min_phase guard):
+  /// `tau` in (0, gait.max_phase), or 0 for the description's gait.min_phase (the default).
+  /// Training's gait search may step under a guard of its own (gait_search.min_phase).
+  void set_min_phase(double tau) { min_phase_ = tau > 0 ? tau : desc_.gait.min_phase; }
+  double min_phase() const { return min_phase_; }
+
   /// Replaces the policy's parameters (same structure), e.g. for a new ES candidate.
   void SetPolicyParameters(const double* params);
   const policy::Policy& policy() const { return policy_; }
@@ -126,6 +132,7 @@ class CascadeController final : public Controller {
   double dt_ = 0;
   ControllerStatus status_;
   double step_start_ = 0;
+  double min_phase_ = 0;  // The guard in use: gait.min_phase unless set_min_phase said otherwise.
   double feature_vbar_x_ = 0, feature_vbar_y_ = 0;
   double step_sum_x_ = 0, step_sum_y_ = 0;  // Heading-frame velocity summed over this step's ticks.
   long step_ticks_ = 0;

@@ -316,7 +316,7 @@ void EpisodeRunner::set_timing(bool on, StateRecorder* recorder) {
 }
 
 void EpisodeRunner::Setup(const double* params, uint64_t seed, const CommandOverride* command, int steps,
-                          bool fall_only, EpisodeResult* out) {
+                          bool fall_only, double min_phase, EpisodeResult* out) {
   std::mt19937_64 rng(seed);
   const robot::RobotDescription& d = world_.description();
   const size_t start = static_cast<size_t>(rng() % pool_.states.size());
@@ -333,6 +333,7 @@ void EpisodeRunner::Setup(const double* params, uint64_t seed, const CommandOver
   sim_.Reset(pool_.states[start]);
   if (params) controller_.SetPolicyParameters(params);
   controller_.set_external_actions(params == nullptr);
+  controller_.set_min_phase(min_phase);
   const double heading = sim_.Measure().rpy[2];
   controller_.SetCommand({out->vx_cmd, out->vy_cmd, heading});
   controller_.Reset(sim_.Measure());
@@ -341,12 +342,12 @@ void EpisodeRunner::Setup(const double* params, uint64_t seed, const CommandOver
 }
 
 EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const CommandOverride* command, int steps,
-                                 bool fall_only) {
+                                 bool fall_only, double min_phase) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point episode_start = timing_ ? Clock::now() : Clock::time_point{};
   EpisodeResult out;
   stepping_done_ = true;
-  Setup(params, seed, command, steps, fall_only, &out);
+  Setup(params, seed, command, steps, fall_only, min_phase, &out);
   rollout_.Run();
   scorer_->Begin(nullptr, 0, false);  // `out` is about to go.
   if (timing_) {
@@ -359,7 +360,7 @@ EpisodeResult EpisodeRunner::Run(const double* params, uint64_t seed, const Comm
 void EpisodeRunner::BeginSteps(uint64_t seed, const CommandOverride* command, int steps) {
   stepped_ = EpisodeResult{};
   stepping_done_ = false;
-  Setup(nullptr, seed, command, steps, false, &stepped_);
+  Setup(nullptr, seed, command, steps, false, 0, &stepped_);
 }
 
 EpisodeRunner::StepOutcome EpisodeRunner::StepWith(const double* action) {

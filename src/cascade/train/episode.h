@@ -133,9 +133,10 @@ class EpisodeRunner {
   /// the episode (start state, command, randomization) comes from `seed`; `command`, when
   /// given, replaces the drawn command (the other draws stay as they are). `steps` > 0
   /// replaces the configured episode length; `fall_only` ends the episode on FallCause
-  /// instead of the whole of (27).
+  /// instead of the whole of (27); `min_phase` > 0 replaces gait.min_phase for this episode
+  /// (CascadeController::set_min_phase), 0 keeps it.
   EpisodeResult Run(const double* params, uint64_t seed, const CommandOverride* command = nullptr, int steps = 0,
-                    bool fall_only = false);
+                    bool fall_only = false, double min_phase = 0);
 
   /// The step-level MDP: one action = one walking step's Bezier coefficients. BeginSteps
   /// sets up the episode Run(params, seed, command, steps) would run (the same start state,
@@ -173,7 +174,7 @@ class EpisodeRunner {
   class PushObserver;
   // Everything of an episode before its first tick; `params` null: external step actions.
   void Setup(const double* params, uint64_t seed, const CommandOverride* command, int steps, bool fall_only,
-             EpisodeResult* out);
+             double min_phase, EpisodeResult* out);
 
   const sim::World& world_;
   const rollout::StatePool& pool_;

@@ -51,6 +51,7 @@ std::string EncodeJobs(const std::vector<RolloutJob>& jobs, size_t dimension) {
     Put(&out, j.command ? j.command->vy : 0.0);
     Put(&out, static_cast<int32_t>(j.steps));
     Put(&out, static_cast<uint8_t>(j.fall_only));
+    Put(&out, j.min_phase);
   }
   return out;
 }
@@ -73,7 +74,8 @@ bool DecodeJobs(const std::string& in, std::vector<std::vector<double>>* vectors
     double vx = 0, vy = 0;
     int32_t steps = 0;
     if (!Take(in, &at, &v) || v >= count || !Take(in, &at, &j.seed) || !Take(in, &at, &has_command) ||
-        !Take(in, &at, &vx) || !Take(in, &at, &vy) || !Take(in, &at, &steps) || !Take(in, &at, &fall_only)) {
+        !Take(in, &at, &vx) || !Take(in, &at, &vy) || !Take(in, &at, &steps) || !Take(in, &at, &fall_only) ||
+        !Take(in, &at, &j.min_phase)) {
       return false;
     }
     j.params = (*vectors)[v].data();
@@ -121,7 +123,7 @@ void RolloutWorkers::RunRange(size_t begin, size_t end) {
     const size_t i = begin + k;
     const RolloutJob& job = jobs_[i];
     results_[i] = runners_[static_cast<size_t>(worker)]->Run(
-        job.params, job.seed, job.command ? &*job.command : nullptr, job.steps, job.fall_only);
+        job.params, job.seed, job.command ? &*job.command : nullptr, job.steps, job.fall_only, job.min_phase);
   });
 }
 

@@ -24,6 +24,7 @@ struct RolloutJob {
   std::optional<CommandOverride> command;
   int steps = 0;
   bool fall_only = false;
+  double min_phase = 0;  ///< > 0: this episode's min_phase guard (EpisodeRunner::Run).
 };
 
 /// What an MPI job's leader exchanged with the other ranks (zeros in one process).

@@ -82,6 +82,7 @@ void VisitConfig(V& v, TrainConfig& c) {
   v("gait_search.score", g.score);
   v("gait_search.tries", g.tries);
   v("gait_search.accept", g.accept);
+  v("gait_search.min_phase", g.min_phase);
   v("robot_set", c.robot_set);
 }
 
@@ -357,6 +358,10 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
     return Bad(error, "gait_search.accept", "must be in [0, 1] (a fraction of the evaluation episodes)", g.accept);
   }
   if (g.steps < 0) return Bad(error, "gait_search.steps", "must be >= 0 (0: as long as a training episode)", g.steps);
+  // Checked against the robot's gait.max_phase when the run opens (Trainer).
+  if (!(Finite(g.min_phase) && g.min_phase >= 0)) {
+    return Bad(error, "gait_search.min_phase", "must be finite and >= 0 (0: the robot's gait.min_phase)", g.min_phase);
+  }
   if (g.episodes < 1) return Bad(error, "gait_search.episodes", "must be >= 1", g.episodes);
   if (!(Finite(g.sigma) && g.sigma > 0 && g.sigma <= kMaxStepSize)) {
     return Bad(error, "gait_search.sigma", "must be in (0, " + fmt::format("{:g}", kMaxStepSize) + "]", g.sigma);

@@ -17,6 +17,7 @@
 //   [gait_search] updates steps (0: as long as [episode]) episodes sigma learning_rate
 //              commands ("zero" | "random" | "stratified") keep ("last" | "best")
 //              score ("fall_and_termination" | "termination" | "alternate") tries accept
+//              min_phase (0: the robot's gait.min_phase)
 //   [robot_set] any number of robot.toml, e.g. gait.min_phase = 0.5 (see robot_set below)
 #pragma once
 
@@ -85,6 +86,14 @@ struct GaitSearchConfig {
   /// walked backward (return -1,690 against the initial network's 510) held the ES back
   /// (docs/training.md).
   double accept = 0.3;
+  /// The min_phase guard of the search's episodes (its training and evaluation episodes,
+  /// and the initial network's evaluation that `accept` compares with), as a fraction of
+  /// T_step; 0: the robot's gait.min_phase, as in the rest of the run. The searched gait's
+  /// swing foot lands just before the guard it is searched under (Cassie: at 0.29 s under
+  /// a guard of 0.75 x 0.4 s, at 0.18 s under 0.5 or 0.3), so a search guard above the
+  /// run's gait.min_phase hands the whole network's ES a gait whose steps the ground
+  /// reaction ends, at the search guard's pace (docs/training.md).
+  double min_phase = 0;
 };
 
 /// Whether gait search try `k` (0 first) scores candidates by the steps within (27) alone.

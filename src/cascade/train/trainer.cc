@@ -463,6 +463,12 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
                      c.es.population, c.updates,
                      c.episode.steps, c.seed, t->pool_.states.size(), pool_seconds));
   if (!note.empty()) t->Log(note);
+  if (t->gait_es_ && c.gait_search.min_phase > 0) {
+    t->Log(
+        fmt::format("the gait search's episodes step under a min_phase guard of {} (gait_search.min_phase), the "
+                    "whole network's under the robot's gait.min_phase = {}",
+                    c.gait_search.min_phase, t->description().gait.min_phase));
+  }
   if (c.gait_search.updates > c.updates) {
     t->Log(fmt::format("the run's {} updates end inside its gait search of {} updates a try", c.updates,
                        c.gait_search.updates));
@@ -553,6 +559,14 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   if (!robot::LoadRobot(robot_toml, &asset_, error) || !ReadEpisodeSpecs(asset_.description, &specs, error))
     return false;
   if (config_.episode.steps == 0) config_.episode.steps = DefaultEpisodeSteps(asset_.description);
+  const double search_guard = config_.gait_search.min_phase;
+  if (search_guard > 0 && !(search_guard < asset_.description.gait.max_phase)) {
+    *error = fmt::format(
+        "gait_search.min_phase = {} must be below the robot's gait.max_phase ({}): no step could "
+        "end on the ground reaction",
+        search_guard, asset_.description.gait.max_phase);
+    return false;
+  }
   config_text_ = WriteConfig(config_);
   world_ = sim::World::Create(asset_, sim::TerrainSpec{}, error);
   if (!world_) return false;
@@ -883,7 +897,7 @@ bool Trainer::RanksAbove(const EvaluatedGait& a, const EvaluatedGait& b) const {
 void Trainer::EvaluateInitialNetwork() {
   std::copy(theta0_.begin(), theta0_.end(), eval_theta_.begin());
   workers_->jobs().clear();
-  AddEvaluationJobs();
+  AddEvaluationJobs(true);
   workers_->Run();
   UpdateRow row;  // Only its evaluation fields: theta0's evaluation is no update and no best.json.
   SumEvaluation(0, &row);
@@ -967,7 +981,7 @@ bool Trainer::EndGaitTry(std::string* error) {
 }
 
 void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidates, uint64_t update, int per, int steps,
-                               bool fall_only, std::span<const CommandOverride> commands) {
+                               bool fall_only, double min_phase, std::span<const CommandOverride> commands) {
   std::vector<RolloutJob>& jobs = workers_->jobs();
   for (int i = 0; i < config_.es.population; ++i) {
     const int pair = CandidatePair(config_.es, i);
@@ -975,7 +989,7 @@ void Trainer::AddCandidateJobs(const std::vector<std::vector<double>>& candidate
       std::optional<CommandOverride> command;
       if (!commands.empty()) command = commands[commands.size() == 1 ? 0 : static_cast<size_t>(e)];
       jobs.push_back({candidates[static_cast<size_t>(i)].data(), EpisodeSeed(config_.seed, update, pair, e), command,
-                      steps, fall_only});
+                      steps, fall_only, min_phase});
     }
   }
 }
@@ -1029,13 +1043,14 @@ void Trainer::SetTiming(bool on, StateRecorder* recorder) { workers_->set_timing
 
 const ClusterTraffic& Trainer::cluster_traffic() const { return workers_->traffic(); }
 
-size_t Trainer::AddEvaluationJobs() {
+size_t Trainer::AddEvaluationJobs(bool gait_search) {
   std::vector<RolloutJob>& jobs = workers_->jobs();
   const bool stratified = config_.eval_commands == "stratified";
+  const double min_phase = gait_search ? config_.gait_search.min_phase : 0;
   for (int k = 0; k < config_.eval_episodes; ++k) {
     std::optional<CommandOverride> command;
     if (stratified) command = StratifiedCommand(config_.episode, k, config_.eval_episodes);
-    jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k), command});
+    jobs.push_back({eval_theta_.data(), EvaluationSeed(config_.seed, k), command, 0, false, min_phase});
   }
   return static_cast<size_t>(config_.eval_episodes);
 }
@@ -1075,7 +1090,7 @@ bool Trainer::ScoreEvaluation(size_t first, UpdateRow* row, std::string* error) 
 bool Trainer::FlushEvaluation(std::optional<UpdateRow>* finished, std::string* error) {
   if (!pending_row_) return true;
   workers_->jobs().clear();
-  AddEvaluationJobs();
+  AddEvaluationJobs(pending_row_->gait_search);
   workers_->Run();
   if (!ScoreEvaluation(0, &*pending_row_, error)) return false;
   *finished = std::move(pending_row_);
@@ -1093,7 +1108,7 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
   // this update's candidates, so the evaluation does not leave a core idle at a barrier of
   // its own. Every result lands at its job's index: the numbers are those of separate runs.
   workers_->jobs().clear();
-  const size_t first = pending_row_ ? AddEvaluationJobs() : 0;
+  const size_t first = pending_row_ ? AddEvaluationJobs(pending_row_->gait_search) : 0;
   if (row->gait_search) {
     FillGaitCandidates(asked);
     const GaitSearchConfig& g = config_.gait_search;
@@ -1107,9 +1122,9 @@ bool Trainer::RunOneUpdate(UpdateRow* row, std::optional<UpdateRow>* finished, s
         u - static_cast<uint64_t>(gait_try_ - GaitTryOfItsScore(g, gait_try_)) * static_cast<uint64_t>(g.updates);
     // Scored by the steps until (27), an episode may end there; else it runs to a fall.
     AddCandidateJobs(gait_candidates_, episode_update, g.episodes, g.steps, !ScoresStepsWithinTermination(g, gait_try_),
-                     commands);
+                     g.min_phase, commands);
   } else {
-    AddCandidateJobs(asked, u, config_.episodes_per_candidate, 0, false, {});
+    AddCandidateJobs(asked, u, config_.episodes_per_candidate, 0, false, 0, {});
   }
   workers_->Run();
   io::CrashPoint("rollouts-done");

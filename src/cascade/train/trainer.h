@@ -313,14 +313,16 @@ class Trainer {
   // Appends the candidates' training episodes to the workers' jobs, drawn as update
   // `update`'s (0 first). `steps` 0: the training episode's length. `commands`: none (each episode's drawn), one
   // (every episode's), or one per episode index (each candidate's e-th episode has the e-th).
+  // `min_phase` > 0: the episodes' min_phase guard (gait_search.min_phase).
   void AddCandidateJobs(const std::vector<std::vector<double>>& candidates, uint64_t update, int episodes, int steps,
-                        bool fall_only, std::span<const CommandOverride> commands);
+                        bool fall_only, double min_phase, std::span<const CommandOverride> commands);
   // How a candidate's episode scores: its return (13), or (gait search) steps.
   enum class Score { kReturn, kStepsToFallAndTermination, kStepsToTermination };
   // Fills the row's statistics and fitness_ from the results from index `first` on.
   void ScoreCandidates(size_t first, int episodes, Score score, UpdateRow* row);
   // Appends the evaluation episodes of eval_theta_ to the workers' jobs; returns how many.
-  size_t AddEvaluationJobs();
+  // `gait_search`: they evaluate a gait-search row's gait, under gait_search.min_phase.
+  size_t AddEvaluationJobs(bool gait_search);
   // Fills the row's evaluation fields from the results from index `first` on.
   void SumEvaluation(size_t first, UpdateRow* row);
   // SumEvaluation, then the gait search's bookkeeping and best.json.
