@@ -1072,7 +1072,33 @@ TEST(GaitSearchTest, TheSearchStepsUnderItsOwnGuardAndTheWholeNetworkUnderTheRob
                      "whole network's under the robot's gait.min_phase = 0.5"),
             std::string::npos)
       << log;
-  // A guard no step could pass is refused before anything is written.
+  // The search's rows are those of a run whose robot has that guard: its training episodes,
+  // its gaits' evaluations and the initial network's evaluation (the log line) alike.
+  TrainConfig as_robot = GaitSearchConfig();
+  as_robot.robot_set = {{"gait.min_phase", 0.9}};
+  robot::RobotAsset late_robot;
+  ASSERT_TRUE(LoadCheckedRobot(test::RobotDir("rabbit"), as_robot.robot_set, &late_robot, &error)) << error;
+  std::unique_ptr<Trainer> robot_guard =
+      Trainer::Create(dir / "robot", as_robot, late_robot, "cascade train (test)", &error);
+  ASSERT_TRUE(robot_guard) << error;
+  ASSERT_TRUE(robot_guard->RunUpdates(3, nullptr, nullptr, &error)) << error;
+  const std::vector<std::string> late_csv = RowsWithoutWallTime(dir / "late");
+  const std::vector<std::string> robot_csv = RowsWithoutWallTime(dir / "robot");
+  ASSERT_EQ(late_csv.size(), 3u);
+  ASSERT_EQ(robot_csv.size(), 3u);
+  EXPECT_EQ(late_csv[0], robot_csv[0]);
+  EXPECT_EQ(late_csv[1], robot_csv[1]);
+  EXPECT_NE(late_csv[2], robot_csv[2]) << "the whole network's ES stepped under the search's guard";
+  // best.json is the whole network's, scored under the robot's guard, not a search gait's.
+  EXPECT_EQ(late->best_eval_update(), 3u);
+  EXPECT_EQ(late->best_eval_return(), late_rows[2].eval_return);
+  const auto initial_line = [](const std::string& text) {
+    const size_t at = text.find("the initial network's evaluation: ");
+    return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
+  };
+  EXPECT_FALSE(initial_line(log).empty());
+  EXPECT_EQ(initial_line(log), initial_line(test::ReadText(dir / "robot" + "/" + kLogFile)));
+  // A guard no step could pass is refused before the run folder is made.
   TrainConfig never = GaitSearchConfig();
   never.gait_search.min_phase = 1.5;
   EXPECT_EQ(Trainer::Create(dir / "never", never, test::LoadAsset("rabbit"), "", &error), nullptr);

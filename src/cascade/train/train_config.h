@@ -88,11 +88,12 @@ struct GaitSearchConfig {
   double accept = 0.3;
   /// The min_phase guard of the search's episodes (its training and evaluation episodes,
   /// and the initial network's evaluation that `accept` compares with), as a fraction of
-  /// T_step; 0: the robot's gait.min_phase, as in the rest of the run. The searched gait's
-  /// swing foot lands just before the guard it is searched under (Cassie: at 0.29 s under
-  /// a guard of 0.75 x 0.4 s, at 0.18 s under 0.5 or 0.3), so a search guard above the
-  /// run's gait.min_phase hands the whole network's ES a gait whose steps the ground
-  /// reaction ends, at the search guard's pace (docs/training.md).
+  /// T_step; 0: the robot's gait.min_phase, as in the rest of the run. A searched gait's
+  /// swing foot lands just before a late guard (Cassie: at 0.29 s under 0.75 x 0.4 s, at
+  /// 0.19 s under 0.5; under 0.3 at 0.15-0.2 s, after it), so a search guard above the run's
+  /// gait.min_phase hands the whole network's ES a gait whose steps the ground reaction
+  /// ends, at the search guard's pace (docs/training.md). The search rows' evaluation
+  /// returns are measured under it; the ES's first evaluation replaces best.json.
   double min_phase = 0;
 };
 

@@ -340,6 +340,24 @@ std::string DiagnoseUpdate(const UpdateRow& row, int episodes, const robot::Robo
   return "";
 }
 
+namespace {
+
+// gait_search.min_phase against the robot (at Create, before anything is written, and at
+// Open, for a resume): a guard at or past gait.max_phase leaves no step to the ground.
+bool CheckSearchGuard(const TrainConfig& c, const robot::RobotDescription& d, std::string* error) {
+  const double guard = c.gait_search.min_phase;
+  if (guard > 0 && !(guard < d.gait.max_phase)) {
+    *error = fmt::format(
+        "gait_search.min_phase = {} must be below the robot's gait.max_phase ({}): no step could "
+        "end on the ground reaction",
+        guard, d.gait.max_phase);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainConfig& config,
                                          const robot::RobotAsset& robot, const std::string& command_line,
                                          std::string* error) {
@@ -348,7 +366,9 @@ std::unique_ptr<Trainer> Trainer::Create(const std::string& folder, const TrainC
   const bool search_dropped = ResolveStart(&c);
   if (!ValidateConfig(c, error)) return nullptr;
   EpisodeSpecs specs;  // The robot's reward, termination and regulator sections, checked before anything runs.
-  if (!ReadEpisodeSpecs(robot.description, &specs, error)) return nullptr;
+  if (!ReadEpisodeSpecs(robot.description, &specs, error) || !CheckSearchGuard(c, robot.description, error)) {
+    return nullptr;
+  }
   bool existed = false;
   if (!IsEmptyOrMissingFolder(folder, &existed, error)) return nullptr;
   std::error_code ec;
@@ -559,14 +579,7 @@ bool Trainer::Open(const std::string& folder, const TrainConfig& config, std::st
   if (!robot::LoadRobot(robot_toml, &asset_, error) || !ReadEpisodeSpecs(asset_.description, &specs, error))
     return false;
   if (config_.episode.steps == 0) config_.episode.steps = DefaultEpisodeSteps(asset_.description);
-  const double search_guard = config_.gait_search.min_phase;
-  if (search_guard > 0 && !(search_guard < asset_.description.gait.max_phase)) {
-    *error = fmt::format(
-        "gait_search.min_phase = {} must be below the robot's gait.max_phase ({}): no step could "
-        "end on the ground reaction",
-        search_guard, asset_.description.gait.max_phase);
-    return false;
-  }
+  if (!CheckSearchGuard(config_, asset_.description, error)) return false;
   config_text_ = WriteConfig(config_);
   world_ = sim::World::Create(asset_, sim::TerrainSpec{}, error);
   if (!world_) return false;
@@ -918,7 +931,9 @@ bool Trainer::RestartBest(const std::vector<double>& theta, uint64_t update, dou
                           std::string* error) {
   best_theta_ = theta;
   best_eval_update_ = update;
-  best_eval_return_ = std::isfinite(eval_return) ? eval_return : -INFINITY;
+  // A search under a guard of its own scored its gaits under that guard: the whole
+  // network's first evaluation, under the robot's, replaces best.json whatever it scores.
+  best_eval_return_ = std::isfinite(eval_return) && config_.gait_search.min_phase <= 0 ? eval_return : -INFINITY;
   return SavePolicyFile(kBestPolicyFile, best_theta_, best_eval_update_, best_eval_return_, error);
 }
 
@@ -931,6 +946,7 @@ bool Trainer::EndGaitTry(std::string* error) {
     StartFullSearch(std::move(start), fmt::format("gait search done after update {}: the whole network's ES starts "
                                                   "from its biases",
                                                   updates_done()));
+    if (g.min_phase > 0) best_eval_return_ = -INFINITY;  // As in RestartBest.
     return true;
   }
   if (RanksAbove(try_best_, gait_pick_)) gait_pick_ = try_best_;
