@@ -19,38 +19,47 @@
 namespace cascade::train {
 namespace {
 
-// The shipped Cassie policy over 1.5 s (several steps) from a pool state, with
-// gait.min_phase = `min_phase`, reward.guard_hold = `guard_hold` and reward.short_step =
+// The shipped Cassie policy on a robot whose file says gait.min_phase = `min_phase`, with a
+// pool of 2 states and 3000-step (1.5 s, several steps) episodes.
+struct ShippedCassie {
+  explicit ShippedCassie(double min_phase) {
+    robot::RobotAsset asset = test::LoadAsset("cassie");
+    asset.description.gait.min_phase = min_phase;
+    world = test::MakeWorld(asset, "flat");
+    EXPECT_TRUE(world);
+    std::string error;
+    EXPECT_TRUE(control::LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json", asset.description,
+                                            &policy, &error))
+        << error;
+    rollout::PoolOptions pool_options;
+    pool_options.count = 2;
+    EXPECT_TRUE(rollout::BuildPool(*world, pool_options, &pool, &error)) << error;
+    config.steps = 3000;
+    params = control::GetParameters(policy);
+  }
+  std::unique_ptr<sim::World> world;
+  policy::Policy policy;
+  rollout::StatePool pool;
+  EpisodeConfig config;
+  std::vector<double> params;
+};
+
+// Its episode from seed 7 with reward.guard_hold = `guard_hold` and reward.short_step =
 // `short_step` at `short_step_phase`, reward.long_step = `long_step`, reward.velocity_steps
 // = `velocity_steps` and regulator.velocity_steps = `regulator_steps`.
 EpisodeResult RunShippedCassie(double min_phase, double guard_hold, double short_step = 0,
                                double short_step_phase = 0.75, double long_step = 0, double velocity_steps = 0,
                                double regulator_steps = 0) {
-  robot::RobotAsset asset = test::LoadAsset("cassie");
-  asset.description.gait.min_phase = min_phase;
-  const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
-  EXPECT_TRUE(world);
-  std::string error;
-  policy::Policy policy;
-  EXPECT_TRUE(control::LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json", asset.description,
-                                          &policy, &error))
-      << error;
-  rollout::PoolOptions pool_options;
-  pool_options.count = 2;
-  rollout::StatePool pool;
-  EXPECT_TRUE(rollout::BuildPool(*world, pool_options, &pool, &error)) << error;
-  EpisodeConfig config;
-  config.steps = 3000;
-  EpisodeSpecs specs = EpisodeSpecsOf(world->description());
+  const ShippedCassie cassie(min_phase);
+  EpisodeSpecs specs = EpisodeSpecsOf(cassie.world->description());
   specs.reward.guard_hold = guard_hold;
   specs.reward.short_step = short_step;
   specs.reward.short_step_phase = short_step_phase;
   specs.reward.long_step = long_step;
   specs.reward.velocity_steps = velocity_steps;
   specs.regulation.velocity_steps = regulator_steps;
-  EpisodeRunner runner(*world, pool, policy, specs, config);
-  const std::vector<double> params = control::GetParameters(policy);
-  return runner.Run(params.data(), 7);
+  EpisodeRunner runner(*cassie.world, cassie.pool, cassie.policy, specs, cassie.config);
+  return runner.Run(cassie.params.data(), 7);
 }
 
 long CompletedSteps(const EpisodeResult& r) {
@@ -190,29 +199,15 @@ TEST(EpisodeStandingStepsTest, AFootHeldDownForMostOfItsStepStands) {
   EXPECT_EQ(held.standing_steps, CompletedSteps(held)) << "a step held down for most of it was not counted";
 }
 
-// Runs the shipped Cassie policy's episode (as RunShippedCassie) on a robot whose file says
-// gait.min_phase = `file_min_phase`, once per entry of `overrides` (EpisodeRunner::Run's
-// min_phase), one after the other on the same runner.
+// The shipped Cassie's episode of RunShippedCassie (no reward options) on a robot whose
+// file says gait.min_phase = `file_min_phase`, once per entry of `overrides`
+// (EpisodeRunner::Run's min_phase), one after the other on the same runner.
 std::vector<EpisodeResult> RunWithGuards(double file_min_phase, const std::vector<double>& overrides) {
-  robot::RobotAsset asset = test::LoadAsset("cassie");
-  asset.description.gait.min_phase = file_min_phase;
-  const std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
-  EXPECT_TRUE(world);
-  std::string error;
-  policy::Policy policy;
-  EXPECT_TRUE(control::LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/cassie.json", asset.description,
-                                          &policy, &error))
-      << error;
-  rollout::PoolOptions pool_options;
-  pool_options.count = 2;
-  rollout::StatePool pool;
-  EXPECT_TRUE(rollout::BuildPool(*world, pool_options, &pool, &error)) << error;
-  EpisodeConfig config;
-  config.steps = 3000;
-  EpisodeRunner runner(*world, pool, policy, EpisodeSpecsOf(world->description()), config);
-  const std::vector<double> params = control::GetParameters(policy);
+  const ShippedCassie cassie(file_min_phase);
+  EpisodeRunner runner(*cassie.world, cassie.pool, cassie.policy, EpisodeSpecsOf(cassie.world->description()),
+                       cassie.config);
   std::vector<EpisodeResult> results;
-  for (double m : overrides) results.push_back(runner.Run(params.data(), 7, nullptr, 0, false, m));
+  for (double m : overrides) results.push_back(runner.Run(cassie.params.data(), 7, nullptr, 0, false, m));
   return results;
 }
 
