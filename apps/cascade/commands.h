@@ -2,10 +2,11 @@
 // returns the process exit code through `exit_code`.
 #pragma once
 
-#include <CLI/CLI.hpp>
 #include <mujoco/mujoco.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -103,12 +104,20 @@ void PrintError(const std::string& message);
 
 /// The robot to load for a policy: `robot_arg` when given; else the run folder's own copy
 /// (robot.toml next to the policy, when it describes the policy's robot); else the policy's
-/// robot by name. False when the policy file cannot be read.
+/// robot by name. `robot_set` gets the [robot_set] of the training config the policy
+/// records (empty when it records none): the robot.toml values it was trained with, which
+/// the robot is loaded with wherever it comes from (a run folder's copy already has them).
+/// False when the policy file or its recorded config cannot be read.
 bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
-                    std::string* error);
+                    std::map<std::string, double>* robot_set, std::string* error);
+
+/// Loads RobotForPolicy's robot with its robot_set (saying on stderr which values a
+/// robot_set changes). Errors name the file.
+bool LoadRobotForPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
+                        std::map<std::string, double>* robot_set, std::string* error);
 
 /// Loads the robot (RobotForPolicy) and the policy, checked against it. Errors name the file.
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
-                        policy::Policy* policy, std::string* error);
+                        policy::Policy* policy, std::string* error, std::map<std::string, double>* robot_set = nullptr);
 
 }  // namespace cascade::app

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -188,7 +189,8 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     if (!a->no_video && !EnsureDisplayForVideo()) return;
     robot::RobotAsset asset;
     policy::Policy policy;
-    if (!LoadRobotAndPolicy(a->robot, a->policy, &asset, &policy, &error)) {
+    std::map<std::string, double> robot_set;
+    if (!LoadRobotAndPolicy(a->robot, a->policy, &asset, &policy, &error, &robot_set)) {
       PrintError(error);
       return;
     }
@@ -200,6 +202,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     eval::ReportConfig config = a->quick ? eval::QuickReportConfig(a->vx) : eval::FullReportConfig(a->vx);
     config.policy_path = a->policy;
     config.progress_csv = a->progress;
+    config.robot_set = robot_set;
     eval::Report report(config, asset.description);
     eval::CommandGridSuite& grid_suite = report.Get<eval::CommandGridSuite>();
     eval::CommandGridOptions& report_grid = grid_suite.options();

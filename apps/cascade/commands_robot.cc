@@ -1,5 +1,6 @@
 // Subcommands about a robot on its own: info, stand, pool.
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,7 +11,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "cascade/control/balance.h"
 #include "cascade/control/motion_policy.h"
@@ -26,6 +31,7 @@
 #include "cascade/rollout/rollout.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/episode.h"
+#include "cascade/train/train_config.h"
 #include "commands.h"
 
 namespace cascade::app {
@@ -106,13 +112,29 @@ CLI::Validator FiniteIn(double lo, double hi) {
 }
 
 bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
-                    std::string* error) {
+                    std::map<std::string, double>* robot_set, std::string* error) {
+  policy::Policy peek;
+  std::string text;
+  if (!policy::LoadPolicyFile(policy_path, &peek, error) || !io::ReadFile(policy_path, &text, error)) return false;
+  // The recorded config is another version's text at worst: read only what this one knows.
+  robot_set->clear();
+  const nlohmann::json file = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  const auto metadata = file.find("metadata");
+  if (metadata != file.end() && metadata->is_object()) {
+    const auto config = metadata->find("config");
+    if (config != metadata->end() && config->is_string()) {
+      train::TrainConfig recorded;
+      if (!train::ParseConfigSkippingUnknown(config->get<std::string>(), policy_path + ": metadata.config", &recorded,
+                                             error)) {
+        return false;
+      }
+      *robot_set = recorded.robot_set;
+    }
+  }
   if (!robot_arg.empty()) {
     *robot = robot_arg;
     return true;
   }
-  policy::Policy peek;
-  if (!policy::LoadPolicyFile(policy_path, &peek, error)) return false;
   *robot = peek.robot;
   // A policy in a training run folder runs on the run's own copy of its robot, so a robot
   // brought from anywhere needs no --robot (and an edited models/ changes nothing).
@@ -128,15 +150,30 @@ bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path
   return true;
 }
 
+bool LoadRobotForPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
+                        std::map<std::string, double>* robot_set, std::string* error) {
+  std::string robot_name;
+  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, robot_set, error)) return false;
+  if (robot_set->empty()) return train::LoadCheckedRobot(robot_name, asset, error);
+  // The policy runs on the robot it was trained on, whatever robot.toml says: and says so.
+  if (!train::LoadCheckedRobot(robot_name, *robot_set, asset, error)) return false;
+  std::vector<std::string> values;
+  for (const auto& [key, value] : *robot_set) values.push_back(fmt::format("{} = {}", key, value));
+  fmt::print(stderr, "cascade: {} was trained with robot_set {}; {} runs with them\n", policy_path,
+             fmt::join(values, ", "), robot_name);
+  return true;
+}
+
 bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
-                        policy::Policy* policy, std::string* error) {
-  std::string robot_name, warning;
-  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, error) ||
-      !train::LoadCheckedRobot(robot_name, asset, error) ||
+                        policy::Policy* policy, std::string* error, std::map<std::string, double>* robot_set) {
+  std::map<std::string, double> set;
+  std::string warning;
+  if (!LoadRobotForPolicy(robot_arg, policy_path, asset, &set, error) ||
       !control::LoadPolicyForRobot(policy_path, asset->description, policy, error, &warning)) {
     return false;
   }
   if (!warning.empty()) fmt::print(stderr, "cascade: warning: {}\n", warning);
+  if (robot_set != nullptr) *robot_set = set;
   return true;
 }
 

@@ -1,16 +1,17 @@
 // Subcommands that drive a robot with the cascade controller: run, policy.
 #include <fmt/core.h>
 #include <fmt/ranges.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "cascade/control/cascade_controller.h"
 #include "cascade/control/gait_statistics.h"
@@ -18,8 +19,8 @@
 #include "cascade/eval/evaluation.h"
 #include "cascade/io/files.h"
 #include "cascade/render/video_recorder.h"
-#include "cascade/rollout/rollout.h"
 #include "cascade/robot/robot_model.h"
+#include "cascade/rollout/rollout.h"
 #include "cascade/sim/simulation.h"
 #include "cascade/train/episode.h"
 #include "commands.h"
@@ -186,14 +187,9 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       *exit_code = kError;
       return;
     }
-    std::string robot_name;
-    if (!RobotForPolicy(a->robot, a->policy, &robot_name, &error)) {
-      PrintError(error);
-      *exit_code = kError;
-      return;
-    }
     robot::RobotAsset asset;
-    if (!train::LoadCheckedRobot(robot_name, &asset, &error) ||
+    std::map<std::string, double> robot_set;
+    if (!LoadRobotForPolicy(a->robot, a->policy, &asset, &robot_set, &error) ||
         !DisableRegulations(a->disable, &asset.description, &error)) {
       PrintError(error);
       *exit_code = kError;

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -37,10 +38,12 @@ const std::string kPolicyPath = test::StepInPlacePath();
 
 // A report with every suite, each as small as still means something: a few seconds of
 // simulation in all.
-std::unique_ptr<Report> TinyReport(const std::string& progress_csv = "") {
+std::unique_ptr<Report> TinyReport(const std::string& progress_csv = "",
+                                   const std::map<std::string, double>& robot_set = {}) {
   ReportConfig c = QuickReportConfig(0.1);
   c.policy_path = kPolicyPath;
   c.progress_csv = progress_csv;
+  c.robot_set = robot_set;
   auto report = std::make_unique<Report>(c, Cassie().description);
   report->Get<SpeedTrackingSuite>().options().max_duration = 2.5;
   LimitCycleOptions& cycle = report->Get<LimitCycleSuite>().options();
@@ -280,6 +283,8 @@ TEST_F(ReportTest, WritesASelfContainedPageAndEveryNumber) {
   EXPECT_EQ(j["format"], "cascade-report");
   EXPECT_EQ(j["robot"], "cassie");
   EXPECT_EQ(j["policy"], kPolicyPath);
+  EXPECT_FALSE(j.contains("robot_set")) << "only a policy trained with a robot_set has one";
+  EXPECT_EQ(html.find("runs with the robot.toml values"), std::string::npos);
   for (const char* key :
        {"speed_tracking", "limit_cycle", "push_recovery", "slopes", "rough_terrain", "learning_curve", "video"}) {
     ASSERT_TRUE(j.contains(key)) << key;
@@ -409,6 +414,27 @@ TEST_F(ReportTest, ShowsHowTheGridWasChosen) {
       std::string::npos);
   const nlohmann::json j = nlohmann::json::parse(test::ReadText(dir / "r/report.json"));
   EXPECT_EQ(j["command_grid"]["note"], note);
+}
+
+// A policy trained with a robot_set runs on the robot with those values, and its report
+// says which (the page and report.json), so its numbers can be told from the file's robot's.
+TEST(ReportRobotSetTest, TheReportNamesTheValuesTheRobotRunsWith) {
+  const std::unique_ptr<Report> report =
+      TinyReport("", {{"gait.min_phase", 0.65}, {"regulator.velocity_window", 0.01}});
+  std::string error;
+  ASSERT_TRUE(RunReport(Cassie(), StepInPlace(), 2, {}, report.get(), &error)) << error;
+  const nlohmann::ordered_json j = ReportJson(*report, {});
+  ASSERT_TRUE(j.contains("robot_set"));
+  EXPECT_EQ(j["robot_set"]["gait.min_phase"], 0.65);
+  EXPECT_EQ(j["robot_set"]["regulator.velocity_window"], 0.01);
+  EXPECT_EQ(j["robot_set"].size(), 2u);
+  test::TempDir dir;
+  std::vector<std::string> warnings;
+  ASSERT_TRUE(WriteReport(*report, dir / "r", {}, &warnings, &error)) << error;
+  EXPECT_NE(test::ReadText(dir / "r/report.html")
+                .find("cassie runs with the robot.toml values the policy was trained with: <code>gait.min_phase = "
+                      "0.65</code>, <code>regulator.velocity_window = 0.01</code>"),
+            std::string::npos);
 }
 
 // Reproducible: the same inputs give the same report, whatever the thread count.

@@ -1,10 +1,14 @@
 #include "cascade/eval/report.h"
 
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <iterator>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "cascade/eval/suites/registry.h"
 #include "cascade/io/files.h"
@@ -67,6 +71,12 @@ std::string ReportHtml(const Report& r, const ReportExtras& extras, const std::v
                   "Castillo et al., <i>Reinforcement Learning based Cascade Motion Policy Design for Robust 3D "
                   "Bipedal Locomotion</i></p>\n",
                   esc(c.policy_path), c.quick ? "quick report (shrunk sweeps, short runs)" : "full report"));
+  if (!c.robot_set.empty()) {
+    std::vector<std::string> values;
+    for (const auto& [key, value] : c.robot_set) values.push_back(fmt::format("<code>{} = {}</code>", esc(key), value));
+    h.Html(fmt::format("<p class=\"sub\">{} runs with the robot.toml values the policy was trained with: {}</p>\n",
+                       esc(r.robot()), fmt::join(values, ", ")));
+  }
 
   std::vector<std::string> glance;
   for (const std::unique_ptr<Suite>& s : r.suites()) glance.push_back(Page::Cell(s->title()) + Page::Cell(s->Glance()));
@@ -242,6 +252,7 @@ Json ReportJson(const Report& r, const ReportExtras& extras) {
   j["planar"] = r.planar();
   j["policy"] = r.config().policy_path;
   j["quick"] = r.config().quick;
+  if (!r.config().robot_set.empty()) j["robot_set"] = r.config().robot_set;
   for (const std::unique_ptr<Suite>& s : r.suites()) j[s->folder()] = s->Json();
   if (!extras.video_path.empty()) {
     j["video"] = {{"file", kWalkVideo}};

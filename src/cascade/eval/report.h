@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <map>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
@@ -39,6 +40,9 @@ struct ReportConfig {
   std::string progress_csv;  ///< The training progress.csv; empty: FindProgressCsv(policy_path).
   bool quick = false;        ///< Shrunk sweeps and short runs (tests, CI), shown in the report.
   double vx = 0.3;           ///< The constant command of the limit cycle, the pushes and the terrains (m/s).
+  /// robot.toml values the robot runs with on top of its file (the robot_set the policy
+  /// was trained with), shown in the report when there are any.
+  std::map<std::string, double> robot_set;
 };
 
 /// The full report at a constant command of `vx` m/s (the paper walks at 0.3-0.4 m/s).
