@@ -927,13 +927,17 @@ std::string Trainer::DescribeGait(const EvaluatedGait& gait) const {
                      gait.update, gait.eval_return, gait.walked, config_.eval_episodes);
 }
 
+double Trainer::ReturnToBeatAfterSearch(double search_return) const {
+  // A search under a guard of its own scored its gaits under that guard: the whole
+  // network's first evaluation, under the robot's, replaces best.json whatever it scores.
+  return std::isfinite(search_return) && config_.gait_search.min_phase <= 0 ? search_return : -INFINITY;
+}
+
 bool Trainer::RestartBest(const std::vector<double>& theta, uint64_t update, double eval_return,
                           std::string* error) {
   best_theta_ = theta;
   best_eval_update_ = update;
-  // A search under a guard of its own scored its gaits under that guard: the whole
-  // network's first evaluation, under the robot's, replaces best.json whatever it scores.
-  best_eval_return_ = std::isfinite(eval_return) && config_.gait_search.min_phase <= 0 ? eval_return : -INFINITY;
+  best_eval_return_ = ReturnToBeatAfterSearch(eval_return);
   return SavePolicyFile(kBestPolicyFile, best_theta_, best_eval_update_, best_eval_return_, error);
 }
 
@@ -946,7 +950,7 @@ bool Trainer::EndGaitTry(std::string* error) {
     StartFullSearch(std::move(start), fmt::format("gait search done after update {}: the whole network's ES starts "
                                                   "from its biases",
                                                   updates_done()));
-    if (g.min_phase > 0) best_eval_return_ = -INFINITY;  // As in RestartBest.
+    best_eval_return_ = ReturnToBeatAfterSearch(best_eval_return_);
     return true;
   }
   if (RanksAbove(try_best_, gait_pick_)) gait_pick_ = try_best_;

@@ -339,6 +339,9 @@ class Trainer {
   // from (update 0 and the initial network's return for theta0), so that it is never a gait
   // the search refused or left behind.
   bool RestartBest(const std::vector<double>& theta, uint64_t update, double eval_return, std::string* error);
+  // The evaluation return the whole network's ES must beat to replace best.json after the
+  // search: the search's own, or -inf when the search stepped under a guard of its own.
+  double ReturnToBeatAfterSearch(double search_return) const;
   // The gait search's ES of try `k` (its own noise) from theta0_'s biases.
   std::unique_ptr<es::EvolutionStrategy> MakeGaitSearch(int k, std::string* error) const;
   // After a try's last update (its evaluation scored): the next try, or the whole
