@@ -3,10 +3,11 @@
 #   same_bits  mpirun -n 3 cascade train gives the single-process run's progress rows
 #              (wall time aside), policies and checkpoint, with a population (10) and an
 #              evaluation (3) that 3 ranks do not divide evenly.
+#   search_guard  the same with a gait search under its own guard (gait_search.min_phase).
 #   resume     a run started on 3 ranks continues alone, and one started alone continues on
 #              3 ranks, to the same bits as the run never stopped.
 #   report     mpirun -n 3 cascade report --quick writes the single-process report, byte for
-#              byte (its runs spread over the ranks).
+#              byte (its runs spread over the ranks), also for a policy trained with a robot_set.
 #   other_commands  a command other than train and report refuses to run under mpirun, in one line.
 #   rank_dies  a serving rank killed with SIGKILL ends the whole job within seconds, with a
 #              message naming the rank; the last checkpoint resumes.
@@ -43,6 +44,19 @@ case "$case_name" in
     mpi train "${args[@]}" --updates 4 --out "$scratch/run" >"$scratch/mpi.log" 2>&1 || {
       cat "$scratch/mpi.log"; fail "mpirun run failed"; }
     [ "$(wc -l <"$scratch/run/progress.csv")" -eq 5 ] || fail "expected 4 progress rows"
+    same_run "$scratch/one" "$scratch/run"
+    ;;
+  search_guard)
+    # A gait search under a guard of its own (Cassie: Rabbit is planar and has no search):
+    # every rank steps the search's episodes under it, so the job is the single run's bits.
+    # 1500 steps (0.75 s) hold two steps, so the guard (0.32 s) changes the rows.
+    guard=(--robot cassie --threads 1 --set episode.steps=1500 --set es.population=10 --set eval_episodes=3
+           --set pool.count=4 --set checkpoint_every=1 --set gait_search.updates=2 --set gait_search.tries=1
+           --set gait_search.min_phase=0.8 --updates 3)
+    "$cascade" train "${guard[@]}" --out "$scratch/run" >"$scratch/one.log" 2>&1 || { cat "$scratch/one.log"; fail "single run failed"; }
+    mv "$scratch/run" "$scratch/one"
+    mpi train "${guard[@]}" --out "$scratch/run" >"$scratch/mpi.log" 2>&1 || { cat "$scratch/mpi.log"; fail "mpirun run failed"; }
+    grep -q ',gait$' "$scratch/run/progress.csv" || fail "no gait search rows"
     same_run "$scratch/one" "$scratch/run"
     ;;
   resume)
@@ -87,6 +101,16 @@ case "$case_name" in
     mpi "${report[@]}" --out "$scratch/mpi" >"$scratch/mpi.log" 2>&1 || { cat "$scratch/mpi.log"; fail "mpirun report failed"; }
     diff -r "$scratch/one" "$scratch/mpi" >"$scratch/diff.log" || { head -20 "$scratch/diff.log"; fail "the reports differ"; }
     [ -s "$scratch/mpi/report.json" ] || fail "no report.json"
+    # A policy trained with a robot_set, out of its run folder: every rank loads the robot
+    # with the values it was trained with.
+    "$cascade" train "${args[@]}" --updates 1 --set robot_set.gait.min_phase=0.45 --out "$scratch/set_run" \
+      >/dev/null 2>&1 || fail "the robot_set run failed"
+    cp "$scratch/set_run/latest.json" "$scratch/set_policy.json"
+    report=(report --policy "$scratch/set_policy.json" --quick --no-video --threads 1)
+    "$cascade" "${report[@]}" --out "$scratch/set_one" >"$scratch/one.log" 2>&1 || { cat "$scratch/one.log"; fail "single report failed"; }
+    mpi "${report[@]}" --out "$scratch/set_mpi" >"$scratch/mpi.log" 2>&1 || { cat "$scratch/mpi.log"; fail "mpirun report with a robot_set failed"; }
+    diff -r "$scratch/set_one" "$scratch/set_mpi" >"$scratch/diff.log" || { head -20 "$scratch/diff.log"; fail "the robot_set reports differ"; }
+    grep -q '"gait.min_phase": 0.45' "$scratch/set_mpi/report.json" || fail "report.json lacks the robot_set"
     ;;
   other_commands)
     mpi info --robot rabbit >"$scratch/out.log" 2>&1 && fail "info ran under mpirun"

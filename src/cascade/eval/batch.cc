@@ -1,19 +1,20 @@
 #include "cascade/eval/batch.h"
 
+#include <fmt/core.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <exception>
-#include <memory>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <map>
+#include <memory>
 #include <mutex>
-#include <numeric>
-
-#include <fmt/core.h>
 #include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
 
 #include "cascade/control/motion_policy.h"
 #include "cascade/eval/wire.h"
@@ -149,6 +150,11 @@ std::string EncodeBatch(const robot::RobotAsset& robot, const policy::Policy& po
                         const std::vector<Scenario>& scenarios, const BatchOptions& options) {
   std::string out(1, kBatch);
   PutString(&out, robot.description_path);
+  Put(&out, static_cast<uint64_t>(robot.set.size()));
+  for (const auto& [key, value] : robot.set) {
+    PutString(&out, key);
+    Put(&out, value);
+  }
   Put(&out, Fingerprint(robot));
   PutString(&out, control::PolicyText(policy, nullptr));
   Put(&out, static_cast<int32_t>(options.threads));
@@ -166,6 +172,7 @@ std::string EncodeBatch(const robot::RobotAsset& robot, const policy::Policy& po
 
 struct DecodedBatch {
   std::string description_path, policy_text;
+  std::map<std::string, double> set;
   uint64_t fingerprint = 0;
   BatchOptions options;
   std::vector<Scenario> scenarios;
@@ -175,9 +182,15 @@ bool DecodeBatch(const std::string& in, DecodedBatch* b) {
   size_t at = 1;
   int32_t threads = 0;
   uint8_t record = 0, keep = 0;
-  uint64_t kept = 0, count = 0;
-  if (!TakeString(in, &at, &b->description_path) || !Take(in, &at, &b->fingerprint) ||
-      !TakeString(in, &at, &b->policy_text) || !Take(in, &at, &threads) ||
+  uint64_t kept = 0, count = 0, values = 0;
+  if (!TakeString(in, &at, &b->description_path) || !Take(in, &at, &values) || values > in.size()) return false;
+  for (uint64_t k = 0; k < values; ++k) {
+    std::string key;
+    double value = 0;
+    if (!TakeString(in, &at, &key) || !Take(in, &at, &value)) return false;
+    b->set[key] = value;
+  }
+  if (!Take(in, &at, &b->fingerprint) || !TakeString(in, &at, &b->policy_text) || !Take(in, &at, &threads) ||
       !Take(in, &at, &b->options.eval.sample_period) || !Take(in, &at, &b->options.eval.tracking_start) ||
       !TakeString(in, &at, &b->options.eval.policy_path) || !Take(in, &at, &record) || !Take(in, &at, &keep) ||
       !Take(in, &at, &kept) || kept > in.size()) {
@@ -286,6 +299,7 @@ bool RunBatch(const robot::RobotAsset& robot, const policy::Policy& policy, cons
 
 struct BatchServer::Loaded {
   std::string description_path;
+  std::map<std::string, double> set;
   uint64_t fingerprint = 0;
   robot::RobotAsset robot;
 };
@@ -297,14 +311,16 @@ bool BatchServer::Handle(const std::string& message) {
   if (message.empty() || message[0] != kBatch) return false;
   DecodedBatch b;
   if (!DecodeBatch(message, &b)) Cluster::Abort("a malformed batch of evaluation runs from rank 0");
-  if (!loaded_ || loaded_->description_path != b.description_path || loaded_->fingerprint != b.fingerprint) {
+  if (!loaded_ || loaded_->description_path != b.description_path || loaded_->set != b.set ||
+      loaded_->fingerprint != b.fingerprint) {
     auto loaded = std::make_unique<Loaded>();
     std::string error;
-    if (!robot::LoadRobot(b.description_path, &loaded->robot, &error)) {
+    if (!robot::LoadRobot(b.description_path, b.set, &loaded->robot, &error)) {
       Cluster::Abort("cannot load the robot of rank 0's report (a rank needs its files on a shared file system): " +
                      error);
     }
     loaded->description_path = b.description_path;
+    loaded->set = b.set;
     loaded->fingerprint = Fingerprint(loaded->robot);
     if (loaded->fingerprint != b.fingerprint) {
       Cluster::Abort(b.description_path + ": differs from rank 0's robot (its robot.toml or MJCF is not the same file "

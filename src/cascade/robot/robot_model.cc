@@ -502,6 +502,7 @@ bool LoadRobot(const std::string& name_or_path, const std::map<std::string, doub
   asset.description_path = toml_path.string();
   if (!ReadDescription(asset.description_path, &asset.description, error)) return false;
   if (!SetDescriptionValues(set, &asset.description, error)) return false;
+  asset.set = set;
   if (by_name && asset.description.name != name_or_path) {
     // A policy names its robot: a copied robot.toml that kept another robot's name would
     // let that robot's policies run on this one.

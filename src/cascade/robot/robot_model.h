@@ -142,6 +142,9 @@ struct RobotAsset {
   std::string model_path;
   std::string model_xml;     ///< The MJCF compiled: the file, plus the [stand_pose] keyframe if any.
   std::string model_source;  ///< The file as read (what a run folder copies).
+  /// Values applied on top of robot.toml (LoadRobot's `set`): what another process needs,
+  /// with description_path, to load the same robot.
+  std::map<std::string, double> set;
 };
 
 /// Finds a robot by name (a folder under the model search path) or by path (a folder
