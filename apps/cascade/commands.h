@@ -102,22 +102,21 @@ void RemoveStaleOutput(const std::string& path);
 /// Prints "cascade: error: <message>" to stderr.
 void PrintError(const std::string& message);
 
-/// The robot to load for a policy: `robot_arg` when given; else the run folder's own copy
+/// --robot and --no-robot-set, for a command that runs a policy.
+void AddPolicyRobotOptions(CLI::App* cmd, std::string* robot, bool* no_robot_set);
+
+/// Loads the robot for a policy: `robot_arg` when given; else the run folder's own copy
 /// (robot.toml next to the policy, when it describes the policy's robot); else the policy's
-/// robot by name. `robot_set` gets the [robot_set] of the training config the policy
-/// records (empty when it records none): the robot.toml values it was trained with, which
-/// the robot is loaded with wherever it comes from (a run folder's copy already has them).
-/// False when the policy file or its recorded config cannot be read.
-bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
-                    std::map<std::string, double>* robot_set, std::string* error);
+/// robot by name. Unless `no_robot_set`, with the [robot_set] of the training config the
+/// policy records (the robot.toml values it was trained with; a run folder's copy already
+/// has them), said on stderr; `robot_set` (when given) gets the values applied. Errors name
+/// the file (the policy's, when it or its recorded config cannot be read).
+bool LoadRobotForPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
+                        robot::RobotAsset* asset, std::map<std::string, double>* robot_set, std::string* error);
 
-/// Loads RobotForPolicy's robot with its robot_set (saying on stderr which values a
-/// robot_set changes). Errors name the file.
-bool LoadRobotForPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
-                        std::map<std::string, double>* robot_set, std::string* error);
-
-/// Loads the robot (RobotForPolicy) and the policy, checked against it. Errors name the file.
-bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
-                        policy::Policy* policy, std::string* error, std::map<std::string, double>* robot_set = nullptr);
+/// Loads the robot (LoadRobotForPolicy) and the policy, checked against it.
+bool LoadRobotAndPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
+                        robot::RobotAsset* asset, policy::Policy* policy, std::string* error,
+                        std::map<std::string, double>* robot_set = nullptr);
 
 }  // namespace cascade::app

@@ -20,6 +20,7 @@ namespace {
 
 struct EvalArgs {
   std::string robot;
+  bool no_robot_set = false;
   std::string policy;
   std::string scenario;
   std::string out;
@@ -85,7 +86,7 @@ void RegisterEval(CLI::App& app, int* exit_code) {
   cmd->add_option("--scenario", a->scenario,
                   "Built-in scenario name (see --list) or scenario file (TOML; see scenarios/README.md)");
   cmd->add_option("--out", a->out, "Folder to write the evaluation into (created; an earlier one there only with --force)");
-  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  AddPolicyRobotOptions(cmd, &a->robot, &a->no_robot_set);
   cmd->add_flag("--video", a->video, "Also record OUT/video.mp4 (offscreen; no display needed)");
   cmd->add_flag("--force", a->force, "Replace an earlier evaluation in --out (its summary.json, CSVs, plots, video)");
   cmd->add_flag("--list", a->list, "List the built-in scenarios and exit");
@@ -129,7 +130,7 @@ void RegisterEval(CLI::App& app, int* exit_code) {
     }
     robot::RobotAsset asset;
     policy::Policy policy;
-    if (!LoadRobotAndPolicy(a->robot, a->policy, &asset, &policy, &error)) {
+    if (!LoadRobotAndPolicy(a->robot, a->no_robot_set, a->policy, &asset, &policy, &error)) {
       PrintError(error);
       return;
     }

@@ -31,6 +31,7 @@ namespace {
 
 struct PlayArgs {
   std::string robot;
+  bool no_robot_set = false;
   std::string policy;
   std::string terrain;
 };
@@ -146,7 +147,7 @@ void RegisterPlay(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("play", "Drive a policy interactively in a MuJoCo window (needs a display)");
   auto a = std::make_shared<PlayArgs>();
   cmd->add_option("--policy", a->policy, "Policy file (JSON)")->required();
-  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  AddPolicyRobotOptions(cmd, &a->robot, &a->no_robot_set);
   cmd->add_option("--terrain", a->terrain, "flat | slope:DEG[:HEADING] | rough:AMPLITUDE:WAVELENGTH[:SEED]");
   cmd->footer(
       "Keys: Up/Down v_x^d +/-0.1 m/s, Left/Right v_y^d +/-0.05 m/s, A/D (or Shift+Left/Right) heading +/-0.2 rad, "
@@ -164,7 +165,7 @@ void RegisterPlay(CLI::App& app, int* exit_code) {
     std::string error;
     robot::RobotAsset asset;
     policy::Policy policy;
-    if (!LoadRobotAndPolicy(a->robot, a->policy, &asset, &policy, &error)) {
+    if (!LoadRobotAndPolicy(a->robot, a->no_robot_set, a->policy, &asset, &policy, &error)) {
       PrintError(error);
       return;
     }

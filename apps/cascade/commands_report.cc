@@ -30,6 +30,7 @@ struct ReportArgs {
   std::string policy;
   std::string out;
   std::string robot;
+  bool no_robot_set = false;
   std::string progress;
   int threads = 0;
   double vx = 0.3;
@@ -124,7 +125,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
   auto a = std::make_shared<ReportArgs>();
   cmd->add_option("--policy", a->policy, "Policy file (JSON)");
   cmd->add_option("--out", a->out, "Folder to write the report into (created; an earlier report there only with --force)");
-  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  AddPolicyRobotOptions(cmd, &a->robot, &a->no_robot_set);
   cmd->add_option("--threads", a->threads, "Simulation threads (default: one per hardware thread); results do not "
                                            "depend on it")->check(CLI::Range(0, 256));
   cmd->add_option("--vx", a->vx, "Constant forward command (m/s) of the limit cycle, push and terrain walks")
@@ -190,7 +191,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     robot::RobotAsset asset;
     policy::Policy policy;
     std::map<std::string, double> robot_set;
-    if (!LoadRobotAndPolicy(a->robot, a->policy, &asset, &policy, &error, &robot_set)) {
+    if (!LoadRobotAndPolicy(a->robot, a->no_robot_set, a->policy, &asset, &policy, &error, &robot_set)) {
       PrintError(error);
       return;
     }

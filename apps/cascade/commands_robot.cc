@@ -111,6 +111,16 @@ CLI::Validator FiniteIn(double lo, double hi) {
       fmt::format("in [{:g}, {:g}]", lo, hi));
 }
 
+void AddPolicyRobotOptions(CLI::App* cmd, std::string* robot, bool* no_robot_set) {
+  cmd->add_option("--robot", *robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  cmd->add_flag("--no-robot-set", *no_robot_set,
+                "Load the robot with its robot.toml values, not with the robot_set the policy was trained with "
+                "(its recorded config's [robot_set])");
+}
+
+namespace {
+
+// The robot for a policy, and the robot_set its recorded config has (empty: none).
 bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
                     std::map<std::string, double>* robot_set, std::string* error) {
   policy::Policy peek;
@@ -150,30 +160,45 @@ bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path
   return true;
 }
 
-bool LoadRobotForPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
-                        std::map<std::string, double>* robot_set, std::string* error) {
-  std::string robot_name;
-  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, robot_set, error)) return false;
-  if (robot_set->empty()) return train::LoadCheckedRobot(robot_name, asset, error);
-  // The policy runs on the robot it was trained on, whatever robot.toml says: and says so.
-  if (!train::LoadCheckedRobot(robot_name, *robot_set, asset, error)) return false;
+std::string ListValues(const std::map<std::string, double>& set) {
   std::vector<std::string> values;
-  for (const auto& [key, value] : *robot_set) values.push_back(fmt::format("{} = {}", key, value));
-  fmt::print(stderr, "cascade: {} was trained with robot_set {}; {} runs with them\n", policy_path,
-             fmt::join(values, ", "), robot_name);
+  for (const auto& [key, value] : set) values.push_back(fmt::format("{} = {}", key, value));
+  return fmt::format("{}", fmt::join(values, ", "));
+}
+
+}  // namespace
+
+bool LoadRobotForPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
+                        robot::RobotAsset* asset, std::map<std::string, double>* robot_set, std::string* error) {
+  std::string robot_name;
+  std::map<std::string, double> set;
+  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, &set, error)) return false;
+  if (!set.empty() && no_robot_set) {
+    fmt::print(stderr,
+               "cascade: --no-robot-set: {} runs with its robot.toml values, not with the robot_set {} was "
+               "trained with ({})\n",
+               robot_name, policy_path, ListValues(set));
+    set.clear();
+  }
+  // The policy runs on the robot it was trained on, whatever robot.toml says: and says so.
+  if (!train::LoadCheckedRobot(robot_name, set, asset, error)) return false;
+  if (!set.empty()) {
+    fmt::print(stderr, "cascade: {} was trained with robot_set {}; {} runs with them\n", policy_path, ListValues(set),
+               robot_name);
+  }
+  if (robot_set != nullptr) *robot_set = set;
   return true;
 }
 
-bool LoadRobotAndPolicy(const std::string& robot_arg, const std::string& policy_path, robot::RobotAsset* asset,
-                        policy::Policy* policy, std::string* error, std::map<std::string, double>* robot_set) {
-  std::map<std::string, double> set;
+bool LoadRobotAndPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
+                        robot::RobotAsset* asset, policy::Policy* policy, std::string* error,
+                        std::map<std::string, double>* robot_set) {
   std::string warning;
-  if (!LoadRobotForPolicy(robot_arg, policy_path, asset, &set, error) ||
+  if (!LoadRobotForPolicy(robot_arg, no_robot_set, policy_path, asset, robot_set, error) ||
       !control::LoadPolicyForRobot(policy_path, asset->description, policy, error, &warning)) {
     return false;
   }
   if (!warning.empty()) fmt::print(stderr, "cascade: warning: {}\n", warning);
-  if (robot_set != nullptr) *robot_set = set;
   return true;
 }
 

@@ -30,6 +30,7 @@ namespace {
 
 struct RunArgs {
   std::string robot;
+  bool no_robot_set = false;
   std::string policy;
   double vx = 0, vy = 0, heading = 0;
   double seconds = 10;
@@ -161,7 +162,7 @@ class RunWatch final : public rollout::Observer {
 void RegisterRun(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand("run", "Walk a robot with the cascade controller and a policy file");
   auto a = std::make_shared<RunArgs>();
-  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  AddPolicyRobotOptions(cmd, &a->robot, &a->no_robot_set);
   cmd->add_option("--policy", a->policy, "Policy file (JSON)")->required();
   cmd->add_option("--vx", a->vx, "Commanded forward velocity v_x^d (m/s)")->capture_default_str()->check(FiniteIn(-5, 5));
   cmd->add_option("--vy", a->vy, "Commanded lateral velocity v_y^d (m/s, left positive)")->capture_default_str()->check(FiniteIn(-5, 5));
@@ -188,8 +189,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    std::map<std::string, double> robot_set;
-    if (!LoadRobotForPolicy(a->robot, a->policy, &asset, &robot_set, &error) ||
+    if (!LoadRobotForPolicy(a->robot, a->no_robot_set, a->policy, &asset, nullptr, &error) ||
         !DisableRegulations(a->disable, &asset.description, &error)) {
       PrintError(error);
       *exit_code = kError;

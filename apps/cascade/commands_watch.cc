@@ -24,6 +24,7 @@ namespace {
 
 struct RenderArgs {
   std::string robot;
+  bool no_robot_set = false;
   std::string policy;
   std::string scenario;
   std::string out;
@@ -43,7 +44,7 @@ void RegisterRender(CLI::App& app, int* exit_code) {
   cmd->add_option("--scenario", a->scenario,
                   "Built-in scenario name (see 'cascade eval --list') or scenario file (TOML); its pushes, terrain, "
                   "noise and command profile apply. Without it: a constant command for --seconds");
-  cmd->add_option("--robot", a->robot, "Robot name or folder with robot.toml (default: the policy's robot)");
+  AddPolicyRobotOptions(cmd, &a->robot, &a->no_robot_set);
   auto* vx = cmd->add_option("--vx", a->vx, "Constant v_x^d (m/s)")->capture_default_str()->check(FiniteIn(-5, 5));
   auto* vy = cmd->add_option("--vy", a->vy, "Constant v_y^d (m/s, left positive)")->capture_default_str()->check(FiniteIn(-5, 5));
   auto* heading = cmd->add_option("--heading", a->heading, "Constant heading q_phi^d (rad)")->capture_default_str()->check(FiniteIn(-100, 100));
@@ -82,7 +83,7 @@ void RegisterRender(CLI::App& app, int* exit_code) {
     }
     robot::RobotAsset asset;
     policy::Policy policy;
-    if (!LoadRobotAndPolicy(a->robot, a->policy, &asset, &policy, &error)) {
+    if (!LoadRobotAndPolicy(a->robot, a->no_robot_set, a->policy, &asset, &policy, &error)) {
       PrintError(error);
       return;
     }

@@ -452,22 +452,27 @@ case "$case_name" in
     grep -q '^min_phase = 0.375$' "$scratch/run/robot.toml" || fail "the resume lost the set min_phase"
     # The policy carries its robot_set: out of the run folder it runs on models/rabbit with
     # the same values, so it walks as it does next to the run's robot.toml.
+    walk_of() { grep -v 'robot_set' "$out" | sed 's/; [0-9.]* s wall$//'; }  # What the robot did.
     run run --policy "$scratch/run/latest.json" --seconds 3
     expect_code 0
-    grep -v 'trained with robot_set' "$out" >"$scratch/in_folder.txt"
+    walk_of >"$scratch/in_folder.txt"
     mkdir "$scratch/elsewhere" && cp "$scratch/run/latest.json" "$scratch/elsewhere/p.json"
     run run --policy "$scratch/elsewhere/p.json" --seconds 3
     expect_code 0
     expect_output "^cascade: .*/elsewhere/p.json was trained with robot_set gait.min_phase = 0.375, reward.guard_hold = 0.5; rabbit runs with them$"
-    grep -v 'trained with robot_set' "$out" | diff "$scratch/in_folder.txt" - >/dev/null ||
-      fail "out of its run folder the policy walks differently"
+    walk_of | diff "$scratch/in_folder.txt" - >/dev/null || fail "out of its run folder the policy walks differently"
     # Without it (a table this version does not know is skipped), models/rabbit's own values.
     sed 's/\[robot_set\]/[robot_sex]/' "$scratch/run/latest.json" >"$scratch/elsewhere/plain.json"
     run run --policy "$scratch/elsewhere/plain.json" --seconds 3
     expect_code 0
     ! grep -q 'trained with robot_set' "$out" || fail "a policy without robot_set says it has one"
-    grep -v 'trained with robot_set' "$out" | diff "$scratch/in_folder.txt" - >/dev/null &&
-      fail "min_phase 0.375 and 0.5 walk alike: the check cannot fail"
+    walk_of | diff "$scratch/in_folder.txt" - >/dev/null && fail "min_phase 0.375 and 0.5 walk alike: the check cannot fail"
+    walk_of >"$scratch/plain.txt"
+    # --no-robot-set: robot.toml's own values, as for a policy that records none.
+    run run --policy "$scratch/elsewhere/p.json" --seconds 3 --no-robot-set
+    expect_code 0
+    expect_output "^cascade: --no-robot-set: rabbit runs with its robot.toml values, not with the robot_set .*/p.json was trained with \(gait.min_phase = 0.375, reward.guard_hold = 0.5\)$"
+    walk_of | diff "$scratch/plain.txt" - >/dev/null || fail "--no-robot-set walks otherwise than robot.toml's values"
     sed 's/"config": "/"config": "= 1\\n/' "$scratch/run/latest.json" >"$scratch/elsewhere/broken.json"
     run run --policy "$scratch/elsewhere/broken.json" --seconds 3
     expect_code 1
