@@ -259,6 +259,8 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
         *exit_code = kError;
         return;
       }
+      const std::string unused = trainer->UnusedSearchGuardWarning();
+      if (!unused.empty()) fmt::print(stderr, "cascade train: warning: {}\n", unused);
     }
     const train::TrainConfig& c = trainer->config();
     fmt::print("training {} ({} parameters) in {}: {} updates, population {}, {} steps per episode, {} thread{}\n",

@@ -432,6 +432,13 @@ case "$case_name" in
     expect_code 1
     expect_output 'gait_search.updates and init_policy: a run from a known gait does not search one'
     [ ! -e "$scratch/run2" ] || fail "a run folder was made"
+    # The search's own guard with no search to use it: said, not silently dropped.
+    run train --robot cassie --out "$scratch/run3" --updates 1 $tiny --set init_policy="$policies/cassie.json" \
+        --set gait_search.min_phase=0.8
+    expect_code 0
+    expect_output '^cascade train: warning: gait_search.min_phase = 0.8 has no effect: the run has no gait search \(it starts from init_policy\)$'
+    grep -q 'warning: gait_search.min_phase = 0.8 has no effect' "$scratch/run3/train.log" || fail "train.log: no warning"
+    ! grep -q 'has no effect' "$scratch/run/train.log" || fail "a warning without gait_search.min_phase"
     ;;
   train_robot_set)
     # A variant of a robot is part of the run's config: robot_set changes robot.toml values,
