@@ -1106,6 +1106,22 @@ TEST(GaitSearchTest, TheSearchStepsUnderItsOwnGuardAndTheWholeNetworkUnderTheRob
             "gait_search.min_phase = 1.5 must be below the robot's gait.max_phase (1.5): no step could end "
             "on the ground reaction");
   EXPECT_FALSE(fs::exists(dir / "never"));
+  // So is one past reward.short_step_phase while (13)'s step terms are on: no step of the
+  // search could be short.
+  robot::RobotAsset stepping;
+  ASSERT_TRUE(
+      LoadCheckedRobot("rabbit", {{"reward.short_step", 1}, {"reward.short_step_phase", 0.8}}, &stepping, &error))
+      << error;
+  TrainConfig past = GaitSearchConfig();
+  past.gait_search.min_phase = 0.8;
+  EXPECT_EQ(Trainer::Create(dir / "past", past, stepping, "", &error), nullptr);
+  EXPECT_EQ(error,
+            "gait_search.min_phase = 0.8 must be below the robot's reward.short_step_phase (0.8) when "
+            "reward.short_step or reward.long_step is on: no step of the search could be short");
+  EXPECT_FALSE(fs::exists(dir / "past"));
+  past.gait_search.min_phase = 0.75;
+  std::unique_ptr<Trainer> below = Trainer::Create(dir / "below", past, stepping, "", &error);
+  EXPECT_NE(below, nullptr) << error;
 }
 
 TEST(GaitSearchTest, TheLearningCurveMarksWhereTheSearchEnds) {

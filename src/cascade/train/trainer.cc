@@ -353,6 +353,16 @@ bool CheckSearchGuard(const TrainConfig& c, const robot::RobotDescription& d, st
         guard, d.gait.max_phase);
     return false;
   }
+  const RewardSpec reward = EpisodeSpecsOf(d).reward;
+  if (guard > 0 && (reward.short_step > 0 || reward.long_step > 0) && !(guard < reward.short_step_phase)) {
+    // (13)'s step terms read the step against short_step_phase: under a later guard every
+    // step of the search is long, so short_step would never charge and long_step always pay.
+    *error = fmt::format(
+        "gait_search.min_phase = {} must be below the robot's reward.short_step_phase ({}) when reward.short_step "
+        "or reward.long_step is on: no step of the search could be short",
+        guard, reward.short_step_phase);
+    return false;
+  }
   return true;
 }
 
