@@ -105,7 +105,7 @@ set_tests_properties(robustness.hostile_inputs robustness.kill_and_resume PROPER
 # resumes across rank counts, a dead rank ends the job. mpirun as root needs
 # --allow-run-as-root (CI runs as root); 3 ranks on 2 cores need --oversubscribe.
 if(CASCADE_WITH_MPI AND MPIEXEC_EXECUTABLE)
-  foreach(case same_bits search_guard resume rank_dies report other_commands)
+  foreach(case same_bits search_guard resume rank_dies report report_robot_set other_commands)
     add_test(NAME mpi.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_train_test.sh $<TARGET_FILE:cascade>
                                       ${MPIEXEC_EXECUTABLE} ${case})
     set_tests_properties(mpi.${case} PROPERTIES LABELS mpi TIMEOUT 120

@@ -120,25 +120,29 @@ void AddPolicyRobotOptions(CLI::App* cmd, std::string* robot, bool* no_robot_set
 
 namespace {
 
-// The robot for a policy, and the robot_set its recorded config has (empty: none).
-bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, std::string* robot,
-                    std::map<std::string, double>* robot_set, std::string* error) {
+// The robot for a policy: `robot` its name or folder, `run_folder` whether that is the
+// copy in the policy's run folder; `robot_set` the [robot_set] of its recorded config
+// (empty: none; a config that cannot be read is an error unless `no_robot_set`).
+bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path, bool no_robot_set, std::string* robot,
+                    bool* run_folder, std::map<std::string, double>* robot_set, std::string* error) {
   policy::Policy peek;
-  std::string text;
-  if (!policy::LoadPolicyFile(policy_path, &peek, error) || !io::ReadFile(policy_path, &text, error)) return false;
-  // The recorded config is another version's text at worst: read only what this one knows.
+  if (!policy::LoadPolicyFile(policy_path, &peek, error)) return false;
   robot_set->clear();
+  *run_folder = false;
+  std::string text;
+  if (!io::ReadFile(policy_path, &text, error)) return false;
   const nlohmann::json file = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   const auto metadata = file.find("metadata");
   if (metadata != file.end() && metadata->is_object()) {
     const auto config = metadata->find("config");
-    if (config != metadata->end() && config->is_string()) {
-      train::TrainConfig recorded;
-      if (!train::ParseConfigSkippingUnknown(config->get<std::string>(), policy_path + ": metadata.config", &recorded,
-                                             error)) {
+    // Only its [robot_set] is read: the rest may be another version's.
+    if (config != metadata->end() && config->is_string() &&
+        !train::ParseRobotSet(config->get<std::string>(), policy_path + ": metadata.config", robot_set, error)) {
+      if (!no_robot_set) {
+        *error += " (--no-robot-set runs the policy on robot.toml's own values)";
         return false;
       }
-      *robot_set = recorded.robot_set;
+      robot_set->clear();
     }
   }
   if (!robot_arg.empty()) {
@@ -156,6 +160,7 @@ bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path
   if (std::filesystem::is_regular_file(copy, ec) && robot::ReadDescription(copy.string(), &description, &ignored) &&
       description.name == peek.robot) {
     *robot = copy.parent_path().string();
+    *run_folder = true;
   }
   return true;
 }
@@ -171,17 +176,31 @@ std::string ListValues(const std::map<std::string, double>& set) {
 bool LoadRobotForPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
                         robot::RobotAsset* asset, std::map<std::string, double>* robot_set, std::string* error) {
   std::string robot_name;
+  bool run_folder = false;
   std::map<std::string, double> set;
-  if (!RobotForPolicy(robot_arg, policy_path, &robot_name, &set, error)) return false;
-  if (!set.empty() && no_robot_set) {
+  if (!RobotForPolicy(robot_arg, policy_path, no_robot_set, &robot_name, &run_folder, &set, error)) return false;
+  if (no_robot_set && run_folder && !set.empty()) {
+    fmt::print(stderr,
+               "cascade: --no-robot-set: {} is the run folder's copy of the robot, whose robot.toml has the "
+               "robot_set the run trained with ({}); name another robot with --robot\n",
+               robot_name, ListValues(set));
+  } else if (no_robot_set && !set.empty()) {
     fmt::print(stderr,
                "cascade: --no-robot-set: {} runs with its robot.toml values, not with the robot_set {} was "
                "trained with ({})\n",
                robot_name, policy_path, ListValues(set));
-    set.clear();
   }
+  if (no_robot_set) set.clear();
   // The policy runs on the robot it was trained on, whatever robot.toml says: and says so.
-  if (!train::LoadCheckedRobot(robot_name, set, asset, error)) return false;
+  if (!train::LoadCheckedRobot(robot_name, set, asset, error)) {
+    if (!set.empty()) {
+      *error += fmt::format(
+          ": the robot_set {} was trained with ({}); --no-robot-set runs it on robot.toml's own "
+          "values",
+          policy_path, ListValues(set));
+    }
+    return false;
+  }
   if (!set.empty()) {
     fmt::print(stderr, "cascade: {} was trained with robot_set {}; {} runs with them\n", policy_path, ListValues(set),
                robot_name);

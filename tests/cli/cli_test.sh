@@ -458,21 +458,25 @@ case "$case_name" in
     grep -q 'resumed at update 1 with 1 thread: ' "$scratch/run/train.log" || fail "train.log: no resume with 1 thread"
     grep -q '^min_phase = 0.375$' "$scratch/run/robot.toml" || fail "the resume lost the set min_phase"
     # The policy carries its robot_set: out of the run folder it runs on models/rabbit with
-    # the same values, so it walks as it does next to the run's robot.toml.
+    # the same values, so it walks as it does on the run's robot.toml alone.
     walk_of() { grep -v 'robot_set' "$out" | sed 's/; [0-9.]* s wall$//'; }  # What the robot did.
-    run run --policy "$scratch/run/latest.json" --seconds 3
+    run run --policy "$scratch/run/latest.json" --seconds 3 --no-robot-set
     expect_code 0
+    expect_output "^cascade: --no-robot-set: .*/run is the run folder's copy of the robot, whose robot.toml has the robot_set the run trained with \(gait.min_phase = 0.375, reward.guard_hold = 0.5\); name another robot with --robot$"
     walk_of >"$scratch/in_folder.txt"
     mkdir "$scratch/elsewhere" && cp "$scratch/run/latest.json" "$scratch/elsewhere/p.json"
     run run --policy "$scratch/elsewhere/p.json" --seconds 3
     expect_code 0
     expect_output "^cascade: .*/elsewhere/p.json was trained with robot_set gait.min_phase = 0.375, reward.guard_hold = 0.5; rabbit runs with them$"
     walk_of | diff "$scratch/in_folder.txt" - >/dev/null || fail "out of its run folder the policy walks differently"
+    run run --policy "$scratch/elsewhere/p.json" --seconds 3 --robot rabbit  # A named robot gets them too.
+    expect_output "^cascade: .*/elsewhere/p.json was trained with robot_set .*; rabbit runs with them$"
+    walk_of | diff "$scratch/in_folder.txt" - >/dev/null || fail "on --robot rabbit the policy walks differently"
     # Without it (a table this version does not know is skipped), models/rabbit's own values.
     sed 's/\[robot_set\]/[robot_sex]/' "$scratch/run/latest.json" >"$scratch/elsewhere/plain.json"
     run run --policy "$scratch/elsewhere/plain.json" --seconds 3
     expect_code 0
-    ! grep -q 'trained with robot_set' "$out" || fail "a policy without robot_set says it has one"
+    ! grep -q 'robot_set' "$out" || fail "a policy without robot_set says it has one"
     walk_of | diff "$scratch/in_folder.txt" - >/dev/null && fail "min_phase 0.375 and 0.5 walk alike: the check cannot fail"
     walk_of >"$scratch/plain.txt"
     # --no-robot-set: robot.toml's own values, as for a policy that records none.
@@ -480,10 +484,19 @@ case "$case_name" in
     expect_code 0
     expect_output "^cascade: --no-robot-set: rabbit runs with its robot.toml values, not with the robot_set .*/p.json was trained with \(gait.min_phase = 0.375, reward.guard_hold = 0.5\)$"
     walk_of | diff "$scratch/plain.txt" - >/dev/null || fail "--no-robot-set walks otherwise than robot.toml's values"
+    # A recorded config that cannot be read, or a value the robot refuses: one line naming
+    # the policy; --no-robot-set still runs it.
     sed 's/"config": "/"config": "= 1\\n/' "$scratch/run/latest.json" >"$scratch/elsewhere/broken.json"
     run run --policy "$scratch/elsewhere/broken.json" --seconds 3
     expect_code 1
-    expect_output "^cascade: error: .*/elsewhere/broken.json: metadata.config:1: "
+    expect_output "^cascade: error: .*/elsewhere/broken.json: metadata.config:1: .* \(--no-robot-set runs the policy on robot.toml's own values\)$"
+    run run --policy "$scratch/elsewhere/broken.json" --seconds 3 --no-robot-set
+    expect_code 0
+    walk_of | diff "$scratch/plain.txt" - >/dev/null || fail "--no-robot-set on a broken record walks otherwise"
+    sed 's/gait.min_phase = 0.375/gait.min_phse = 0.375/' "$scratch/run/latest.json" >"$scratch/elsewhere/typo.json"
+    run run --policy "$scratch/elsewhere/typo.json" --seconds 3
+    expect_code 1
+    expect_output "^cascade: error: .*/rabbit/robot.toml: gait.min_phse: unknown key \(with the config's robot_set applied\): the robot_set .*/typo.json was trained with \(gait.min_phse = 0.375, reward.guard_hold = 0.5\); --no-robot-set runs it on robot.toml's own values$"
     run train --robot rabbit --out "$scratch/bad" --updates 1 --set robot_set.gait.min_phse=0.3
     expect_code 1
     expect_output "^cascade: error: .*/rabbit/robot.toml: gait.min_phse: unknown key \(with the config's robot_set applied\)$"

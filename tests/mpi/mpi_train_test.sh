@@ -7,7 +7,8 @@
 #   resume     a run started on 3 ranks continues alone, and one started alone continues on
 #              3 ranks, to the same bits as the run never stopped.
 #   report     mpirun -n 3 cascade report --quick writes the single-process report, byte for
-#              byte (its runs spread over the ranks), also for a policy trained with a robot_set.
+#              byte (its runs spread over the ranks).
+#   report_robot_set  the same for a policy trained with a robot_set, out of its run folder.
 #   other_commands  a command other than train and report refuses to run under mpirun, in one line.
 #   rank_dies  a serving rank killed with SIGKILL ends the whole job within seconds, with a
 #              message naming the rank; the last checkpoint resumes.
@@ -58,6 +59,10 @@ case "$case_name" in
     mpi train "${guard[@]}" --out "$scratch/run" >"$scratch/mpi.log" 2>&1 || { cat "$scratch/mpi.log"; fail "mpirun run failed"; }
     grep -q ',gait$' "$scratch/run/progress.csv" || fail "no gait search rows"
     same_run "$scratch/one" "$scratch/run"
+    "$cascade" train "${guard[@]}" --set gait_search.min_phase=0 --out "$scratch/robot_guard" >/dev/null 2>&1 ||
+      fail "single run under the robot's guard failed"
+    cmp -s <(rows "$scratch/one/progress.csv") <(rows "$scratch/robot_guard/progress.csv") &&
+      fail "the search's guard does not change the rows: the check cannot fail"
     ;;
   resume)
     "$cascade" train "${args[@]}" --updates 4 --out "$scratch/run" >/dev/null 2>&1 || fail "single run failed"
@@ -101,6 +106,8 @@ case "$case_name" in
     mpi "${report[@]}" --out "$scratch/mpi" >"$scratch/mpi.log" 2>&1 || { cat "$scratch/mpi.log"; fail "mpirun report failed"; }
     diff -r "$scratch/one" "$scratch/mpi" >"$scratch/diff.log" || { head -20 "$scratch/diff.log"; fail "the reports differ"; }
     [ -s "$scratch/mpi/report.json" ] || fail "no report.json"
+    ;;
+  report_robot_set)
     # A policy trained with a robot_set, out of its run folder: every rank loads the robot
     # with the values it was trained with.
     "$cascade" train "${args[@]}" --updates 1 --set robot_set.gait.min_phase=0.45 --out "$scratch/set_run" \

@@ -418,6 +418,26 @@ bool ParseConfigText(const std::string& text, const std::string& name, bool skip
 
 }  // namespace
 
+bool ParseRobotSet(const std::string& text, const std::string& name, std::map<std::string, double>* set,
+                   std::string* error) {
+  toml::table parsed;
+  try {
+    parsed = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    *error = name + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
+    return false;
+  }
+  std::map<std::string, double> values;
+  Reader reader(parsed, name);
+  reader("robot_set", values);
+  if (!reader.error().empty()) {
+    *error = reader.error();
+    return false;
+  }
+  *set = std::move(values);
+  return true;
+}
+
 bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* config, std::string* error) {
   return ParseConfigText(text, name, false, config, error);
 }

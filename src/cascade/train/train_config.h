@@ -205,6 +205,12 @@ bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* 
 bool ParseConfigSkippingUnknown(const std::string& text, const std::string& name, TrainConfig* config,
                                 std::string* error);
 
+/// Only the [robot_set] of a config's TOML `text` (a policy's recorded config, from any
+/// version: nothing else in it is read), flattened as TrainConfig::robot_set. Errors are
+/// "<name>: <problem>"; no table gives an empty set.
+bool ParseRobotSet(const std::string& text, const std::string& name, std::map<std::string, double>* set,
+                   std::string* error);
+
 /// Reads a config file on top of the defaults and validates it. Errors name the file.
 bool ReadConfigFile(const std::string& path, TrainConfig* config, std::string* error);
 
