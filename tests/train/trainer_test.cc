@@ -347,6 +347,25 @@ TEST(TrainConfigTest, RobotSetTakesDottedKeysFromTheFileAndTheCommandLine) {
   EXPECT_EQ(WriteConfig(TrainConfig{}).find("robot_set"), std::string::npos);
 }
 
+// A policy's recorded config is read for its [robot_set] alone: keys another version had,
+// of any type, do not stop it.
+TEST(TrainConfigTest, ParseRobotSetReadsOnlyTheTable) {
+  std::map<std::string, double> set{{"stale", 1.0}};
+  std::string error;
+  ASSERT_TRUE(
+      ParseRobotSet("seed = \"one\"\ngait_search = 3\n[robot_set]\ngait.min_phase = 0.65\n\n"
+                    "[robot_set.termination]\nfeet_min = 0.1\n",
+                    "p.json: metadata.config", &set, &error))
+      << error;
+  EXPECT_EQ(set, (std::map<std::string, double>{{"gait.min_phase", 0.65}, {"termination.feet_min", 0.1}}));
+  ASSERT_TRUE(ParseRobotSet("seed = 1\n", "p.json: metadata.config", &set, &error)) << error;
+  EXPECT_TRUE(set.empty());
+  EXPECT_FALSE(ParseRobotSet("[robot_set]\ngait.min_phase = \"late\"\n", "p.json: metadata.config", &set, &error));
+  EXPECT_EQ(error, "p.json: metadata.config: robot_set.gait.min_phase: expected a number");
+  EXPECT_FALSE(ParseRobotSet("= 1\n", "p.json: metadata.config", &set, &error));
+  EXPECT_EQ(error.rfind("p.json: metadata.config:1: ", 0), 0u) << error;
+}
+
 TEST(TrainConfigTest, RejectsBadOverridesWithOneLine) {
   TrainConfig c;
   std::string error;
