@@ -484,6 +484,12 @@ case "$case_name" in
     expect_code 0
     expect_output "^cascade: --no-robot-set: rabbit runs with its robot.toml values, not with the robot_set .*/p.json was trained with \(gait.min_phase = 0.375, reward.guard_hold = 0.5\)$"
     walk_of | diff "$scratch/plain.txt" - >/dev/null || fail "--no-robot-set walks otherwise than robot.toml's values"
+    # An evaluation's summary.json records them (0: walked; 3: fell, as a 2-update policy may).
+    run eval --policy "$scratch/elsewhere/p.json" --scenario step_in_place --out "$scratch/ev_set"
+    [ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "eval failed"
+    grep -q '"gait.min_phase": 0.375' "$scratch/ev_set/summary.json" || fail "summary.json lacks the robot_set"
+    run eval --policy "$scratch/elsewhere/p.json" --scenario step_in_place --out "$scratch/ev_plain" --no-robot-set
+    ! grep -q 'robot_set' "$scratch/ev_plain/summary.json" || fail "summary.json has a robot_set that was not applied"
     # A recorded config that cannot be read, or a value the robot refuses: one line naming
     # the policy; --no-robot-set still runs it.
     sed 's/"config": "/"config": "= 1\\n/' "$scratch/run/latest.json" >"$scratch/elsewhere/broken.json"

@@ -37,6 +37,7 @@ TEST(WireTest, ARealRunComesBackWhole) {
   ASSERT_TRUE(RunScenario(test::Cassie(), test::StepInPlace(), PushedWalk(), options, &run, &error)) << error;
   ASSERT_GT(run.samples.size(), 100u);
   ASSERT_GT(run.step_samples.size(), 3u);
+  run.summary.robot_set = {{"gait.min_phase", 0.65}, {"termination.feet_min", 0.1}};  // As a robot_set policy's.
 
   std::string bytes = "x";  // Decoding starts where it is told.
   EncodeResult(run, &bytes);
@@ -54,6 +55,8 @@ TEST(WireTest, ARealRunComesBackWhole) {
   EXPECT_EQ(back.scenario.pushes[0].body, run.scenario.pushes[0].body);
   EXPECT_EQ(back.scenario.terrain.half_size, run.scenario.terrain.half_size);
   EXPECT_EQ(back.summary.gait.ended_by, run.summary.gait.ended_by);
+  EXPECT_EQ(back.summary.robot_set, run.summary.robot_set);
+  EXPECT_EQ(SummaryJson(back)["robot_set"]["gait.min_phase"], 0.65);
 }
 
 TEST(WireTest, AScenarioComesBackWhole) {

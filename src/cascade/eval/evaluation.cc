@@ -302,6 +302,7 @@ bool RunScenario(const robot::RobotAsset& robot, const policy::Policy& policy, c
   for (const robot::ActuatorIndex& a : sim.index().actuators) r.joints.push_back(a.name);
   Summary& summary = r.summary;
   summary.robot = robot.description.name;
+  summary.robot_set = robot.set;
   summary.scenario = scenario.name;
   summary.scenario_source = scenario.source;
   summary.policy = options.policy_path;
@@ -413,6 +414,7 @@ nlohmann::ordered_json SummaryJson(const EvalResult& result) {
           {"velocity", sc.noise.velocity}}},
         {"actuator_delay", sc.actuator_delay},
         {"seed", sc.seed}}}};
+  if (!s.robot_set.empty()) j["robot_set"] = s.robot_set;
   return j;
 }
 

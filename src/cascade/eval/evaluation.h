@@ -5,8 +5,8 @@
 // report over many scenarios or a push sweep watch or call a run through this header.
 #pragma once
 
+#include <map>
 #include <nlohmann/json_fwd.hpp>
-
 #include <string>
 #include <vector>
 
@@ -54,6 +54,9 @@ struct StepSample {
 /// tracking start (e.g. a fall in the first 2 s).
 struct Summary {
   std::string robot;
+  /// robot.toml values the robot ran with on top of its file (RobotAsset::set: the
+  /// robot_set its policy was trained with); written only when there are any.
+  std::map<std::string, double> robot_set;
   std::string scenario;
   std::string scenario_source;
   std::string policy;              ///< EvalOptions::policy_path.

@@ -2,6 +2,8 @@
 
 #include <cstdint>
 #include <cstring>
+#include <map>
+#include <string>
 #include <type_traits>
 
 namespace cascade::eval {
@@ -25,6 +27,10 @@ class Writer {
   void operator()(const std::string& s) {
     (*this)(static_cast<uint64_t>(s.size()));
     out_.append(s);
+  }
+  void operator()(const std::map<std::string, double>& values) {
+    (*this)(static_cast<uint64_t>(values.size()));
+    for (const auto& [key, value] : values) (*this)(key), (*this)(value);
   }
   template <class T>
   void operator()(const std::vector<T>& items) {
@@ -64,6 +70,21 @@ class Reader {
     if (!Have(n)) return;
     s.assign(in_, at_, n);
     at_ += n;
+  }
+  void operator()(std::map<std::string, double>& values) {
+    uint64_t n = 0;
+    (*this)(n);
+    if (!ok_ || n > in_.size()) {  // Every entry takes at least a byte.
+      ok_ = false;
+      return;
+    }
+    values.clear();
+    for (uint64_t k = 0; k < n && ok_; ++k) {
+      std::string key;
+      double value = 0;
+      (*this)(key), (*this)(value);
+      values[key] = value;
+    }
   }
   template <class T>
   void operator()(std::vector<T>& items) {
@@ -117,9 +138,9 @@ void Visit(A& a, Scenario& s) {
 template <class A>
 void Visit(A& a, Summary& s) {
   a(s.robot), a(s.scenario), a(s.scenario_source), a(s.policy), a(s.duration_s), a(s.fell), a(s.unstable),
-      a(s.time_survived_s), a(s.steps), a(s.policy_queries), a(s.tracked_steps), a(s.tracking_start_s),
-      a(s.vx_rmse), a(s.vy_rmse), a(s.yaw_rmse), a(s.vx_max_error), a(s.vy_max_error), a(s.yaw_max_error),
-      a(s.mean_step_duration_s), a(s.final_position), a(s.distance_m), a(s.pushes), a(s.terrain), a(s.gait);
+      a(s.time_survived_s), a(s.steps), a(s.policy_queries), a(s.tracked_steps), a(s.tracking_start_s), a(s.vx_rmse),
+      a(s.vy_rmse), a(s.yaw_rmse), a(s.vx_max_error), a(s.vy_max_error), a(s.yaw_max_error), a(s.mean_step_duration_s),
+      a(s.final_position), a(s.distance_m), a(s.pushes), a(s.terrain), a(s.gait), a(s.robot_set);
 }
 
 template <class A>
