@@ -129,21 +129,12 @@ bool RobotForPolicy(const std::string& robot_arg, const std::string& policy_path
   if (!policy::LoadPolicyFile(policy_path, &peek, error)) return false;
   robot_set->clear();
   *run_folder = false;
-  std::string text;
-  if (!io::ReadFile(policy_path, &text, error)) return false;
-  const nlohmann::json file = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  const auto metadata = file.find("metadata");
-  if (metadata != file.end() && metadata->is_object()) {
-    const auto config = metadata->find("config");
-    // Only its [robot_set] is read: the rest may be another version's.
-    if (config != metadata->end() && config->is_string() &&
-        !train::ParseRobotSet(config->get<std::string>(), policy_path + ": metadata.config", robot_set, error)) {
-      if (!no_robot_set) {
-        *error += " (--no-robot-set runs the policy on robot.toml's own values)";
-        return false;
-      }
-      robot_set->clear();
+  if (!train::ReadPolicyRobotSet(policy_path, robot_set, error)) {
+    if (!no_robot_set) {
+      *error += " (--no-robot-set runs the policy on robot.toml's own values)";
+      return false;
     }
+    robot_set->clear();
   }
   if (!robot_arg.empty()) {
     *robot = robot_arg;

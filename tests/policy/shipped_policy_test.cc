@@ -5,14 +5,18 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cascade/control/cascade_controller.h"
+#include "cascade/control/gait_statistics.h"
 #include "cascade/control/motion_policy.h"
 #include "cascade/rollout/rollout.h"
+#include "cascade/train/episode.h"
 #include "cascade/train/reward.h"
+#include "cascade/train/train_config.h"
 #include "support/robots.h"
 
 namespace cascade::control {
@@ -37,18 +41,22 @@ struct WalkResult {
   double seconds = 0;
   double max_velocity_error = 0;  // Per-step average against the command, after 2 s.
   double vx_rmse = 0, vy_rmse = 0;  // The same, RMS over the steps.
+  GaitStats gait;                   // What ended the steps, how long they lasted.
 };
 
+// On the robot the policy was trained on: robot.toml with the policy's recorded robot_set.
 WalkResult Walk(const std::string& robot, const std::string& policy_file, double vx, double vy, double seconds) {
-  robot::RobotAsset asset = test::LoadAsset(robot);
+  const std::string path = std::string(CASCADE_TEST_POLICIES_DIR) + "/" + policy_file;
+  std::map<std::string, double> robot_set;
+  robot::RobotAsset asset;
+  std::string error;
+  EXPECT_TRUE(train::ReadPolicyRobotSet(path, &robot_set, &error)) << error;
+  EXPECT_TRUE(train::LoadCheckedRobot(robot, robot_set, &asset, &error)) << error;
   std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
   sim::Simulation sim(*world);
   sim.ResetToStand();
   policy::Policy p;
-  std::string error;
-  EXPECT_TRUE(LoadPolicyForRobot(std::string(CASCADE_TEST_POLICIES_DIR) + "/" + policy_file, asset.description, &p,
-                                 &error))
-      << error;
+  EXPECT_TRUE(LoadPolicyForRobot(path, asset.description, &p, &error)) << error;
   CascadeController controller(sim.model(), sim.index(), sim.description(), control::RegulatorSpecOf(sim.description()),
                                p);
   controller.SetCommand({vx, vy, 0});
@@ -59,8 +67,10 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
     WalkResult* r = nullptr;
     double sum_x2 = 0, sum_y2 = 0;
     long samples = 0;
+    GaitStatistics gait;  // Flat ground: every ground height 0.
     void OnTick(rollout::Rollout& run) override {
       const control::ControllerStatus& s = run.walking()->status();
+      gait.Tick(s, run.measured(), 0, 0);
       if (!s.switched || run.measured().time < 2.0) return;
       const double ex = s.step_average_x - vx, ey = s.step_average_y - vy;
       r->max_velocity_error = std::max({r->max_velocity_error, std::abs(ex), std::abs(ey)});
@@ -84,6 +94,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   tracking.vx = vx;
   tracking.vy = vy;
   tracking.r = &r;
+  tracking.gait.Reset(sim.Measure(), 0, 0);
   rollout::FallTerminator fall;
   rollout::Rollout run(sim, controller);
   run.AddObserver(&fall);
@@ -94,6 +105,7 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   r.seconds = run.tick_time();
   const double sum_x2 = tracking.sum_x2, sum_y2 = tracking.sum_y2;
   const long samples = tracking.samples;
+  r.gait = tracking.gait.Result();
   if (samples > 0) {
     r.vx_rmse = std::sqrt(sum_x2 / static_cast<double>(samples));
     r.vy_rmse = std::sqrt(sum_y2 / static_cast<double>(samples));

@@ -1,7 +1,5 @@
 #include "cascade/train/train_config.h"
 
-#include "cascade/io/toml_fields.h"
-
 #include <fmt/core.h>
 #include <toml++/toml.h>
 
@@ -10,6 +8,7 @@
 #include <cstdio>
 #include <initializer_list>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -17,6 +16,7 @@
 #include <utility>
 
 #include "cascade/io/files.h"
+#include "cascade/io/toml_fields.h"
 
 namespace cascade::train {
 namespace {
@@ -436,6 +436,22 @@ bool ParseRobotSet(const std::string& text, const std::string& name, std::map<st
   }
   *set = std::move(values);
   return true;
+}
+
+bool ReadPolicyRobotSet(const std::string& policy_path, std::map<std::string, double>* set, std::string* error) {
+  std::string text;
+  if (!io::ReadFile(policy_path, &text, error)) return false;
+  const nlohmann::json file = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (file.is_discarded()) {
+    *error = policy_path + ": not JSON";
+    return false;
+  }
+  set->clear();
+  const auto metadata = file.find("metadata");
+  if (metadata == file.end() || !metadata->is_object()) return true;
+  const auto config = metadata->find("config");
+  if (config == metadata->end() || !config->is_string()) return true;
+  return ParseRobotSet(config->get<std::string>(), policy_path + ": metadata.config", set, error);
 }
 
 bool ParseConfig(const std::string& text, const std::string& name, TrainConfig* config, std::string* error) {

@@ -211,6 +211,11 @@ bool ParseConfigSkippingUnknown(const std::string& text, const std::string& name
 bool ParseRobotSet(const std::string& text, const std::string& name, std::map<std::string, double>* set,
                    std::string* error);
 
+/// The [robot_set] a policy file records: ParseRobotSet of its metadata's "config" (the
+/// run's config.toml); empty when it records no config. Errors name the file
+/// ("<path>: metadata.config: ...").
+bool ReadPolicyRobotSet(const std::string& policy_path, std::map<std::string, double>* set, std::string* error);
+
 /// Reads a config file on top of the defaults and validates it. Errors name the file.
 bool ReadConfigFile(const std::string& path, TrainConfig* config, std::string* error);
 
