@@ -52,7 +52,7 @@ done
 
 if [[ -n "$save" || -n "$compare" ]]; then
   [[ -n "$save" ]] && mkdir -p "$save"
-  for policy in policies/rabbit.json policies/cassie.json policies/cassie_gait_prior.json policies/digit.json policies/digit_scratch.json; do
+  for policy in policies/rabbit.json policies/cassie.json policies/cassie_gait_prior.json policies/cassie_ground_steps.json policies/digit.json policies/digit_scratch.json; do
     name=$(basename "$policy" .json)
     "$cascade" report --policy "$policy" --out "$work/report_$name" --quick --no-video >"$work/report_$name.log" 2>&1 ||
       { echo "FAIL report $name"; tail -3 "$work/report_$name.log"; status=1; continue; }
@@ -60,6 +60,8 @@ if [[ -n "$save" || -n "$compare" ]]; then
       cp "$work/report_$name/report.json" "$save/$name.report.json"
       rm -rf "$save/$name.report" && cp -r "$work/report_$name" "$save/$name.report"
       echo "saved report $name"
+    elif [[ ! -f "$compare/$name.report.json" ]]; then
+      echo "NONE report $name: no $compare/$name.report.json to compare with (--save one first)"; status=1
     else
       if [[ -d "$compare/$name.report" ]]; then
         # Everything but the PNGs themselves, which the page embeds byte for byte.

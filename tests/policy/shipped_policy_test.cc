@@ -113,17 +113,21 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   return r;
 }
 
-// Walks the policy 10 s at every v_x of `vxs` x v_y in {-0.2, 0, 0.2}: no fall, and the
-// per-step RMS below `bound` on both axes (`backward_bound` where v_x < 0).
+// Walks the policy `seconds` at every v_x of `vxs` x v_y in {-0.2, 0, 0.2}: no fall, and the
+// per-step RMS below `bound` on both axes (`backward_bound` where v_x < 0); at most
+// `max_guard_fraction` of the steps ended by a guard, and a mean step above `min_mean_step`.
 void ExpectWalksTheGrid(const std::string& robot, const std::string& policy_file, std::initializer_list<double> vxs,
-                        double bound, double backward_bound) {
+                        double bound, double backward_bound, double max_guard_fraction = 1.0,
+                        double min_mean_step = 0.0, double seconds = 10.0) {
   for (double vx : vxs) {
     for (double vy : {-0.2, 0.0, 0.2}) {
-      const WalkResult r = Walk(robot, policy_file, vx, vy, 10.0);
+      const WalkResult r = Walk(robot, policy_file, vx, vy, seconds);
       EXPECT_FALSE(r.fell) << policy_file << " vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
       const double b = vx < 0 ? backward_bound : bound;
       EXPECT_LT(r.vx_rmse, b) << policy_file << " vx " << vx << " vy " << vy;
       EXPECT_LT(r.vy_rmse, b) << policy_file << " vx " << vx << " vy " << vy;
+      EXPECT_LE(r.gait.GuardFraction(), max_guard_fraction) << policy_file << " vx " << vx << " vy " << vy;
+      EXPECT_GT(r.gait.mean_step_duration_s, min_mean_step) << policy_file << " vx " << vx << " vy " << vy;
     }
   }
 }
@@ -140,6 +144,15 @@ TEST(ShippedPolicyTest, RabbitWalks) {
 // runs): the policy learned without a gait prior.
 TEST(ShippedPolicyTest, CassieFromScratchWalksAndTracksEveryCommand) {
   ExpectWalksTheGrid("cassie", "cassie.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound, kCassieRmseBound);
+}
+
+// From scratch with a later guard (its robot_set: gait.min_phase 0.65, 0.26 s), the search's
+// at 0.8: the ground reaction ends the steps 0.27-0.28 s in. 20 s walks, as issue 12 asks
+// and the README measures: in 10 s walks the backward start weighs twice as much (there
+// 11 % of the steps at (-0.3, 0.2) are guard-ended and the per-step RMS reaches 0.12).
+TEST(ShippedPolicyTest, CassieWithGroundEndedStepsWalksAndTracksEveryCommand) {
+  ExpectWalksTheGrid("cassie", "cassie_ground_steps.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound, kCassieRmseBound,
+                     0.1, 0.27, 20.0);
 }
 
 // The same grid for the policy trained from the hand-chosen stepping-in-place gait.
