@@ -395,15 +395,21 @@ bool ValidateConfig(const TrainConfig& c, std::string* error) {
 
 namespace {
 
-bool ParseConfigText(const std::string& text, const std::string& name, bool skip_unknown, TrainConfig* config,
-                     std::string* error) {
-  toml::table parsed;
+// TOML `text` parsed, or "<name>:<line>: <problem>".
+bool ParseToml(const std::string& text, const std::string& name, toml::table* parsed, std::string* error) {
   try {
-    parsed = toml::parse(text, name);
+    *parsed = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     *error = name + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
     return false;
   }
+  return true;
+}
+
+bool ParseConfigText(const std::string& text, const std::string& name, bool skip_unknown, TrainConfig* config,
+                     std::string* error) {
+  toml::table parsed;
+  if (!ParseToml(text, name, &parsed, error)) return false;
   TrainConfig c = *config;
   Reader reader(parsed, name);
   VisitConfig(reader, c);
@@ -421,12 +427,7 @@ bool ParseConfigText(const std::string& text, const std::string& name, bool skip
 bool ParseRobotSet(const std::string& text, const std::string& name, std::map<std::string, double>* set,
                    std::string* error) {
   toml::table parsed;
-  try {
-    parsed = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    *error = name + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description());
-    return false;
-  }
+  if (!ParseToml(text, name, &parsed, error)) return false;
   std::map<std::string, double> values;
   Reader reader(parsed, name);
   reader("robot_set", values);
