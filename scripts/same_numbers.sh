@@ -8,7 +8,8 @@
 #   scripts/same_numbers.sh [--updates N] [--save DIR | --compare DIR] [--cascade BIN]
 #
 # --save DIR stores the quick reports in DIR; --compare DIR compares with the ones stored
-# there (report.json always; the page and the suite files when DIR holds them). Exit 0 when everything matched, 1 otherwise.
+# there (report.json always; the page and the suite files when DIR holds them). Exit 0 when everything matched, 1 otherwise
+# (a policy with no saved report in DIR counts as not matched).
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -74,8 +75,8 @@ if [[ -n "$save" || -n "$compare" ]]; then
       if cmp -s "$compare/$name.report.json" "$work/report_$name/report.json"; then
         echo "same report $name"
       else
-        echo "DIFF report $name:"; diff <(tr ',' '\n' <"$compare/$name.report.json") \
-          <(tr ',' '\n' <"$work/report_$name/report.json") | head -8; status=1
+        echo "DIFF report $name:"; { diff <(tr ',' '\n' <"$compare/$name.report.json") \
+          <(tr ',' '\n' <"$work/report_$name/report.json") || true; } | head -8; status=1
       fi
     fi
   done

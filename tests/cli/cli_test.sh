@@ -489,6 +489,8 @@ case "$case_name" in
     [ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "eval failed"
     grep -q '"gait.min_phase": 0.375' "$scratch/ev_set/summary.json" || fail "summary.json lacks the robot_set"
     run eval --policy "$scratch/elsewhere/p.json" --scenario step_in_place --out "$scratch/ev_plain" --no-robot-set
+    [ "$code" -eq 0 ] || [ "$code" -eq 3 ] || fail "eval --no-robot-set failed"
+    [ -f "$scratch/ev_plain/summary.json" ] || fail "eval --no-robot-set wrote no summary.json"
     ! grep -q 'robot_set' "$scratch/ev_plain/summary.json" || fail "summary.json has a robot_set that was not applied"
     # A recorded config that cannot be read, or a value the robot refuses: one line naming
     # the policy; --no-robot-set still runs it.

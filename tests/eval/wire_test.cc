@@ -108,5 +108,24 @@ TEST(WireTest, TruncatedOrCorruptBytesAreRefused) {
   EXPECT_FALSE(DecodeResult(huge, &at, &r));
 }
 
+// A result whose summary carries a robot_set: every strict prefix of its bytes is refused.
+TEST(WireTest, EveryPrefixOfAResultWithARobotSetIsRefused) {
+  EvalResult run;
+  run.summary.robot = "cassie";
+  run.summary.robot_set = {{"gait.min_phase", 0.65}, {"termination.feet_min", 0.1}};
+  run.scenario = PushedWalk();
+  std::string bytes;
+  EncodeResult(run, &bytes);
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    size_t at = 0;
+    EvalResult back;
+    EXPECT_FALSE(DecodeResult(bytes.substr(0, n), &at, &back)) << n << " of " << bytes.size() << " bytes";
+  }
+  size_t at = 0;
+  EvalResult back;
+  ASSERT_TRUE(DecodeResult(bytes, &at, &back));
+  EXPECT_EQ(back.summary.robot_set, run.summary.robot_set);
+}
+
 }  // namespace
 }  // namespace cascade::eval

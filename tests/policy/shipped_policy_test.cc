@@ -50,8 +50,13 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   std::map<std::string, double> robot_set;
   robot::RobotAsset asset;
   std::string error;
-  EXPECT_TRUE(train::ReadPolicyRobotSet(path, &robot_set, &error)) << error;
-  EXPECT_TRUE(train::LoadCheckedRobot(robot, robot_set, &asset, &error)) << error;
+  WalkResult r;
+  if (!train::ReadPolicyRobotSet(path, &robot_set, &error) ||
+      !train::LoadCheckedRobot(test::RobotDir(robot), robot_set, &asset, &error)) {
+    ADD_FAILURE() << error;
+    r.fell = true;
+    return r;
+  }
   std::unique_ptr<sim::World> world = test::MakeWorld(asset, "flat");
   sim::Simulation sim(*world);
   sim.ResetToStand();
@@ -89,7 +94,6 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
     }
   } crouch;
   crouch.min_height = train::TerminationSpecOf(asset.description).min_height;
-  WalkResult r;
   Tracking tracking;
   tracking.vx = vx;
   tracking.vy = vy;

@@ -442,12 +442,11 @@ bool ParseRobotSet(const std::string& text, const std::string& name, std::map<st
 bool ReadPolicyRobotSet(const std::string& policy_path, std::map<std::string, double>* set, std::string* error) {
   std::string text;
   if (!io::ReadFile(policy_path, &text, error)) return false;
+  // The policy loader reads a little more than strict JSON (NaN in the metadata, say): a
+  // file it took that this parser does not records nothing here.
   const nlohmann::json file = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (file.is_discarded()) {
-    *error = policy_path + ": not JSON";
-    return false;
-  }
   set->clear();
+  if (!file.is_object()) return true;
   const auto metadata = file.find("metadata");
   if (metadata == file.end() || !metadata->is_object()) return true;
   const auto config = metadata->find("config");
