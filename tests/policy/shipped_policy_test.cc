@@ -151,12 +151,11 @@ TEST(ShippedPolicyTest, CassieFromScratchWalksAndTracksEveryCommand) {
 }
 
 // From scratch with a later guard (its robot_set: gait.min_phase 0.65, 0.26 s), the search's
-// at 0.8: the ground reaction ends the steps 0.27-0.28 s in. 20 s walks, as issue 12 asks
-// and the README measures: in 10 s walks the backward start weighs twice as much (there
-// 11 % of the steps at (-0.3, 0.2) are guard-ended and the per-step RMS reaches 0.12).
+// at 0.8: the ground reaction ends every step, 0.298-0.314 s in, in the README's 20 s walks.
+// 20 s here too, as issue 12 asks: in 10 s walks the backward start weighs twice as much.
 TEST(ShippedPolicyTest, CassieWithGroundEndedStepsWalksAndTracksEveryCommand) {
   ExpectWalksTheGrid("cassie", "cassie_ground_steps.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound, kCassieRmseBound,
-                     0.1, 0.27, 20.0);
+                     0.05, 0.29, 20.0);
 }
 
 // The same grid for the policy trained from the hand-chosen stepping-in-place gait.
