@@ -250,6 +250,9 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
         return;
       }
       const std::string folder = a->out.empty() ? DefaultRunFolder(asset.description.name) : a->out;
+      // Before the pool's seconds: a setting that will not be used is said first.
+      const std::string unused = train::UnusedSearchGuardWarning(config);
+      if (!unused.empty()) fmt::print(stderr, "cascade train: warning: {}\n", unused);
       fmt::print("building the pool of {} balanced initial states for {}...\n", config.pool.count,
                  asset.description.name);
       std::fflush(stdout);
@@ -259,8 +262,6 @@ void RegisterTrain(CLI::App& app, int* exit_code) {
         *exit_code = kError;
         return;
       }
-      const std::string unused = trainer->UnusedSearchGuardWarning();
-      if (!unused.empty()) fmt::print(stderr, "cascade train: warning: {}\n", unused);
     }
     const train::TrainConfig& c = trainer->config();
     fmt::print("training {} ({} parameters) in {}: {} updates, population {}, {} steps per episode, {} thread{}\n",

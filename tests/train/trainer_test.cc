@@ -366,6 +366,29 @@ TEST(TrainConfigTest, ParseRobotSetReadsOnlyTheTable) {
   EXPECT_EQ(error.rfind("p.json: metadata.config:1: ", 0), 0u) << error;
 }
 
+// gait_search.min_phase without a search to use it is said, with the reason, before a run
+// starts (and the same on the config ResolveStart leaves).
+TEST(TrainConfigTest, SaysWhenTheSearchGuardHasNoSearch) {
+  TrainConfig c;
+  c.gait_search.updates = 40;
+  EXPECT_EQ(UnusedSearchGuardWarning(c), "") << "no guard of its own";
+  c.gait_search.min_phase = 0.8;
+  EXPECT_EQ(UnusedSearchGuardWarning(c), "") << "a search uses it";
+  c.init_policy = "p.json";
+  const std::string expected =
+      "gait_search.min_phase = 0.8 has no effect: the run has no gait search (it starts from init_policy)";
+  EXPECT_EQ(UnusedSearchGuardWarning(c), expected);
+  EXPECT_TRUE(ResolveStart(&c));
+  EXPECT_EQ(UnusedSearchGuardWarning(c), expected);
+  c.init_policy = "";
+  c.init_gait = "g.json";
+  EXPECT_EQ(UnusedSearchGuardWarning(c),
+            "gait_search.min_phase = 0.8 has no effect: the run has no gait search (it starts from init_gait)");
+  c.init_gait = "";
+  EXPECT_EQ(UnusedSearchGuardWarning(c),
+            "gait_search.min_phase = 0.8 has no effect: the run has no gait search (gait_search.updates is 0)");
+}
+
 TEST(TrainConfigTest, RejectsBadOverridesWithOneLine) {
   TrainConfig c;
   std::string error;

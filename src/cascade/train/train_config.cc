@@ -439,6 +439,17 @@ bool ParseRobotSet(const std::string& text, const std::string& name, std::map<st
   return true;
 }
 
+std::string UnusedSearchGuardWarning(const TrainConfig& c) {
+  if (c.gait_search.min_phase <= 0) return "";
+  const char* why = !c.init_policy.empty()       ? "it starts from init_policy"
+                    : !c.init_gait.empty()       ? "it starts from init_gait"
+                    : c.gait_search.updates == 0 ? "gait_search.updates is 0"
+                                                 : nullptr;
+  if (why == nullptr) return "";
+  return fmt::format("gait_search.min_phase = {} has no effect: the run has no gait search ({})",
+                     c.gait_search.min_phase, why);
+}
+
 bool ReadPolicyRobotSet(const std::string& policy_path, std::map<std::string, double>* set, std::string* error) {
   std::string text;
   if (!io::ReadFile(policy_path, &text, error)) return false;

@@ -216,6 +216,11 @@ bool ParseRobotSet(const std::string& text, const std::string& name, std::map<st
 /// ("<path>: metadata.config: ...").
 bool ReadPolicyRobotSet(const std::string& policy_path, std::map<std::string, double>* set, std::string* error);
 
+/// A warning when `config` sets gait_search.min_phase for a run without a gait search
+/// (init_gait, init_policy, or gait_search.updates = 0, a planar robot's default); empty
+/// otherwise. The same before and after ResolveStart.
+std::string UnusedSearchGuardWarning(const TrainConfig& config);
+
 /// Reads a config file on top of the defaults and validates it. Errors name the file.
 bool ReadConfigFile(const std::string& path, TrainConfig* config, std::string* error);
 

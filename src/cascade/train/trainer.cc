@@ -499,7 +499,7 @@ std::unique_ptr<Trainer> Trainer::FinishStart(const std::string& folder, const T
                     "whole network's under the robot's gait.min_phase = {}",
                     c.gait_search.min_phase, t->description().gait.min_phase));
   }
-  const std::string unused = t->UnusedSearchGuardWarning();
+  const std::string unused = UnusedSearchGuardWarning(c);
   if (!unused.empty()) t->Log("warning: " + unused);
   if (c.gait_search.updates > c.updates) {
     t->Log(fmt::format("the run's {} updates end inside its gait search of {} updates a try", c.updates,
@@ -937,15 +937,6 @@ void Trainer::EvaluateInitialNetwork() {
 std::string Trainer::DescribeGait(const EvaluatedGait& gait) const {
   return fmt::format("update {}, evaluation return {:.2f}, {} of {} evaluation episodes walked to their end",
                      gait.update, gait.eval_return, gait.walked, config_.eval_episodes);
-}
-
-std::string Trainer::UnusedSearchGuardWarning() const {
-  if (gait_es_ || config_.gait_search.min_phase <= 0) return "";
-  const std::string why = !config_.init_policy.empty() ? "it starts from init_policy"
-                          : !config_.init_gait.empty() ? "it starts from init_gait"
-                                                       : "gait_search.updates is 0";
-  return fmt::format("gait_search.min_phase = {} has no effect: the run has no gait search ({})",
-                     config_.gait_search.min_phase, why);
 }
 
 double Trainer::ReturnToBeatAfterSearch(double search_return) const {

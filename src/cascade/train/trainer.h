@@ -255,9 +255,6 @@ class Trainer {
   /// True while the run is in its gait-search stage: until the whole network's ES starts
   /// (so the last gait of the search is the one its last evaluation scores).
   bool in_gait_search() const { return gait_es_ && !gait_search_over_; }
-  /// A warning when the config sets gait_search.min_phase for a run without a gait search
-  /// (init_gait, init_policy, or gait_search.updates = 0, a planar robot's default); empty otherwise.
-  std::string UnusedSearchGuardWarning() const;
   /// The gait search's try in progress or last run (0-based; GaitSearchConfig::tries).
   int gait_try() const { return gait_try_; }
   /// config().updates minus updates_done(), at least 0.
