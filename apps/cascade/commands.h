@@ -6,7 +6,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <string>
 
@@ -109,14 +108,13 @@ void AddPolicyRobotOptions(CLI::App* cmd, std::string* robot, bool* no_robot_set
 /// (robot.toml next to the policy, when it describes the policy's robot); else the policy's
 /// robot by name. Unless `no_robot_set`, with the [robot_set] of the training config the
 /// policy records (the robot.toml values it was trained with; a run folder's copy already
-/// has them), said on stderr; `robot_set` (when given) gets the values applied. Errors name
-/// the file (the policy's, when it or its recorded config cannot be read).
+/// has them), said on stderr; asset->set has the values applied. Errors name the file (the
+/// policy's, when it or its recorded config cannot be read).
 bool LoadRobotForPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
-                        robot::RobotAsset* asset, std::map<std::string, double>* robot_set, std::string* error);
+                        robot::RobotAsset* asset, std::string* error);
 
 /// Loads the robot (LoadRobotForPolicy) and the policy, checked against it.
 bool LoadRobotAndPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
-                        robot::RobotAsset* asset, policy::Policy* policy, std::string* error,
-                        std::map<std::string, double>* robot_set = nullptr);
+                        robot::RobotAsset* asset, policy::Policy* policy, std::string* error);
 
 }  // namespace cascade::app

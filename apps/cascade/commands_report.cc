@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -190,8 +189,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     if (!a->no_video && !EnsureDisplayForVideo()) return;
     robot::RobotAsset asset;
     policy::Policy policy;
-    std::map<std::string, double> robot_set;
-    if (!LoadRobotAndPolicy(a->robot, a->no_robot_set, a->policy, &asset, &policy, &error, &robot_set)) {
+    if (!LoadRobotAndPolicy(a->robot, a->no_robot_set, a->policy, &asset, &policy, &error)) {
       PrintError(error);
       return;
     }
@@ -203,7 +201,7 @@ void RegisterReport(CLI::App& app, int* exit_code) {
     eval::ReportConfig config = a->quick ? eval::QuickReportConfig(a->vx) : eval::FullReportConfig(a->vx);
     config.policy_path = a->policy;
     config.progress_csv = a->progress;
-    config.robot_set = robot_set;
+    config.robot_set = asset.set;
     eval::Report report(config, asset.description);
     eval::CommandGridSuite& grid_suite = report.Get<eval::CommandGridSuite>();
     eval::CommandGridOptions& report_grid = grid_suite.options();

@@ -164,7 +164,7 @@ std::string ListValues(const std::map<std::string, double>& set) {
 }  // namespace
 
 bool LoadRobotForPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
-                        robot::RobotAsset* asset, std::map<std::string, double>* robot_set, std::string* error) {
+                        robot::RobotAsset* asset, std::string* error) {
   std::string robot_name;
   bool run_folder = false;
   std::map<std::string, double> set;
@@ -195,15 +195,13 @@ bool LoadRobotForPolicy(const std::string& robot_arg, bool no_robot_set, const s
     fmt::print(stderr, "cascade: {} was trained with robot_set {}; {} runs with them\n", policy_path, ListValues(set),
                robot_name);
   }
-  if (robot_set != nullptr) *robot_set = set;
   return true;
 }
 
 bool LoadRobotAndPolicy(const std::string& robot_arg, bool no_robot_set, const std::string& policy_path,
-                        robot::RobotAsset* asset, policy::Policy* policy, std::string* error,
-                        std::map<std::string, double>* robot_set) {
+                        robot::RobotAsset* asset, policy::Policy* policy, std::string* error) {
   std::string warning;
-  if (!LoadRobotForPolicy(robot_arg, no_robot_set, policy_path, asset, robot_set, error) ||
+  if (!LoadRobotForPolicy(robot_arg, no_robot_set, policy_path, asset, error) ||
       !control::LoadPolicyForRobot(policy_path, asset->description, policy, error, &warning)) {
     return false;
   }

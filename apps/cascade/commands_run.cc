@@ -188,7 +188,7 @@ void RegisterRun(CLI::App& app, int* exit_code) {
       return;
     }
     robot::RobotAsset asset;
-    if (!LoadRobotForPolicy(a->robot, a->no_robot_set, a->policy, &asset, nullptr, &error) ||
+    if (!LoadRobotForPolicy(a->robot, a->no_robot_set, a->policy, &asset, &error) ||
         !DisableRegulations(a->disable, &asset.description, &error)) {
       PrintError(error);
       *exit_code = kError;

@@ -299,7 +299,6 @@ bool RunBatch(const robot::RobotAsset& robot, const policy::Policy& policy, cons
 
 struct BatchServer::Loaded {
   std::string description_path;
-  std::map<std::string, double> set;
   uint64_t fingerprint = 0;
   robot::RobotAsset robot;
 };
@@ -311,7 +310,7 @@ bool BatchServer::Handle(const std::string& message) {
   if (message.empty() || message[0] != kBatch) return false;
   DecodedBatch b;
   if (!DecodeBatch(message, &b)) Cluster::Abort("a malformed batch of evaluation runs from rank 0");
-  if (!loaded_ || loaded_->description_path != b.description_path || loaded_->set != b.set ||
+  if (!loaded_ || loaded_->description_path != b.description_path || loaded_->robot.set != b.set ||
       loaded_->fingerprint != b.fingerprint) {
     auto loaded = std::make_unique<Loaded>();
     std::string error;
@@ -320,7 +319,6 @@ bool BatchServer::Handle(const std::string& message) {
                      error);
     }
     loaded->description_path = b.description_path;
-    loaded->set = b.set;
     loaded->fingerprint = Fingerprint(loaded->robot);
     if (loaded->fingerprint != b.fingerprint) {
       Cluster::Abort(b.description_path + ": differs from rank 0's robot (its robot.toml or MJCF is not the same file "
