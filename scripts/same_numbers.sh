@@ -53,8 +53,11 @@ done
 
 if [[ -n "$save" || -n "$compare" ]]; then
   [[ -n "$save" ]] && mkdir -p "$save"
-  for policy in policies/rabbit.json policies/cassie.json policies/cassie_gait_prior.json policies/cassie_ground_steps.json policies/digit.json policies/digit_scratch.json; do
-    name=$(basename "$policy" .json)
+  # Every shipped policy: the one beside each recipe.
+  for config in policies/*_train.toml; do
+    name=$(basename "$config" _train.toml)
+    policy="policies/$name.json"
+    [[ -f "$policy" ]] || continue
     "$cascade" report --policy "$policy" --out "$work/report_$name" --quick --no-video >"$work/report_$name.log" 2>&1 ||
       { echo "FAIL report $name"; tail -3 "$work/report_$name.log"; status=1; continue; }
     if [[ -n "$save" ]]; then
