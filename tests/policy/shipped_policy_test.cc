@@ -7,6 +7,7 @@
 #include <initializer_list>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -117,21 +118,33 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   return r;
 }
 
-// Walks the policy `seconds` at every v_x of `vxs` x v_y in {-0.2, 0, 0.2}: no fall, and the
-// per-step RMS below `bound` on both axes (`backward_bound` where v_x < 0); at most
-// `max_guard_fraction` of the steps ended by a guard, and a mean step above `min_mean_step`.
+// What a walk of the grid must show. The defaults check nothing beyond not falling.
+struct GridExpectations {
+  double rmse = 1.0;                           // Per-step RMS bound on both axes (m/s)...
+  double backward_rmse = 1.0;                  // ...and where v_x < 0.
+  double max_guard_fraction = 1.0;             // Of the steps ended by a guard (min_phase or max_phase).
+  double min_mean_step = 0.0;                  // s
+  double min_pelvis = 0.0, max_pelvis = 10.0;  // Mean pelvis height above the ground (m).
+  double seconds = 10.0;
+};
+
+// Walks the policy at every v_x of `vxs` x v_y in {-0.2, 0, 0.2} and checks `expect` in each.
 void ExpectWalksTheGrid(const std::string& robot, const std::string& policy_file, std::initializer_list<double> vxs,
-                        double bound, double backward_bound, double max_guard_fraction = 1.0,
-                        double min_mean_step = 0.0, double seconds = 10.0) {
+                        const GridExpectations& expect) {
   for (double vx : vxs) {
     for (double vy : {-0.2, 0.0, 0.2}) {
-      const WalkResult r = Walk(robot, policy_file, vx, vy, seconds);
-      EXPECT_FALSE(r.fell) << policy_file << " vx " << vx << " vy " << vy << ": fell after " << r.seconds << " s";
-      const double b = vx < 0 ? backward_bound : bound;
-      EXPECT_LT(r.vx_rmse, b) << policy_file << " vx " << vx << " vy " << vy;
-      EXPECT_LT(r.vy_rmse, b) << policy_file << " vx " << vx << " vy " << vy;
-      EXPECT_LE(r.gait.GuardFraction(), max_guard_fraction) << policy_file << " vx " << vx << " vy " << vy;
-      EXPECT_GT(r.gait.mean_step_duration_s, min_mean_step) << policy_file << " vx " << vx << " vy " << vy;
+      const WalkResult r = Walk(robot, policy_file, vx, vy, expect.seconds);
+      std::ostringstream where;
+      where << policy_file << " vx " << vx << " vy " << vy;
+      const std::string cell = where.str();
+      EXPECT_FALSE(r.fell) << cell << ": fell after " << r.seconds << " s";
+      const double b = vx < 0 ? expect.backward_rmse : expect.rmse;
+      EXPECT_LT(r.vx_rmse, b) << cell;
+      EXPECT_LT(r.vy_rmse, b) << cell;
+      EXPECT_LE(r.gait.GuardFraction(), expect.max_guard_fraction) << cell;
+      EXPECT_GT(r.gait.mean_step_duration_s, expect.min_mean_step) << cell;
+      EXPECT_GT(r.gait.mean_pelvis_height_m, expect.min_pelvis) << cell;
+      EXPECT_LT(r.gait.mean_pelvis_height_m, expect.max_pelvis) << cell;
     }
   }
 }
@@ -147,32 +160,38 @@ TEST(ShippedPolicyTest, RabbitWalks) {
 // The command grid of the from-scratch issue, 10 s each (the closing note quotes 20 s
 // runs): the policy learned without a gait prior.
 TEST(ShippedPolicyTest, CassieFromScratchWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("cassie", "cassie.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound, kCassieRmseBound);
+  ExpectWalksTheGrid("cassie", "cassie.json", {-0.3, 0.0, 0.3, 0.6},
+                     {.rmse = kCassieRmseBound, .backward_rmse = kCassieRmseBound});
 }
 
 // From scratch with a later guard (its robot_set: gait.min_phase 0.65, 0.26 s), the search's
 // at 0.8: the ground reaction ends every step, 0.298-0.314 s in, in the README's 20 s walks.
 // 20 s here too, as issue 12 asks: in 10 s walks the backward start weighs twice as much.
 TEST(ShippedPolicyTest, CassieWithGroundEndedStepsWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("cassie", "cassie_ground_steps.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound, kCassieRmseBound,
-                     0.05, 0.29, 20.0);
+  ExpectWalksTheGrid("cassie", "cassie_ground_steps.json", {-0.3, 0.0, 0.3, 0.6},
+                     {.rmse = kCassieRmseBound,
+                      .backward_rmse = kCassieRmseBound,
+                      .max_guard_fraction = 0.05,
+                      .min_mean_step = 0.29,
+                      .seconds = 20.0});
 }
 
 // The same grid for the policy trained from the hand-chosen stepping-in-place gait.
 TEST(ShippedPolicyTest, CassieFromAGaitPriorWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("cassie", "cassie_gait_prior.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound,
-                     kCassieBackwardRmseBound);
+  ExpectWalksTheGrid("cassie", "cassie_gait_prior.json", {-0.3, 0.0, 0.3, 0.6},
+                     {.rmse = kCassieRmseBound, .backward_rmse = kCassieBackwardRmseBound});
 }
 
 // The command matrix of the Digit issue, 10 s each (the closing note quotes 20 s runs).
 TEST(ShippedPolicyTest, DigitWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("digit", "digit.json", {-0.3, 0.0, 0.3, 0.5}, kDigitRmseBound, kDigitRmseBound);
+  ExpectWalksTheGrid("digit", "digit.json", {-0.3, 0.0, 0.3, 0.5},
+                     {.rmse = kDigitRmseBound, .backward_rmse = kDigitRmseBound});
 }
 
 // The same matrix for the Digit policy learned from scratch (no gait prior), 10 s each.
 TEST(ShippedPolicyTest, DigitFromScratchWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("digit", "digit_scratch.json", {-0.3, 0.0, 0.3, 0.5}, kDigitScratchRmseBound,
-                     kDigitScratchRmseBound);
+  ExpectWalksTheGrid("digit", "digit_scratch.json", {-0.3, 0.0, 0.3, 0.5},
+                     {.rmse = kDigitScratchRmseBound, .backward_rmse = kDigitScratchRmseBound});
 }
 
 }  // namespace
