@@ -194,5 +194,19 @@ TEST(ShippedPolicyTest, DigitFromScratchWalksAndTracksEveryCommand) {
                      {.rmse = kDigitScratchRmseBound, .backward_rmse = kDigitScratchRmseBound});
 }
 
+// Digit from scratch with later guards (its robot_set: gait.min_phase 0.55, 0.275 s; the
+// search's 0.65): in the README's 20 s walks every step is ended by the ground reaction,
+// 0.314-0.324 s in, with the pelvis at 0.965-0.992 m, inside Table 4's band (1.0 +- 0.04).
+TEST(ShippedPolicyTest, DigitWithGroundEndedStepsWalksAndTracksEveryCommand) {
+  ExpectWalksTheGrid("digit", "digit_ground_steps.json", {-0.3, 0.0, 0.3, 0.5},
+                     {.rmse = 0.1,
+                      .backward_rmse = 0.1,
+                      .max_guard_fraction = 0.05,
+                      .min_mean_step = 0.3,
+                      .min_pelvis = 0.96,
+                      .max_pelvis = 1.04,
+                      .seconds = 20.0});
+}
+
 }  // namespace
 }  // namespace cascade::control
