@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Checks that a change computes the same numbers: the first updates of every shipped recipe
 # (policies/*_train.toml) reproduce their recorded rows of policies/*_progress.csv bit for
-# bit (every column but wall_seconds), and `cascade report --quick` on every shipped policy
+# bit (every column but wall_seconds), and `cascade report --quick` on the policy beside each recipe
 # gives report folders (report.json, report.html with its embedded plots, every CSV and
 # gnuplot script) that can be saved before a change and compared after it.
 #
@@ -38,7 +38,10 @@ status=0
 rows() { awk -F, -v n="$updates" 'NR > 1 && NR <= n + 1 { $5 = ""; NF = 21; print }' OFS=, "$1"; }
 
 cd "$root"
-for config in policies/*_train.toml; do
+shopt -s nullglob
+recipes=(policies/*_train.toml)
+[[ ${#recipes[@]} -gt 0 ]] || { echo "same_numbers.sh: no policies/*_train.toml under $root" >&2; exit 1; }
+for config in "${recipes[@]}"; do
   name=$(basename "$config" _train.toml)
   recorded="policies/${name}_progress.csv"
   [[ -f "$recorded" ]] || continue
@@ -53,11 +56,12 @@ done
 
 if [[ -n "$save" || -n "$compare" ]]; then
   [[ -n "$save" ]] && mkdir -p "$save"
-  # Every shipped policy: the one beside each recipe.
-  for config in policies/*_train.toml; do
+  # Every trained shipped policy: the one beside each recipe (the step-in-place gaits are
+  # checked through the recipes that start from them).
+  for config in "${recipes[@]}"; do
     name=$(basename "$config" _train.toml)
     policy="policies/$name.json"
-    [[ -f "$policy" ]] || continue
+    [[ -f "$policy" ]] || { echo "FAIL report $name: no $policy beside $config"; status=1; continue; }
     "$cascade" report --policy "$policy" --out "$work/report_$name" --quick --no-video >"$work/report_$name.log" 2>&1 ||
       { echo "FAIL report $name"; tail -3 "$work/report_$name.log"; status=1; continue; }
     if [[ -n "$save" ]]; then

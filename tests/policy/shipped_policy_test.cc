@@ -7,7 +7,7 @@
 #include <initializer_list>
 #include <map>
 #include <memory>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +36,8 @@ constexpr double kDigitRmseBound = 0.12;
 // Digit from scratch (digit_scratch.json): in 10 s walks the lateral RMS reaches 0.107 m/s
 // at (0.5, -0.2), most of it the first steps' sway (0.078 over 20 s).
 constexpr double kDigitScratchRmseBound = 0.12;
+// Digit with ground-ended steps (digit_ground_steps.json), 20 s walks: at most 0.046 / 0.040.
+constexpr double kDigitGroundStepsRmseBound = 0.1;
 
 struct WalkResult {
   bool fell = false;
@@ -118,33 +120,31 @@ WalkResult Walk(const std::string& robot, const std::string& policy_file, double
   return r;
 }
 
-// What a walk of the grid must show. The defaults check nothing beyond not falling.
+// What a walk of the grid must show besides tracking (ExpectWalksTheGrid's `rmse`).
 struct GridExpectations {
-  double rmse = 1.0;                           // Per-step RMS bound on both axes (m/s)...
-  double backward_rmse = 1.0;                  // ...and where v_x < 0.
-  double max_guard_fraction = 1.0;             // Of the steps ended by a guard (min_phase or max_phase).
-  double min_mean_step = 0.0;                  // s
+  std::optional<double> backward_rmse = std::nullopt;  // Per-step RMS bound where v_x < 0 (m/s); unset: `rmse`.
+  double max_guard_fraction = 1.0;                     // Of the steps ended by a guard (min_phase or max_phase).
+  double min_mean_step = 0.0;                          // s
   double min_pelvis = 0.0, max_pelvis = 10.0;  // Mean pelvis height above the ground (m).
   double seconds = 10.0;
 };
 
-// Walks the policy at every v_x of `vxs` x v_y in {-0.2, 0, 0.2} and checks `expect` in each.
+// Walks the policy at every v_x of `vxs` x v_y in {-0.2, 0, 0.2}: no fall, the per-step RMS
+// below `rmse` on both axes (m/s), and `expect` in each cell.
 void ExpectWalksTheGrid(const std::string& robot, const std::string& policy_file, std::initializer_list<double> vxs,
-                        const GridExpectations& expect) {
+                        double rmse, const GridExpectations& expect = {}) {
   for (double vx : vxs) {
     for (double vy : {-0.2, 0.0, 0.2}) {
+      SCOPED_TRACE(policy_file + " vx " + std::to_string(vx) + " vy " + std::to_string(vy));
       const WalkResult r = Walk(robot, policy_file, vx, vy, expect.seconds);
-      std::ostringstream where;
-      where << policy_file << " vx " << vx << " vy " << vy;
-      const std::string cell = where.str();
-      EXPECT_FALSE(r.fell) << cell << ": fell after " << r.seconds << " s";
-      const double b = vx < 0 ? expect.backward_rmse : expect.rmse;
-      EXPECT_LT(r.vx_rmse, b) << cell;
-      EXPECT_LT(r.vy_rmse, b) << cell;
-      EXPECT_LE(r.gait.GuardFraction(), expect.max_guard_fraction) << cell;
-      EXPECT_GT(r.gait.mean_step_duration_s, expect.min_mean_step) << cell;
-      EXPECT_GT(r.gait.mean_pelvis_height_m, expect.min_pelvis) << cell;
-      EXPECT_LT(r.gait.mean_pelvis_height_m, expect.max_pelvis) << cell;
+      EXPECT_FALSE(r.fell) << "fell after " << r.seconds << " s";
+      const double b = vx < 0 ? expect.backward_rmse.value_or(rmse) : rmse;
+      EXPECT_LT(r.vx_rmse, b);
+      EXPECT_LT(r.vy_rmse, b);
+      EXPECT_LE(r.gait.GuardFraction(), expect.max_guard_fraction);
+      EXPECT_GT(r.gait.mean_step_duration_s, expect.min_mean_step);
+      EXPECT_GT(r.gait.mean_pelvis_height_m, expect.min_pelvis);
+      EXPECT_LT(r.gait.mean_pelvis_height_m, expect.max_pelvis);
     }
   }
 }
@@ -160,52 +160,41 @@ TEST(ShippedPolicyTest, RabbitWalks) {
 // The command grid of the from-scratch issue, 10 s each (the closing note quotes 20 s
 // runs): the policy learned without a gait prior.
 TEST(ShippedPolicyTest, CassieFromScratchWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("cassie", "cassie.json", {-0.3, 0.0, 0.3, 0.6},
-                     {.rmse = kCassieRmseBound, .backward_rmse = kCassieRmseBound});
+  ExpectWalksTheGrid("cassie", "cassie.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound);
 }
 
 // From scratch with a later guard (its robot_set: gait.min_phase 0.65, 0.26 s), the search's
 // at 0.8: the ground reaction ends every step, 0.298-0.314 s in, in the README's 20 s walks.
 // 20 s here too, as issue 12 asks: in 10 s walks the backward start weighs twice as much.
 TEST(ShippedPolicyTest, CassieWithGroundEndedStepsWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("cassie", "cassie_ground_steps.json", {-0.3, 0.0, 0.3, 0.6},
-                     {.rmse = kCassieRmseBound,
-                      .backward_rmse = kCassieRmseBound,
-                      .max_guard_fraction = 0.05,
-                      .min_mean_step = 0.29,
-                      .seconds = 20.0});
+  ExpectWalksTheGrid("cassie", "cassie_ground_steps.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound,
+                     {.max_guard_fraction = 0.05, .min_mean_step = 0.29, .seconds = 20.0});
 }
 
 // The same grid for the policy trained from the hand-chosen stepping-in-place gait.
 TEST(ShippedPolicyTest, CassieFromAGaitPriorWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("cassie", "cassie_gait_prior.json", {-0.3, 0.0, 0.3, 0.6},
-                     {.rmse = kCassieRmseBound, .backward_rmse = kCassieBackwardRmseBound});
+  ExpectWalksTheGrid("cassie", "cassie_gait_prior.json", {-0.3, 0.0, 0.3, 0.6}, kCassieRmseBound,
+                     {.backward_rmse = kCassieBackwardRmseBound});
 }
 
 // The command matrix of the Digit issue, 10 s each (the closing note quotes 20 s runs).
 TEST(ShippedPolicyTest, DigitWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("digit", "digit.json", {-0.3, 0.0, 0.3, 0.5},
-                     {.rmse = kDigitRmseBound, .backward_rmse = kDigitRmseBound});
+  ExpectWalksTheGrid("digit", "digit.json", {-0.3, 0.0, 0.3, 0.5}, kDigitRmseBound);
 }
 
 // The same matrix for the Digit policy learned from scratch (no gait prior), 10 s each.
 TEST(ShippedPolicyTest, DigitFromScratchWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("digit", "digit_scratch.json", {-0.3, 0.0, 0.3, 0.5},
-                     {.rmse = kDigitScratchRmseBound, .backward_rmse = kDigitScratchRmseBound});
+  ExpectWalksTheGrid("digit", "digit_scratch.json", {-0.3, 0.0, 0.3, 0.5}, kDigitScratchRmseBound);
 }
 
 // Digit from scratch with later guards (its robot_set: gait.min_phase 0.55, 0.275 s; the
 // search's 0.65): in the README's 20 s walks every step is ended by the ground reaction,
 // 0.314-0.324 s in, with the pelvis at 0.965-0.992 m, inside Table 4's band (1.0 +- 0.04).
+// The guard bound leaves slack, as for Cassie: a guard-held gait ends ~100 % there.
 TEST(ShippedPolicyTest, DigitWithGroundEndedStepsWalksAndTracksEveryCommand) {
-  ExpectWalksTheGrid("digit", "digit_ground_steps.json", {-0.3, 0.0, 0.3, 0.5},
-                     {.rmse = 0.1,
-                      .backward_rmse = 0.1,
-                      .max_guard_fraction = 0.05,
-                      .min_mean_step = 0.3,
-                      .min_pelvis = 0.96,
-                      .max_pelvis = 1.04,
-                      .seconds = 20.0});
+  ExpectWalksTheGrid(
+      "digit", "digit_ground_steps.json", {-0.3, 0.0, 0.3, 0.5}, kDigitGroundStepsRmseBound,
+      {.max_guard_fraction = 0.05, .min_mean_step = 0.3, .min_pelvis = 0.96, .max_pelvis = 1.04, .seconds = 20.0});
 }
 
 }  // namespace
